@@ -1,0 +1,105 @@
+"""nox sessions of the replication package.
+
+    nox -s figures            # every figure, dataset and figures/REPORT.md (quick tier)
+    nox -s tests              # replication checks and unit tests (DEM at the smoke tier)
+    nox -s fig4 ... fig8      # one figure; extra arguments go to `python -m replication figure`
+    nox -s bench              # speed benchmarks, ratios measured side by side
+    nox -s lint               # ruff
+
+Sessions that run DEM need the `yade` executable (Debian package `yade`): when it is missing and
+this user is root (or has sudo) on a machine with apt-get, the session installs it and says so;
+otherwise it stops with the exact command to run.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+
+import nox
+
+nox.options.reuse_existing_virtualenvs = True
+nox.options.sessions = ["tests"]
+
+YADE_INSTALL = "apt-get update && apt-get install -y yade"
+
+
+def _ensure_yade(session: nox.Session) -> None:
+    """Make sure the `yade` executable exists, installing Debian's package if we can."""
+    if shutil.which("yade"):
+        return
+    if not shutil.which("apt-get"):
+        session.error(f"YADE is missing and this machine has no apt-get; install YADE 2023.02a "
+                      f"(Debian/Ubuntu: `sudo {YADE_INSTALL}`)")
+    if os.geteuid() == 0:
+        prefix = []
+    elif shutil.which("sudo"):
+        prefix = ["sudo", "-n"]
+    else:
+        session.error(f"YADE is missing; run as root: {YADE_INSTALL}")
+    session.log("YADE is missing: installing Debian's yade package (apt-get install -y yade)")
+    env = {"DEBIAN_FRONTEND": "noninteractive"}
+    session.run(*prefix, "apt-get", "update", "-qq", external=True, env=env)
+    session.run(*prefix, "apt-get", "install", "-y", "-qq", "yade", external=True, env=env)
+    if not shutil.which("yade"):
+        session.error(f"apt-get did not provide `yade`; run: {YADE_INSTALL}")
+
+
+def _install(session: nox.Session, *extras: str) -> None:
+    spec = f".[{','.join(extras)}]" if extras else "."
+    session.install("-e", spec)
+
+
+@nox.session
+def tests(session: nox.Session) -> None:
+    """Unit tests and the replication checks (pytest); DEM tests run at the smoke tier."""
+    _ensure_yade(session)
+    _install(session, "test")
+    session.run("python", "-m", "pytest", *(session.posargs or ["-q"]))
+
+
+@nox.session
+def figures(session: nox.Session) -> None:
+    """Regenerate every figure, its datasets and figures/REPORT.md."""
+    _ensure_yade(session)
+    _install(session)
+    session.run("python", "-m", "replication", "figure", "all", *session.posargs)
+
+
+def _figure_session(number: str, needs_yade: bool):
+    def run(session: nox.Session) -> None:
+        if needs_yade:
+            _ensure_yade(session)
+        _install(session)
+        session.run("python", "-m", "replication", "figure", number, *session.posargs)
+
+    run.__doc__ = f"Produce and draw Fig. {number} only."
+    return run
+
+
+for _number, _needs_yade in (("4", False), ("5", False), ("6", True), ("7", True), ("8", True)):
+    nox.session(name=f"fig{_number}")(_figure_session(_number, _needs_yade))
+
+
+@nox.session
+def dem(session: nox.Session) -> None:
+    """The three DEM pairs (Figs. 6-8) only; pass e.g. `-- --tier paper`."""
+    _ensure_yade(session)
+    _install(session)
+    for number in ("6", "7", "8"):
+        session.run("python", "-m", "replication", "figure", number, *session.posargs)
+
+
+@nox.session
+def bench(session: nox.Session) -> None:
+    """Speed benchmarks: every speed-up is a ratio measured side by side in this run."""
+    _ensure_yade(session)
+    _install(session)
+    session.run("python", "-m", "replication", "bench", *session.posargs)
+
+
+@nox.session
+def lint(session: nox.Session) -> None:
+    """ruff over the package, the YADE scripts and the tests."""
+    session.install("ruff")
+    session.run("ruff", "check", "replication", "rft_model", "yade_scripts", "tests", "noxfile.py")

@@ -1,0 +1,158 @@
+"""Command line: ``python -m replication COMMAND``.
+
+Commands
+--------
+check-tables [FILE]
+    Validate ``paper_tables.yaml`` (or FILE) and print how exactly its numbers satisfy the scaling.
+figure N|all [--tier T] [--force]
+    Produce the datasets of figure N (4-8) or of all of them, draw them, and (for ``all``) write
+    ``figures/REPORT.md``.
+report [--tier T]
+    Redraw every figure whose datasets exist and rewrite ``figures/REPORT.md`` (runs no engine).
+bench
+    Print the package's speed benchmarks, each ratio measured side by side in one run.
+
+Exit status: 0 on success, 2 on bad input (one line on stderr naming the field and the fix),
+3 when a requested figure is not implemented in this checkout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from pathlib import Path
+
+from .context import TIERS, RunContext
+from .datasets import DatasetError
+from .pipeline import STEPS, StepMissing, tables_section, write_report
+from .tables import TablesError, load_tables
+
+REPO = Path(__file__).resolve().parent.parent
+EXIT_BAD_INPUT = 2
+EXIT_MISSING = 3
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m replication",
+        description="Replication of Slonaker et al., Phys. Rev. E 95, 052901 (2017).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    check = sub.add_parser("check-tables", help="validate the tables and print the scaling report")
+    check.add_argument("file", nargs="?", type=Path, default=None,
+                       help="YAML file (default: the repository's paper_tables.yaml)")
+
+    def add_run_options(p):
+        p.add_argument("--tier", choices=TIERS, default="quick",
+                       help="numerical tier of the DEM runs (default: quick)")
+        p.add_argument("--tables", type=Path, default=None, help="paper tables YAML")
+        p.add_argument("--data-dir", type=Path, default=REPO / "data")
+        p.add_argument("--fig-dir", type=Path, default=REPO / "figures")
+        p.add_argument("--workers", type=int, default=None,
+                       help="local worker processes for independent runs (default 2)")
+        p.add_argument("--scheduler", default=None,
+                       help="Dask scheduler address tcp://HOST:PORT (runs go to its workers)")
+
+    fig = sub.add_parser("figure", help="produce and draw a figure (4-8) or all of them")
+    fig.add_argument("which", choices=[*STEPS, "all"])
+    fig.add_argument("--force", action="store_true", help="recompute even if datasets are current")
+    add_run_options(fig)
+
+    rep = sub.add_parser("report", help="redraw figures from existing datasets and write REPORT.md")
+    add_run_options(rep)
+
+    sub.add_parser("bench", help="print speed benchmarks (ratios measured in one run)")
+    return parser
+
+
+def _context(args, force: bool, executor=None) -> RunContext:
+    return RunContext(
+        tier=args.tier,
+        force=force,
+        data_dir=args.data_dir,
+        fig_dir=args.fig_dir,
+        tables=load_tables(args.tables),
+        executor=executor,
+        progress=sys.stderr.isatty(),
+    )
+
+
+def _cmd_check_tables(args) -> int:
+    from .consistency import report_markdown
+
+    tables = load_tables(args.file)
+    print(report_markdown(tables))
+    print(f"{tables.path}: valid")
+    return 0
+
+
+def _cmd_figures(args, *, produce: bool) -> int:
+    from .executor import make_executor
+
+    executor = make_executor(args.workers, args.scheduler) if produce else None
+    try:
+        ctx = _context(args, force=getattr(args, "force", False), executor=executor)
+        which = list(STEPS) if getattr(args, "which", "all") == "all" else [args.which]
+        sections, missing = [tables_section(ctx)], []
+        for key in which:
+            step = STEPS[key]
+            try:
+                if produce:
+                    for path in step.run_produce(ctx):
+                        ctx.log(f"dataset {path}")
+                sections.append(step.run_plot(ctx))
+            except StepMissing as exc:
+                missing.append(str(exc))
+                ctx.log(str(exc))
+            except DatasetError as exc:
+                missing.append(f"figure {key}: {exc}")
+                ctx.log(f"figure {key}: {exc}")
+        if len(which) > 1 or not produce:
+            ctx.log(f"wrote {write_report(ctx, sections, missing)}")
+    finally:
+        if executor is not None:
+            executor.shutdown()
+    return EXIT_MISSING if missing else 0
+
+
+def _cmd_bench(args) -> int:
+    benches = (
+        ("RFT (rft_model)", "rft_model.benchmark"),
+        ("DEM (YADE)", "replication.dem.benchmark"),
+    )
+    status = 0
+    for title, module_name in benches:
+        print(f"== {title} ==", flush=True)
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError:
+            print(f"{module_name}: not implemented yet")
+            status = EXIT_MISSING
+            continue
+        for line in module.run():
+            print(line, flush=True)
+    return status
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "check-tables":
+            return _cmd_check_tables(args)
+        if args.command == "figure":
+            return _cmd_figures(args, produce=True)
+        if args.command == "report":
+            return _cmd_figures(args, produce=False)
+        if args.command == "bench":
+            return _cmd_bench(args)
+    except (TablesError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    raise AssertionError(f"unhandled command {args.command!r}")  # argparse guarantees one
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

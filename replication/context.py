@@ -1,0 +1,62 @@
+"""What every pipeline step receives (:class:`RunContext`) and returns to the report (:class:`Section`)."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .tables import PaperTables
+
+TIERS = ("smoke", "quick", "paper")
+
+
+def _print_log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """Settings shared by the steps that produce datasets and draw figures.
+
+    Attributes
+    ----------
+    tier : str
+        Numerical tier, one of "smoke", "quick", "paper".
+    force : bool
+        Recompute even when a dataset with the same spec hash exists.
+    data_dir, fig_dir : pathlib.Path
+        Where datasets and figures go.
+    tables : PaperTables
+        The validated paper tables.
+    executor : concurrent.futures.Executor or None
+        Where independent runs go; ``None`` runs them in this process.
+    log : callable
+        Receives one-line messages ("reused ...", "computed ...").
+    progress : bool
+        Show progress bars (off when not attached to a terminal).
+    """
+
+    tier: str
+    force: bool
+    data_dir: Path
+    fig_dir: Path
+    tables: PaperTables
+    executor: Executor | None = None
+    log: Callable[[str], None] = field(default=_print_log)
+    progress: bool = False
+
+    def __post_init__(self):
+        if self.tier not in TIERS:
+            raise ValueError(f"tier: must be one of {list(TIERS)}, got {self.tier!r}")
+
+
+@dataclass(frozen=True)
+class Section:
+    """One section of ``figures/REPORT.md``: a title, its markdown body and the figures it shows."""
+
+    title: str
+    markdown: str
+    figures: tuple[Path, ...] = ()

@@ -1,0 +1,216 @@
+"""The one writer and reader of this package's netCDF datasets.
+
+Every dataset carries CF-style global attributes and its provenance (DESIGN.md, Datasets):
+``Conventions``, ``title``, ``source`` (engine and version), ``history``, ``references`` (the
+paper's DOI), ``spec_json`` (the whole run spec, canonical JSON), ``spec_hash`` (its sha256),
+``git_commit`` and ``wall_time_s``. Every variable and coordinate must have a ``units``
+attribute ("1" for dimensionless). Writes are atomic: a temporary file in the same folder, then
+``os.replace``, so a reader never sees a half-written result where a finished one would be.
+
+A finished dataset is reused when its ``spec_hash`` matches the spec of the run that would
+produce it (:func:`is_current`); a truncated or corrupt file is reported as not current.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import math
+import os
+import subprocess
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+PAPER_DOI = "doi:10.1103/PhysRevE.95.052901"
+REFERENCES = (
+    "Slonaker, Motley, Zhang, Townsend, Senatore, Iagnemma, Kamrin, General scaling relations "
+    f"for locomotion in granular media, Phys. Rev. E 95, 052901 (2017), {PAPER_DOI}"
+)
+CONVENTIONS = "CF-1.10"
+REQUIRED_ATTRS = (
+    "Conventions", "title", "source", "history", "references", "spec_json", "spec_hash",
+    "git_commit", "wall_time_s",
+)
+_REPO = Path(__file__).resolve().parent.parent
+
+
+class DatasetError(RuntimeError):
+    """A dataset that is missing, unreadable, truncated or lacks the required attributes."""
+
+
+def _jsonable(value):
+    """Turn numpy scalars/arrays, tuples, paths and dataclass-free containers into JSON types."""
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"spec value {value!r} is not finite; specs must be finite numbers")
+    return value
+
+
+def canonical_json(spec: Mapping) -> str:
+    """The canonical JSON text of a spec: sorted keys, no whitespace, finite numbers only."""
+    return json.dumps(_jsonable(spec), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def spec_hash(spec: Mapping) -> str:
+    """sha256 (hex) of the spec's canonical JSON: the run's identity and cache key."""
+    return hashlib.sha256(canonical_json(spec).encode("utf-8")).hexdigest()
+
+
+def git_commit() -> str:
+    """The repository's HEAD commit, with ``-dirty`` if the work tree differs; "unknown" outside git."""
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=_REPO, capture_output=True, text=True, timeout=10,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=_REPO,
+            capture_output=True, text=True, timeout=10, check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return f"{head}-dirty" if dirty else head
+
+
+def provenance_attrs(*, title: str, source: str, spec: Mapping, wall_time_s: float) -> dict:
+    """The global attributes DESIGN.md requires, as netCDF-storable strings and numbers."""
+    if not title or not source:
+        raise ValueError("title and source must be non-empty strings")
+    if not (isinstance(wall_time_s, int | float) and math.isfinite(wall_time_s) and wall_time_s >= 0):
+        raise ValueError(f"wall_time_s: must be a finite number >= 0 s, got {wall_time_s!r}")
+    now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return {
+        "Conventions": CONVENTIONS,
+        "title": title,
+        "source": source,
+        "history": f"{now} created by the replication package (python -m replication)",
+        "references": REFERENCES,
+        "spec_json": canonical_json(spec),
+        "spec_hash": spec_hash(spec),
+        "git_commit": git_commit(),
+        "wall_time_s": float(wall_time_s),
+    }
+
+
+def _check_units(ds: xr.Dataset) -> None:
+    missing = [name for name in list(ds.data_vars) + list(ds.coords) if "units" not in ds[name].attrs]
+    if missing:
+        raise ValueError(
+            f"variables without a 'units' attribute: {missing}; set units "
+            "(use '1' for dimensionless quantities)"
+        )
+
+
+def _storable_attrs(attrs: Mapping) -> dict:
+    """netCDF attributes cannot be bool or dict: store those as strings (DESIGN.md)."""
+    out = {}
+    for key, value in attrs.items():
+        if isinstance(value, bool | np.bool_):
+            out[key] = str(bool(value)).lower()
+        elif isinstance(value, Mapping):
+            out[key] = canonical_json(value)
+        elif value is None:
+            out[key] = "none"
+        else:
+            out[key] = value
+    return out
+
+
+def write_dataset(
+    ds: xr.Dataset,
+    path: Path | str,
+    *,
+    title: str,
+    source: str,
+    spec: Mapping,
+    wall_time_s: float,
+) -> Path:
+    """Add provenance to ``ds`` and write it atomically to ``path`` (netCDF4).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The data; every variable and coordinate must carry ``units``.
+    path : path-like
+        Destination ``.nc`` file; its folder is created if needed.
+    title : str
+        What the dataset is.
+    source : str
+        The engine and its version (e.g. ``"rft_model 0.1.0"``, ``"YADE 2023.02a"``).
+    spec : mapping
+        The full run spec; stored as ``spec_json`` and hashed into ``spec_hash``.
+    wall_time_s : float
+        Wall time that produced the data [s].
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    path = Path(path)
+    _check_units(ds)
+    out = ds.copy()
+    out.attrs = _storable_attrs({**ds.attrs, **provenance_attrs(
+        title=title, source=source, spec=spec, wall_time_s=wall_time_s)})
+    for name in list(out.data_vars) + list(out.coords):
+        out[name].attrs = _storable_attrs(out[name].attrs)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        out.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def read_dataset(path: Path | str) -> xr.Dataset:
+    """Read a dataset fully into memory and close the file.
+
+    Raises
+    ------
+    DatasetError
+        If the file is missing, unreadable (truncated, corrupt) or lacks a required attribute.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise DatasetError(f"{path}: no such dataset; run the pipeline that produces it")
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            loaded = ds.load()
+    except Exception as exc:  # netCDF4 raises OSError, RuntimeError or ValueError by cause
+        raise DatasetError(f"{path}: unreadable ({type(exc).__name__}: {exc}); delete it and rerun") from None
+    missing = [a for a in REQUIRED_ATTRS if a not in loaded.attrs]
+    if missing:
+        raise DatasetError(f"{path}: missing provenance attributes {missing}; rerun to regenerate it")
+    return loaded
+
+
+def is_current(path: Path | str, spec: Mapping) -> bool:
+    """True when ``path`` is a readable dataset produced from exactly this spec."""
+    try:
+        ds = read_dataset(path)
+    except DatasetError:
+        return False
+    return ds.attrs.get("spec_hash") == spec_hash(spec)
+
+
+def spec_of(ds: xr.Dataset) -> dict:
+    """The run spec a dataset was produced from."""
+    return json.loads(ds.attrs["spec_json"])

@@ -1,0 +1,102 @@
+"""The figures of the paper, each as a step that produces datasets and a step that draws them.
+
+A step's ``produce`` runs engines (or reuses their finished datasets by spec hash) and returns
+dataset paths; its ``plot`` reads datasets only and returns a report :class:`~.context.Section`.
+Both are named as ``"module:function"`` and imported when used, so a figure whose code is not
+there yet is reported plainly instead of breaking the others.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .consistency import report_markdown
+from .context import RunContext, Section
+
+
+class StepMissing(RuntimeError):
+    """A figure whose producing or plotting code is not in this checkout."""
+
+
+@dataclass(frozen=True)
+class Step:
+    """One paper figure: what produces its datasets and what draws it."""
+
+    figure: str
+    title: str
+    produce: str
+    plot: str
+    produce_kwargs: dict = field(default_factory=dict)
+    issue: int = 0
+
+    def _resolve(self, target: str) -> Callable:
+        module_name, func_name = target.split(":")
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name and (module_name == exc.name or module_name.startswith(exc.name + ".")):
+                raise StepMissing(
+                    f"figure {self.figure}: {module_name} is not implemented yet (issue #{self.issue})"
+                ) from None
+            raise
+        return getattr(module, func_name)
+
+    def run_produce(self, ctx: RunContext) -> list[Path]:
+        """Produce (or reuse) the datasets this figure reads."""
+        return list(self._resolve(self.produce)(ctx, **self.produce_kwargs))
+
+    def run_plot(self, ctx: RunContext) -> Section:
+        """Draw the figure from its datasets and return its report section."""
+        return self._resolve(self.plot)(ctx)
+
+
+STEPS: dict[str, Step] = {
+    "4": Step("4", "Fig. 4: Table I pairs, big against small (RFT)",
+              "replication.runs.table1_rft:produce", "replication.figures.fig4:plot", issue=3),
+    "5": Step("5", "Fig. 5: Pair C power over one cycle (RFT)",
+              "replication.runs.pairc_cycles:produce", "replication.figures.fig5:plot", issue=3),
+    "6": Step("6", "Fig. 6: walking (DEM)", "replication.runs.dem_pairs:produce",
+              "replication.figures.fig6:plot", {"mode": "walking"}, issue=4),
+    "7": Step("7", "Fig. 7: trudging (DEM)", "replication.runs.dem_pairs:produce",
+              "replication.figures.fig7:plot", {"mode": "trudging"}, issue=4),
+    "8": Step("8", "Fig. 8: skipping (DEM)", "replication.runs.dem_pairs:produce",
+              "replication.figures.fig8:plot", {"mode": "skipping"}, issue=4),
+}
+
+
+def tables_section(ctx: RunContext) -> Section:
+    """The report section on how exactly the paper's numbers satisfy the scaling."""
+    body = ("How exactly the paper's rounded numbers satisfy the scaling it claims "
+            "(reproduce: `python -m replication check-tables`).\n\n" + report_markdown(ctx.tables))
+    return Section("Consistency of the paper's tables", body)
+
+
+def write_report(ctx: RunContext, sections: list[Section], missing: list[str]) -> Path:
+    """Write ``figures/REPORT.md`` from the sections (atomically)."""
+    lines = [
+        "# Replication report: Slonaker et al., Phys. Rev. E 95, 052901 (2017)",
+        "",
+        f"Tier: `{ctx.tier}`. Regenerate everything with `nox -s figures` "
+        f"(or `python -m replication figure all --tier {ctx.tier}`).",
+        "",
+    ]
+    if missing:
+        lines += ["**Not produced in this run:**", ""] + [f"- {m}" for m in missing] + [""]
+    for section in sections:
+        lines += [f"## {section.title}", "", section.markdown.rstrip(), ""]
+        for fig in section.figures:
+            rel = Path(fig).resolve()
+            try:
+                rel = rel.relative_to(ctx.fig_dir.resolve())
+            except ValueError:
+                pass
+            lines += [f"![{section.title}]({rel})", ""]
+    path = ctx.fig_dir / "REPORT.md"
+    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".md.tmp")
+    tmp.write_text("\n".join(lines), encoding="utf-8")
+    tmp.replace(path)
+    return path

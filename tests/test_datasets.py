@@ -1,0 +1,101 @@
+"""replication.datasets: provenance, units, atomic writes, cache identity, corrupt files."""
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from replication.datasets import (
+    REQUIRED_ATTRS,
+    DatasetError,
+    canonical_json,
+    is_current,
+    read_dataset,
+    spec_hash,
+    spec_of,
+    write_dataset,
+)
+
+SPEC = {"engine": "test", "L": 0.0168, "seeds": (1, 2), "nested": {"b": 2, "a": 1}}
+
+
+def _small_dataset():
+    t = np.linspace(0.0, 1.0, 11)
+    return xr.Dataset(
+        {"P": ("time", np.sin(t), {"units": "W", "long_name": "motor power"}),
+         "P_tilde": ("time", np.cos(t), {"units": "1"})},
+        coords={"time": ("time", t, {"units": "s"})},
+        attrs={"converged": True, "settings": {"dt": 1e-3}},
+    )
+
+
+def test_round_trip_carries_provenance(tmp_path):
+    path = write_dataset(_small_dataset(), tmp_path / "sub" / "run.nc", title="a test",
+                         source="test engine 1.0", spec=SPEC, wall_time_s=1.5)
+    ds = read_dataset(path)
+    for attr in REQUIRED_ATTRS:
+        assert attr in ds.attrs
+    assert ds.attrs["references"].endswith("doi:10.1103/PhysRevE.95.052901")
+    assert json.loads(ds.attrs["spec_json"]) == json.loads(canonical_json(SPEC))
+    assert spec_of(ds)["nested"] == {"a": 1, "b": 2}
+    assert ds.attrs["wall_time_s"] == 1.5
+    assert ds.attrs["converged"] == "true"       # bool stored as a string
+    assert json.loads(ds.attrs["settings"]) == {"dt": 0.001}
+    np.testing.assert_array_equal(ds["P"].values, np.sin(np.linspace(0.0, 1.0, 11)))
+    assert ds["time"].attrs["units"] == "s"
+    assert [p.name for p in path.parent.iterdir()] == ["run.nc"]   # no temporary left
+
+
+def test_spec_hash_is_canonical_and_sensitive():
+    reordered = {"nested": {"a": 1, "b": 2}, "seeds": [1, 2], "L": 0.0168, "engine": "test"}
+    assert spec_hash(reordered) == spec_hash(SPEC)
+    assert spec_hash({**SPEC, "L": 0.0224}) != spec_hash(SPEC)
+    assert len(spec_hash(SPEC)) == 64
+    with pytest.raises(ValueError, match="not finite"):
+        spec_hash({"dt": float("nan")})
+
+
+def test_is_current_reuse_changed_spec_and_truncation(tmp_path):
+    path = write_dataset(_small_dataset(), tmp_path / "run.nc", title="t", source="s",
+                         spec=SPEC, wall_time_s=0.0)
+    assert is_current(path, SPEC)
+    assert not is_current(path, {**SPEC, "L": 0.0224})
+    assert not is_current(tmp_path / "absent.nc", SPEC)
+    size = path.stat().st_size
+    with open(path, "r+b") as fh:
+        fh.truncate(size // 2)
+    assert not is_current(path, SPEC)
+    with pytest.raises(DatasetError, match="unreadable"):
+        read_dataset(path)
+
+
+def test_missing_units_refused_and_nothing_written(tmp_path):
+    ds = _small_dataset()
+    ds["P"].attrs.pop("units")
+    with pytest.raises(ValueError, match=r"without a 'units' attribute: \['P'\]"):
+        write_dataset(ds, tmp_path / "run.nc", title="t", source="s", spec=SPEC, wall_time_s=0.0)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failed_write_keeps_previous_result(tmp_path, monkeypatch):
+    path = write_dataset(_small_dataset(), tmp_path / "run.nc", title="t", source="s",
+                         spec=SPEC, wall_time_s=0.0)
+    before = path.read_bytes()
+
+    def boom(self, *args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", boom)
+    with pytest.raises(OSError, match="disk full"):
+        write_dataset(_small_dataset(), path, title="t", source="s",
+                      spec={**SPEC, "L": 1.0}, wall_time_s=0.0)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["run.nc"]
+
+
+def test_dataset_without_provenance_is_rejected(tmp_path):
+    path = tmp_path / "plain.nc"
+    _small_dataset().drop_attrs().to_netcdf(path)
+    with pytest.raises(DatasetError, match="missing provenance"):
+        read_dataset(path)
