@@ -9,6 +9,10 @@ figure N|all [--tier T] [--force]
     ``figures/REPORT.md``.
 report [--tier T]
     Redraw every figure whose datasets exist and rewrite ``figures/REPORT.md`` (runs no engine).
+plan --g G --L L --M M --D D --omega W [--F-d F] --lab-g G_LAB --fix NAME=VALUE ... [--out FILE]
+    Plan the scaled lab twin of a target locomotor (q, r, s and every lab input, SI units).
+predict (--plan FILE | the plan options) [--P P_LAB] [--V V_LAB]
+    Turn the lab's measured <P> [W] and <V> [m/s] into the target's.
 bench
     Print the package's speed benchmarks, each ratio measured side by side in one run.
 
@@ -20,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import sys
 from pathlib import Path
 
@@ -62,6 +67,27 @@ def _parser() -> argparse.ArgumentParser:
 
     rep = sub.add_parser("report", help="redraw figures from existing datasets and write REPORT.md")
     add_run_options(rep)
+
+    def add_plan_options(p, required):
+        target = p.add_argument_group("target locomotor (SI units)")
+        for flag, unit in (("--g", "m/s^2"), ("--L", "m"), ("--M", "kg"), ("--D", "m"),
+                           ("--omega", "rad/s")):
+            target.add_argument(flag, type=float, required=required, help=f"target {flag[2:]} [{unit}]")
+        target.add_argument("--F-d", dest="F_d", type=float, default=0.0,
+                            help="target backward drawbar force [N] (default 0)")
+        p.add_argument("--lab-g", type=float, required=required, help="lab gravity [m/s^2]")
+        p.add_argument("--fix", action="append", default=[], metavar="NAME=VALUE",
+                       help="a lab quantity to hold: L, M, D, omega, F_d (SI) or r, s; give two")
+
+    plan = sub.add_parser("plan", help="plan the scaled lab twin of a target locomotor")
+    add_plan_options(plan, required=True)
+    plan.add_argument("--out", type=Path, default=None, help="also write the plan as JSON")
+
+    pred = sub.add_parser("predict", help="predict the target's <P>, <V> from lab measurements")
+    pred.add_argument("--plan", type=Path, default=None, help="a plan JSON written by `plan --out`")
+    add_plan_options(pred, required=False)
+    pred.add_argument("--P", dest="P_lab", type=float, default=None, help="lab <P> [W]")
+    pred.add_argument("--V", dest="V_lab", type=float, default=None, help="lab <V> [m/s]")
 
     sub.add_parser("bench", help="print speed benchmarks (ratios measured in one run)")
     return parser
@@ -117,6 +143,59 @@ def _cmd_figures(args, *, produce: bool) -> int:
     return EXIT_MISSING if missing else 0
 
 
+def _plan(args):
+    from .planner import PlanError, plan_from_json, plan_lab_test
+    from .scaling import Locomotor
+
+    if getattr(args, "plan", None) is not None:
+        try:
+            return plan_from_json(args.plan.read_text(encoding="utf-8"))
+        except (OSError, KeyError, TypeError, json.JSONDecodeError) as exc:
+            raise PlanError(f"--plan {args.plan}: not a plan written by `plan --out` ({exc})") from None
+    missing = [f"--{n}" for n in ("g", "L", "M", "D", "omega") if getattr(args, n) is None]
+    if args.lab_g is None:
+        missing.append("--lab-g")
+    if missing:
+        raise PlanError(f"missing {', '.join(missing)}: give the target and lab gravity, or --plan FILE")
+    fixed = {}
+    for item in args.fix:
+        name, sep, value = item.partition("=")
+        try:
+            fixed[name.strip()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep:
+            raise PlanError(f"--fix {item!r}: write NAME=VALUE, e.g. --fix L=0.1 (SI units)")
+    target = Locomotor(g=args.g, L=args.L, M=args.M, D=args.D, omega=args.omega, F_d=args.F_d)
+    return plan_lab_test(target, args.lab_g, fixed)
+
+
+def _cmd_plan(args) -> int:
+    plan = _plan(args)
+    print(plan.describe())
+    if args.out is not None:
+        tmp = args.out.with_name(args.out.name + ".tmp")
+        tmp.write_text(plan.to_json(), encoding="utf-8")
+        tmp.replace(args.out)
+        print(f"wrote {args.out}")
+    return 0
+
+
+def _cmd_predict(args) -> int:
+    from .planner import PlanError
+
+    if args.P_lab is None and args.V_lab is None:
+        raise PlanError("give the lab's measured --P [W] and/or --V [m/s]")
+    plan = _plan(args)
+    predicted = plan.predict(args.P_lab, args.V_lab)
+    for name, unit, factor, lab in (("P", "W", plan.power_factor, args.P_lab),
+                                    ("V", "m/s", plan.velocity_factor, args.V_lab)):
+        if name in predicted:
+            print(f"target <{name}> = {predicted[name]:.6g} {unit}   "
+                  f"(= {factor:.6g} x lab {lab:.6g} {unit})")
+    return 0
+
+
 def _cmd_bench(args) -> int:
     benches = (
         ("RFT (rft_model)", "rft_model.benchmark"),
@@ -146,9 +225,13 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_figures(args, produce=True)
         if args.command == "report":
             return _cmd_figures(args, produce=False)
+        if args.command == "plan":
+            return _cmd_plan(args)
+        if args.command == "predict":
+            return _cmd_predict(args)
         if args.command == "bench":
             return _cmd_bench(args)
-    except (TablesError, ValueError) as exc:
+    except (TablesError, ValueError, TypeError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     raise AssertionError(f"unhandled command {args.command!r}")  # argparse guarantees one
