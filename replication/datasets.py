@@ -20,6 +20,7 @@ import math
 import os
 import subprocess
 import tempfile
+import time
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -209,6 +210,54 @@ def is_current(path: Path | str, spec: Mapping) -> bool:
     except DatasetError:
         return False
     return ds.attrs.get("spec_hash") == spec_hash(spec)
+
+
+def code_fingerprint(*roots: Path | str) -> str:
+    """sha256 (first 16 hex digits) of the Python sources under ``roots``.
+
+    Put it in a run's spec so that a change to the code that produces a dataset changes the
+    dataset's identity, and an old result is never reused for new code (a cache by content).
+    """
+    digest = hashlib.sha256()
+    for root in roots:
+        root = Path(root)
+        if not root.is_absolute():
+            root = _REPO / root
+        files = sorted(root.rglob("*.py")) if root.is_dir() else [root]
+        for file in files:
+            digest.update((file.relative_to(root).as_posix() if root.is_dir() else file.name).encode())
+            digest.update(b"\0")
+            digest.update(file.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def ensure_dataset(path: Path | str, spec: Mapping, compute, *, force: bool = False,
+                   log=print) -> Path:
+    """Reuse ``path`` if it was produced from ``spec``; otherwise compute and write it.
+
+    Parameters
+    ----------
+    path : path-like
+        The dataset file.
+    spec : mapping
+        The run spec (including a :func:`code_fingerprint` of the producing code).
+    compute : callable
+        ``compute() -> (dataset, title, source)``; timed, then written with provenance.
+    force : bool
+        Recompute even when the file is current.
+    log : callable
+        Receives "reused PATH" or "computed PATH (N s)".
+    """
+    path = Path(path)
+    if not force and is_current(path, spec):
+        log(f"reused {path}")
+        return path
+    start = time.perf_counter()
+    ds, title, source = compute()
+    wall = time.perf_counter() - start
+    write_dataset(ds, path, title=title, source=source, spec=spec, wall_time_s=wall)
+    log(f"computed {path} ({wall:.1f} s)")
+    return path
 
 
 def spec_of(ds: xr.Dataset) -> dict:

@@ -10,6 +10,7 @@ from replication.datasets import (
     REQUIRED_ATTRS,
     DatasetError,
     canonical_json,
+    ensure_dataset,
     is_current,
     read_dataset,
     spec_hash,
@@ -99,3 +100,39 @@ def test_dataset_without_provenance_is_rejected(tmp_path):
     _small_dataset().drop_attrs().to_netcdf(path)
     with pytest.raises(DatasetError, match="missing provenance"):
         read_dataset(path)
+
+
+def test_ensure_dataset_reuses_forces_and_recomputes_on_change(tmp_path):
+    calls, messages = [], []
+
+    def compute():
+        calls.append(1)
+        return _small_dataset(), "t", "s"
+
+    path = tmp_path / "run.nc"
+    ensure_dataset(path, SPEC, compute, log=messages.append)
+    ensure_dataset(path, SPEC, compute, log=messages.append)
+    ensure_dataset(path, SPEC, compute, force=True, log=messages.append)
+    ensure_dataset(path, {**SPEC, "L": 1.0}, compute, log=messages.append)
+    assert len(calls) == 3
+    assert [m.split()[0] for m in messages] == ["computed", "reused", "computed", "computed"]
+    with open(path, "r+b") as fh:        # a truncated file is recomputed, never read
+        fh.truncate(64)
+    ensure_dataset(path, {**SPEC, "L": 1.0}, compute, log=messages.append)
+    assert len(calls) == 4 and messages[-1].startswith("computed")
+
+
+def test_code_fingerprint_tracks_source(tmp_path):
+    from replication.datasets import code_fingerprint
+
+    src = tmp_path / "engine"
+    src.mkdir()
+    (src / "law.py").write_text("K_N = 16411.0  # N/m\n")
+    before = code_fingerprint(src)
+    assert code_fingerprint(src) == before and len(before) == 16
+    (src / "law.py").write_text("K_N = 164.11  # N/m\n")
+    changed = code_fingerprint(src)
+    assert changed != before
+    (src / "notes.txt").write_text("not code")
+    assert code_fingerprint(src) == changed  # only Python sources count
+    assert code_fingerprint("replication") != code_fingerprint("rft_model")
