@@ -223,6 +223,8 @@ def code_fingerprint(*roots: Path | str) -> str:
         root = Path(root)
         if not root.is_absolute():
             root = _REPO / root
+        if not root.exists():
+            raise FileNotFoundError(f"{root}: no such source file or folder to fingerprint")
         files = sorted(root.rglob("*.py")) if root.is_dir() else [root]
         for file in files:
             digest.update((file.relative_to(root).as_posix() if root.is_dir() else file.name).encode())

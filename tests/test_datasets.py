@@ -135,4 +135,9 @@ def test_code_fingerprint_tracks_source(tmp_path):
     assert changed != before
     (src / "notes.txt").write_text("not code")
     assert code_fingerprint(src) == changed  # only Python sources count
-    assert code_fingerprint("replication") != code_fingerprint("rft_model")
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "law.py").write_text("K_N = 16411.0  # N/m\n")
+    assert code_fingerprint(other) == before      # same file content and name, same identity
+    with pytest.raises(FileNotFoundError, match="no such source"):
+        code_fingerprint(tmp_path / "absent")
