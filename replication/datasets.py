@@ -40,6 +40,15 @@ REQUIRED_ATTRS = (
 _REPO = Path(__file__).resolve().parent.parent
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_READABLE = 0o666 & ~_umask()  # what an ordinary open() would give a new file
+
+
 class DatasetError(RuntimeError):
     """A dataset that is missing, unreadable, truncated or lacks the required attributes."""
 
@@ -174,6 +183,7 @@ def write_dataset(
     os.close(fd)
     try:
         out.to_netcdf(tmp, engine="netcdf4")
+        os.chmod(tmp, _READABLE)  # mkstemp makes 0600; a shared data/ folder needs readers
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

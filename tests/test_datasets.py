@@ -1,6 +1,7 @@
 """replication.datasets: provenance, units, atomic writes, cache identity, corrupt files."""
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -46,6 +47,9 @@ def test_round_trip_carries_provenance(tmp_path):
     np.testing.assert_array_equal(ds["P"].values, np.sin(np.linspace(0.0, 1.0, 11)))
     assert ds["time"].attrs["units"] == "s"
     assert [p.name for p in path.parent.iterdir()] == ["run.nc"]   # no temporary left
+    umask = os.umask(0)
+    os.umask(umask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~umask            # as open() would make it
 
 
 def test_spec_hash_is_canonical_and_sensitive():
