@@ -196,21 +196,30 @@ def _cmd_predict(args) -> int:
     return 0
 
 
+def _rft_bench_kwargs() -> dict:
+    from .runs.table1_rft import table1_inputs
+
+    return {"runs": table1_inputs(load_tables())}  # the 72 runs of Table I themselves
+
+
 def _cmd_bench(args) -> int:
     benches = (
-        ("RFT (rft_model)", "rft_model.benchmark"),
-        ("DEM (YADE)", "replication.dem.benchmark"),
+        ("RFT: the 72 Table I runs, batched against the per-run loop", "rft_model.benchmark",
+         _rft_bench_kwargs),
+        ("DEM (YADE)", "replication.dem.benchmark", dict),
     )
     status = 0
-    for title, module_name in benches:
+    for title, module_name, kwargs in benches:
         print(f"== {title} ==", flush=True)
         try:
             module = importlib.import_module(module_name)
-        except ModuleNotFoundError:
+        except ModuleNotFoundError as exc:
+            if exc.name != module_name:
+                raise
             print(f"{module_name}: not implemented yet")
             status = EXIT_MISSING
             continue
-        for line in module.run():
+        for line in module.run(**kwargs()):
             print(line, flush=True)
     return status
 

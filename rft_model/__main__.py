@@ -1,0 +1,70 @@
+"""Command line: ``python -m rft_model simulate ... --out run.nc`` runs one wheel.
+
+Example (Pair C big wheel of Table I, SI units)::
+
+    python -m rft_model simulate --shape lug --L 0.1125 --D 0.14 --mass 29.3 --gravity 1.31 \\
+        --omega 0.2443 --xi 2.02e6 --periods 6 --out run.nc
+
+Prints the steady means; writes the time series as netCDF. Exit status 2 on bad input (one
+line naming the field and the fix).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from . import Wheel, simulate
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m rft_model", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("simulate", help="run one driven wheel and write its time series")
+    s.add_argument("--shape", choices=("cylinder", "lug", "bar"), required=True)
+    s.add_argument("--L", type=float, required=True, help="characteristic length [m]")
+    s.add_argument("--D", type=float, required=True, help="width [m]")
+    s.add_argument("--mass", type=float, required=True, help="hub mass [kg]")
+    s.add_argument("--gravity", type=float, required=True, help="gravity [m/s^2]")
+    s.add_argument("--omega", type=float, required=True, help="spin rate [rad/s]")
+    s.add_argument("--xi", type=float, default=2.02e6, help="RFT constant [N/m^3]")
+    s.add_argument("--periods", type=int, default=6, help="periods of the shape")
+    s.add_argument("--discard-periods", type=int, default=None)
+    s.add_argument("--drawbar", type=float, default=0.0, help="backward force F_d [N]")
+    s.add_argument("--steps-per-period", type=int, default=None)
+    s.add_argument("--bend", choices=("leading", "trailing"), default="leading",
+                   help="lug elbow bend direction")
+    s.add_argument("--out", required=True, help="netCDF file to write")
+    return p
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        extra = {"bend": args.bend} if args.shape == "lug" else {}
+        wheel = getattr(Wheel, args.shape)(L=args.L, D=args.D, **extra)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            ds = simulate(wheel, mass=args.mass, gravity=args.gravity, omega=args.omega,
+                          xi=args.xi, periods=args.periods, drawbar=args.drawbar,
+                          discard_periods=args.discard_periods,
+                          steps_per_period=args.steps_per_period)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
+    out = ds.copy()
+    out.attrs = {k: (str(v) if isinstance(v, bool) else v) for k, v in ds.attrs.items()}
+    out.to_netcdf(args.out)
+    a = ds.attrs
+    print(f"<P> = {a['P_mean']:.6g} W, <V> = {a['V_mean']:.6g} m/s, "
+          f"<P~> = {a['P_tilde_mean']:.6g}, <V~> = {a['V_tilde_mean']:.6g} "
+          f"(rho~ = {a['rho_tilde']:.4g}, g~ = {a['g_tilde']:.4g}); wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
