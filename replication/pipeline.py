@@ -64,6 +64,12 @@ STEPS: dict[str, Step] = {
               "replication.figures.fig7:plot", {"mode": "trudging"}, issue=4),
     "8": Step("8", "Fig. 8: skipping (DEM)", "replication.runs.dem_pairs:produce",
               "replication.figures.fig8:plot", {"mode": "skipping"}, issue=4),
+    "drawbar": Step("drawbar", "Drawbar-pull scaling, Eq. 9 (RFT)",
+                    "replication.runs.drawbar_rft:produce", "replication.figures.drawbar:plot",
+                    issue=8),
+    "gravity": Step("gravity", "Earth tests of low-gravity wheels (RFT)",
+                    "replication.runs.gravity_transfer:produce",
+                    "replication.figures.gravity_transfer:plot", issue=8),
 }
 
 
