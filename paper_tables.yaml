@@ -143,29 +143,32 @@ modelling:
     # Numerical tiers of the DEM runs. stiffness_factor scales k_n and k_t (damping rescaled so
     # every pair keeps the paper's restitution); dt_factor is dt / sqrt(m_min / k_n_used);
     # bed sizes are in units of the wheel's L, so a pair's big bed is r = 4/3 times larger.
+    # The bed is a moving window around the wheel (replication/dem/tiers.py: 1 L behind, >= 2 L
+    # ahead), so bed_length_L is the settled bed that feeds it, not the distance travelled.
+    # dt_factor 0.025: the collision check passes within 2 % (0.03 fails the r_max-bar pair).
     smoke:
       description: "CI: every run well under a minute; checks the pipeline, not the physics"
       stiffness_factor: 0.01
       dt_factor: 0.1
       bed_length_L: 3.0
-      bed_depth_L: 0.8
-      duration_t_tilde: 1.0
+      bed_depth_L: 0.3
+      duration_t_tilde: 0.5
       sample_interval_t_tilde: 0.05
       seeds: [1]
     quick:
-      description: "default of `nox -s figures`; all six runs in at most 90 min on 2 cores"
-      stiffness_factor: 0.01
-      dt_factor: 0.1
-      bed_length_L: 8.0
-      bed_depth_L: 1.5
-      duration_t_tilde: 20.0
+      description: "default of `nox -s figures`; all six runs in at most 90 min on 2 cores (3.3e9 particle-steps in all; measured 0.23-0.34e6 particle-steps/s per run with the machine shared by five processes, 1.2e6 alone)"
+      stiffness_factor: 0.002
+      dt_factor: 0.025
+      bed_length_L: 3.0
+      bed_depth_L: 0.7
+      duration_t_tilde: 16.0
       sample_interval_t_tilde: 0.05
       seeds: [1]
     paper:
-      description: "the paper's stiffness and damping exactly; cluster-scale, resumable"
+      description: "the paper's stiffness and damping exactly; cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0
-      dt_factor: 0.05
-      bed_length_L: 16.0
+      dt_factor: 0.025
+      bed_length_L: 6.0
       bed_depth_L: 2.0
       duration_t_tilde: 40.0
       sample_interval_t_tilde: 0.05

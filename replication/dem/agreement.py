@@ -1,0 +1,85 @@
+"""Agreement of a DEM pair: steady means, their ratios and a time-resolved discrepancy.
+
+Steady window (the same in t_tilde for both tests, which share g_tilde and so the bar's period):
+the bar is symmetric, so the motion repeats every half turn, T_half = pi / omega, i.e.
+pi sqrt(g_tilde) in t_tilde.  The window is the last k whole half turns of the shorter run,
+k = max(1, floor((t_end - t_transient) / T_half)), with t_transient = 5 for walking and
+trudging (the drop and the first contact; the paper sees no slow acceleration in these modes) and 15 for skipping (the paper: skipping accelerates
+from t_tilde = 0 to about 15).  Means over whole periods do not depend on the phase.
+
+When a mean is small against the curve's own spread (the walking bar's power changes sign
+within a half turn), the ratio of means is ill-conditioned; the difference of the means over the
+RMS of the small curve is reported beside it.
+
+Time-resolved discrepancy: the big test's curve is interpolated onto the small test's samples
+inside the window; reported are the RMS of the difference over the RMS of the small curve and
+the same for curves smoothed over one half turn (a running mean), which removes the impulsive
+contact noise that no two granular beds share.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TRANSIENT_T_TILDE = {"walking": 5.0, "trudging": 5.0, "skipping": 15.0}
+
+
+def steady_window(ds) -> tuple[float, float, int, float]:
+    """(start, end, k half turns, T_half) of the steady window, in t_tilde."""
+    g_t = float(ds["g_tilde"].sel(size="small"))
+    T_half = math.pi * math.sqrt(g_t)
+    t_end = float(min(np.nanmax(ds["t_tilde"].sel(size=s).values) for s in ("small", "big")))
+    t0 = TRANSIENT_T_TILDE.get(ds.attrs.get("mode", ""), 0.0)
+    k = max(1, int(math.floor((t_end - t0) / T_half)))
+    start = max(0.0, t_end - k * T_half)
+    return start, t_end, k, T_half
+
+
+def _series(ds, name, size):
+    t = ds["t_tilde"].sel(size=size).values
+    y = ds[name].sel(size=size).values
+    ok = np.isfinite(t) & np.isfinite(y)
+    return t[ok], y[ok]
+
+
+def _running_mean(t, y, width):
+    if len(t) < 2:
+        return y
+    n = min(len(y), max(1, int(round(width / np.median(np.diff(t))))))
+    kernel = np.ones(n) / n
+    return np.convolve(y, kernel, mode="same")
+
+
+def agreement(ds) -> dict:
+    """Steady means per size, big/small ratios and discrepancies for P_tilde and V_tilde."""
+    start, end, k, T_half = steady_window(ds)
+    out = {"window": (start, end), "half_turns": k, "T_half": T_half}
+    for name in ("P_tilde", "V_tilde"):
+        ts, ys = _series(ds, name, "small")
+        tb, yb = _series(ds, name, "big")
+        sel_s = (ts > start) & (ts <= end)
+        sel_b = (tb > start) & (tb <= end)
+        ms, mb = float(ys[sel_s].mean()), float(yb[sel_b].mean())
+        yb_on_s = np.interp(ts, tb, yb)
+        diff = (yb_on_s - ys)[sel_s]
+        rms_rel = float(np.sqrt(np.mean(diff**2)) / np.sqrt(np.mean(ys[sel_s] ** 2)))
+        sm_s = _running_mean(ts, ys, T_half)
+        sm_b = _running_mean(ts, yb_on_s, T_half)
+        inner = sel_s & (ts > start + 0.5 * T_half) & (ts < end - 0.5 * T_half)
+        if inner.sum() < 3:
+            inner = sel_s
+        sm_rel = float(np.sqrt(np.mean((sm_b - sm_s)[inner] ** 2))
+                       / np.sqrt(np.mean(sm_s[inner] ** 2)))
+        rms_s = float(np.sqrt(np.mean(ys[sel_s] ** 2)))
+        out[name] = {"small": ms, "big": mb, "ratio": mb / ms if ms != 0 else float("nan"),
+                     "mean_diff_over_rms": (mb - ms) / rms_s if rms_s > 0 else float("nan"),
+                     "rms_rel": rms_rel, "smoothed_rms_rel": sm_rel}
+    return out
+
+
+def slope_through_origin(small, big) -> float:
+    """Least-squares slope of big = a * small through the origin."""
+    s = np.asarray(small, float)
+    b = np.asarray(big, float)
+    return float((s * b).sum() / (s * s).sum())

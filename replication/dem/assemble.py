@@ -1,0 +1,146 @@
+"""Turn the raw arrays of a pair's two YADE runs into one dataset ``data/dem_<mode>_<tier>.nc``.
+
+Layout: dimensions ``size`` ("small", "big") and ``sample`` (the fixed-interval samples; the two
+runs have the same interval in t_tilde, so sample k is at nearly the same t_tilde in both; the
+shorter run is padded with NaN).  ``time`` [s] and ``t_tilde`` [-] are 2D coordinates
+(size, sample) because the two tests run on different clocks.  Dimensional series: hub ``x``,
+``z`` [m], ``angle`` [rad], ``V`` (instantaneous) and ``V_mean`` (mean over the interval ending at
+the sample) [m/s], ``T_y`` (interval mean) [N m], ``P`` = -omega T_y [W]; dimensionless:
+``P_tilde`` = P / (M g sqrt(L g)), ``V_tilde`` = V_mean / sqrt(L g), ``x_over_L``, ``z_over_L``.
+Inputs per size: ``g``, ``L``, ``M``, ``omega``, ``rho_tilde``, ``g_tilde``.  Snapshots for panel
+(a): grain and wheel positions (size, snapshot, grain | member), NaN-padded.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from replication.scaling import P_tilde, V_tilde, g_tilde, rho_tilde, t_tilde
+
+SIZES = ("small", "big")
+SERIES_UNITS = {"x": "m", "z": "m", "angle": "rad", "V": "m s-1", "V_mean": "m s-1",
+                "T_y": "N m", "P": "W"}
+
+
+def load_result(path: Path) -> dict:
+    """The arrays and metadata of one ``result.npz``."""
+    with np.load(path) as d:
+        out = {k[len("series_"):]: d[k] for k in d.files if k.startswith("series_")}
+        out["snaps"] = {k[len("snap_"):]: d[k] for k in d.files if k.startswith("snap_")}
+        out["meta"] = json.loads(str(d["meta_json"]))
+    return out
+
+
+def _pad(arrays, fill=np.nan):
+    n = max(len(a) for a in arrays)
+    out = np.full((len(arrays), n), fill, dtype=float)
+    for i, a in enumerate(arrays):
+        out[i, : len(a)] = a
+    return out
+
+
+def _snapshots(results, keys):
+    """Grain/wheel positions (size, snapshot, item) from the packed snapshot vectors."""
+    grains = {"x": [], "z": [], "r": []}
+    wheel = {"x": [], "z": []}
+    times = []
+    for res in results:
+        per = {k: [] for k in ("gx", "gz", "gr", "wx", "wz", "t")}
+        for key in keys:
+            v = res["snaps"].get(key)
+            if v is None:
+                for k in per:
+                    per[k].append(np.array([np.nan]))
+                continue
+            t, n, m = v[0], int(v[1]), int(v[2])
+            body = v[3:]
+            per["t"].append(np.array([t]))
+            per["gx"].append(body[:n])
+            per["gz"].append(body[n: 2 * n])
+            per["gr"].append(body[2 * n: 3 * n])
+            per["wx"].append(body[3 * n: 3 * n + m])
+            per["wz"].append(body[3 * n + m: 3 * n + 2 * m])
+        grains["x"].append(per["gx"])
+        grains["z"].append(per["gz"])
+        grains["r"].append(per["gr"])
+        wheel["x"].append(per["wx"])
+        wheel["z"].append(per["wz"])
+        times.append([a[0] for a in per["t"]])
+
+    def cube(lists):
+        n = max(len(a) for sub in lists for a in sub)
+        out = np.full((len(lists), len(keys), n), np.nan)
+        for i, sub in enumerate(lists):
+            for j, a in enumerate(sub):
+                out[i, j, : len(a)] = a
+        return out
+
+    return grains, wheel, np.array(times), cube
+
+
+def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.Dataset, float]:
+    """Dataset of one pair and the total wall time [s] of its runs.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{"small": WheelRunSpec, "big": WheelRunSpec}``.
+    result_paths : dict
+        ``{"small": Path, "big": Path}`` of the runs' ``result.npz``.
+    """
+    results = [load_result(Path(result_paths[s])) for s in SIZES]
+    specs = [runs[s] for s in SIZES]
+    coords = {"size": ("size", list(SIZES), {"units": "1", "long_name": "test of the pair"})}
+    time = _pad([r["t"] for r in results])
+    coords["time"] = (("size", "sample"), time, {"units": "s", "long_name": "time since release"})
+    g = np.array([s.bed.g for s in specs])
+    L = np.array([s.bed.L for s in specs])
+    M = np.array([s.M for s in specs])
+    om = np.array([s.omega for s in specs])
+    coords["t_tilde"] = (("size", "sample"), t_tilde(time, g[:, None], L[:, None]),
+                         {"units": "1", "long_name": "t sqrt(g/L)"})
+    data = {}
+    for k, u in SERIES_UNITS.items():
+        data[k] = (("size", "sample"), _pad([r[k] for r in results]), {"units": u})
+    data["x"][2]["long_name"] = "hub x"
+    data["z"][2]["long_name"] = "hub z (free surface at 0)"
+    data["T_y"][2]["long_name"] = "torque on the bar about +y, mean over the sample interval"
+    data["P"][2]["long_name"] = "motor power -omega T_y, mean over the sample interval"
+    data["V_mean"][2]["long_name"] = "hub x-velocity, mean over the sample interval"
+    P = data["P"][1]
+    Vm = data["V_mean"][1]
+    data["P_tilde"] = (("size", "sample"), P_tilde(P, M[:, None], g[:, None], L[:, None]),
+                       {"units": "1", "long_name": "P / (M g sqrt(L g))"})
+    data["V_tilde"] = (("size", "sample"), V_tilde(Vm, g[:, None], L[:, None]),
+                       {"units": "1", "long_name": "V_mean / sqrt(L g)"})
+    data["x_over_L"] = (("size", "sample"), data["x"][1] / L[:, None], {"units": "1"})
+    data["z_over_L"] = (("size", "sample"), data["z"][1] / L[:, None], {"units": "1"})
+    for name, v, u in (("g", g, "m s-2"), ("L", L, "m"), ("M", M, "kg"), ("omega", om, "rad s-1")):
+        data[name] = ("size", v, {"units": u})
+    D = specs[0].sphere_diameter
+    rho = specs[0].bed.contact.density
+    data["rho_tilde"] = ("size", rho_tilde(rho, D, L, M), {"units": "1", "long_name": "rho D L^2 / M"})
+    data["g_tilde"] = ("size", g_tilde(g, L, om), {"units": "1", "long_name": "g / (L omega^2)"})
+    meta = [r["meta"] for r in results]
+    data["removed_grains"] = ("size", np.array([m["removed_grains"] for m in meta]), {"units": "1"})
+    data["n_grains"] = ("size", np.array([m["n_grains_end"] for m in meta]), {"units": "1"})
+    data["run_wall_time"] = ("size", np.array([m["wall_time_s"] for m in meta]), {"units": "s"})
+    data["dt"] = ("size", np.array([m["dt"] for m in meta]), {"units": "s"})
+    keys = [f"{t:g}" for t in specs[0].snapshot_t_tilde]
+    grains, wheel, times, cube = _snapshots(results, keys)
+    coords["snapshot"] = ("snapshot", np.array(specs[0].snapshot_t_tilde),
+                          {"units": "1", "long_name": "requested t_tilde of the snapshot"})
+    data["snapshot_time"] = (("size", "snapshot"), times, {"units": "s"})
+    for k in ("x", "z", "r"):
+        data[f"snap_grain_{k}"] = (("size", "snapshot", "grain"), cube(grains[k]), {"units": "m"})
+    for k in ("x", "z"):
+        data[f"snap_wheel_{k}"] = (("size", "snapshot", "member"), cube(wheel[k]), {"units": "m"})
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update({"mode": mode, "tier": tier,
+                     "stop_reason_small": str(meta[0]["stop_reason"]),
+                     "stop_reason_big": str(meta[1]["stop_reason"]),
+                     "run_spec_hash_small": specs[0].hash, "run_spec_hash_big": specs[1].hash})
+    return ds, float(sum(m["wall_time_s"] for m in meta))

@@ -1,0 +1,77 @@
+"""Run every DEM pair of a tier (six runs, two at a time) and write their datasets.
+
+Usage::
+
+    python -m replication.dem.launch --tier quick            # all three modes
+    nohup setsid python -m replication.dem.launch --tier quick > data/cache/dem/quick.log 2>&1 &
+
+``--assemble-only`` writes the datasets of the modes whose runs have finished, without running
+anything.  Relaunching the same command reuses finished beds and runs and resumes interrupted runs from
+their checkpoints (every ``--checkpoint`` seconds of wall time).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from replication.datasets import is_current
+from replication.dem import runner, tiers
+from replication.runs.dem_pairs import dataset_path, write_pair
+from replication.tables import load_tables
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--tier", default="quick", choices=["smoke", "quick", "paper"])
+    ap.add_argument("--modes", nargs="+", default=list(tiers.MODES), choices=list(tiers.MODES))
+    ap.add_argument("--data-dir", type=Path, default=REPO / "data")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--checkpoint", type=float, default=300.0, help="wall seconds")
+    ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--seed", type=int, default=None,
+                    help="bed seed other than the tier's (a noise estimate); runs only, no dataset")
+    ap.add_argument("--assemble-only", action="store_true",
+                    help="run nothing; write the datasets of the modes whose two runs are done")
+    args = ap.parse_args(argv)
+    tables = load_tables()
+    specs = {m: tiers.run_specs(tables, m, args.tier, seed=args.seed) for m in args.modes}
+    order = [specs[m][s] for m in args.modes for s in tiers.SIZES]
+    for r in order:
+        est = tiers.cost_estimate(r)
+        print(f"{r.mode} {r.size}: {est['grains']:.0f} grains, {est['steps']} steps of "
+              f"{est['dt_s']:.3g} s, about {est['wall_s'] / 60:.0f} min at 1.2e6 particle-steps/s "
+              f"(the rate alone on a core; slower when the machine is shared)", flush=True)
+
+    def log(msg):
+        print(msg, flush=True)
+
+    if args.assemble_only:
+        for m in args.modes:
+            res = {s: runner.cache_dir(args.data_dir, "runs", specs[m][s].to_json()) / "result.npz"
+                   for s in tiers.SIZES}
+            if all(p.is_file() for p in res.values()):
+                write_pair(args.data_dir, m, args.tier, specs[m], res, log=log)
+            else:
+                log(f"{m}: not all runs finished ({', '.join(str(p) for p in res.values())})")
+        return 0
+
+    paths = runner.run_all(order, args.data_dir, workers=args.workers, log=log,
+                           progress=not args.no_progress, checkpoint_wall_s=args.checkpoint)
+    if args.seed is not None:
+        for r, p in zip(order, paths, strict=True):
+            log(f"{r.mode} {r.size} seed {args.seed}: {p}")
+        return 0
+    for i, m in enumerate(args.modes):
+        if is_current(dataset_path(args.data_dir, m, args.tier), tiers.pair_spec(specs[m])):
+            log(f"reused {dataset_path(args.data_dir, m, args.tier)}")
+            continue
+        write_pair(args.data_dir, m, args.tier, specs[m],
+                   {"small": paths[2 * i], "big": paths[2 * i + 1]}, log=log)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

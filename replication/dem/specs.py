@@ -1,0 +1,294 @@
+"""Frozen, engine-neutral DEM scene specs, their hashes and the time-step rule.
+
+A spec holds only what its run needs (physics and numerics, SI units); its identity is
+``replication.datasets.spec_hash`` of its canonical JSON, which also names its cache folder.
+Engine details that change results (the YADE size classes and damping-fix period) sit in a
+separate ``engine`` block of the run's JSON so another engine can ignore them.
+
+Time step rule
+--------------
+dt = dt_factor * sqrt(m_min / k_n_used), m_min the lightest grain (radius r_min, sphere mass).
+The leapfrog stability limit of the stiffest contact between the two lightest grains is
+dt_crit = 2 / omega_max, omega_max = sqrt(k_n_used / (m_min / 2)), i.e. sqrt(2) sqrt(m_min/k).
+A grain with several contacts is stiffer, so a step above ``STABILITY_SAFETY * dt_crit`` is
+refused.  Accuracy is a stricter matter: the restitution check (``yade_scripts/collision.py``,
+``python -m replication.dem.collision_check --tier quick``) passes within 2 % at dt_factor 0.025
+and f >= 0.002 (measured; 0.03 fails the r_max-bar pair by 2.5 %).  Two effects set the error:
+the dashpot acts over whole steps at the start and end of a contact (about gamma_n dt, phase
+dependent: up to 2.7 % for r_max-bar over contact-start phases at 0.025), and an error that grows
+with the overlap reached, i.e. with v / sqrt(f) (measured at f = 0.001: -0.7 % at an overlap of
+2.5 % of r, -3.6 % at 24 %), so very soft contacts fail for fast impacts whatever the step.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+from replication.datasets import spec_hash
+
+#: Fraction of the two-grain leapfrog stability limit a step may use [-].
+STABILITY_SAFETY = 0.1
+#: Largest dt_factor whose collision check passes within 2 % (measured; see module docstring).
+ACCURATE_DT_FACTOR = 0.025
+
+
+class SpecError(ValueError):
+    """A DEM spec field with a bad value; the message names the field, value and fix."""
+
+
+def _positive(name, value):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise SpecError(f"{name}: must be a finite number > 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """Grain material and contact law (LAMMPS gran/hooke/history), with the stiffness knob.
+
+    Attributes
+    ----------
+    density : float  [kg/m^3]
+    k_n, k_t : float  [N/m], the paper's stiffnesses (before ``stiffness_factor``)
+    gamma_n : float  [1/s], the paper's normal damping (before rescaling by sqrt(f))
+    gamma_t : float  [1/s], tangential damping (0: no tangential dashpot)
+    mu : float  [-]
+    r_min, r_max : float  [m], radii uniform in [r_min, r_max]
+    stiffness_factor : float  [-], f = k used / k paper (gamma_n used = sqrt(f) gamma_n)
+    dt_factor : float  [-], dt / sqrt(m_min / k_n_used)
+    """
+
+    density: float
+    k_n: float
+    k_t: float
+    gamma_n: float
+    gamma_t: float
+    mu: float
+    r_min: float
+    r_max: float
+    stiffness_factor: float
+    dt_factor: float
+
+    def __post_init__(self):
+        for name in ("density", "k_n", "k_t", "gamma_n", "r_min", "r_max", "stiffness_factor",
+                     "dt_factor"):
+            _positive(f"contact.{name}", getattr(self, name))
+        if self.gamma_t != 0.0:
+            raise SpecError(f"contact.gamma_t: only 0 (no tangential dashpot) is implemented, "
+                            f"got {self.gamma_t!r}")
+        if self.r_max < self.r_min:
+            raise SpecError(f"contact.r_max: must be >= r_min = {self.r_min}, got {self.r_max}")
+        limit = self.dt_limit
+        if self.dt > limit:
+            raise SpecError(
+                f"contact.dt_factor: {self.dt_factor} gives dt = {self.dt:.3e} s, beyond the "
+                f"stability limit {limit:.3e} s (dt_factor <= "
+                f"{limit / self.time_unit:.3f}; {ACCURATE_DT_FACTOR} for 2 % restitution)")
+
+    @property
+    def m_min(self) -> float:
+        """Lightest grain mass [kg] (a sphere of radius r_min, as LAMMPS gives 2D grains)."""
+        return self.density * 4.0 / 3.0 * math.pi * self.r_min**3
+
+    @property
+    def k_n_used(self) -> float:
+        """Normal stiffness used [N/m]."""
+        return self.k_n * self.stiffness_factor
+
+    @property
+    def time_unit(self) -> float:
+        """sqrt(m_min / k_n_used) [s]."""
+        return math.sqrt(self.m_min / self.k_n_used)
+
+    @property
+    def dt(self) -> float:
+        """The time step [s]."""
+        return self.dt_factor * self.time_unit
+
+    @property
+    def dt_limit(self) -> float:
+        """Largest accepted step [s]: STABILITY_SAFETY * sqrt(2 m_min / k_n_used)."""
+        return STABILITY_SAFETY * math.sqrt(2.0 * self.m_min / self.k_n_used)
+
+    def material_json(self) -> dict:
+        return {"density": self.density, "k_n": self.k_n, "k_t": self.k_t,
+                "gamma_n": self.gamma_n, "mu": self.mu, "r_min": self.r_min,
+                "r_max": self.r_max}
+
+
+@dataclass(frozen=True)
+class EngineOptions:
+    """YADE-only options that change results (hashed with the run).
+
+    Attributes
+    ----------
+    n_size_classes : int
+        Grain materials by radius class (placeholder damping close to exact before the fix).
+    fixer_period : int
+        Steps between exact-damping fixes of grain-grain contacts (wheel contacts: every step).
+    """
+
+    n_size_classes: int = 8
+    fixer_period: int = 5
+
+
+@dataclass(frozen=True)
+class BedSpec:
+    """A settled, effectively-2D bed (size in units of the wheel's L).
+
+    Attributes
+    ----------
+    contact : ContactSpec
+    g : float  [m/s^2]
+    L : float  [m], the wheel length that sets the bed's size
+    length_L, depth_L : float  [-]
+    seed : int
+    settle_speed_factor : float  [-], max grain speed at rest / sqrt(g 2 r_min)
+    engine : EngineOptions
+    """
+
+    contact: ContactSpec
+    g: float
+    L: float
+    length_L: float
+    depth_L: float
+    seed: int
+    settle_speed_factor: float = 0.01
+    engine: EngineOptions = field(default_factory=EngineOptions)
+
+    def __post_init__(self):
+        for name in ("g", "L", "length_L", "depth_L", "settle_speed_factor"):
+            _positive(f"bed.{name}", getattr(self, name))
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["kind"] = "dem_bed"
+        return d
+
+    @property
+    def hash(self) -> str:
+        return spec_hash(self.to_json())
+
+    def yade_input(self) -> dict:
+        """The JSON ``yade_scripts/build_bed.py`` reads."""
+        c = self.contact
+        return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
+                "dt": c.dt, "settle_dt": min(0.15 * c.time_unit, c.dt_limit * 1.0),
+                "g": self.g, "L": self.L, "length_L": self.length_L, "depth_L": self.depth_L,
+                "seed": self.seed, "settle_speed_factor": self.settle_speed_factor,
+                "n_size_classes": self.engine.n_size_classes}
+
+
+@dataclass(frozen=True)
+class BedWindow:
+    """A moving window of bed around the wheel (issue 5: leave out what the run does not need).
+
+    Attributes
+    ----------
+    behind_L : float  [-], grains more than this many L behind the hub are erased
+    ahead_L : float  [-], a fresh settled segment is added when the front wall is nearer
+    segment_L : float  [-], length of the added segment (the bed's first segment_L L)
+    """
+
+    behind_L: float = 1.0
+    ahead_L: float = 2.0
+    segment_L: float = 0.5
+
+    def __post_init__(self):
+        for name in ("behind_L", "ahead_L", "segment_L"):
+            _positive(f"window.{name}", getattr(self, name))
+
+
+@dataclass(frozen=True)
+class WheelRunSpec:
+    """One bar-wheel run on a bed.
+
+    Attributes
+    ----------
+    mode, size : str  ("walking" | "trudging" | "skipping", "small" | "big")
+    bed : BedSpec  (its g and L are the run's)
+    M : float  [kg];  omega : float  [rad/s]
+    sphere_diameter : float  [m], the bar's spheres; n = L / d of them
+    duration_t_tilde, sample_interval_t_tilde : float  [-]
+    snapshot_t_tilde : tuple of float  [-]
+    hub_height_L : float  [-], hub above the local surface at t = 0, in units of L
+    initial_angle : float  [rad], 0 = bar horizontal
+    start_x_L : float  [-], hub x at t = 0 from the bed's rear wall
+    exit_height_L : float  [-], grains above this many L are removed and counted
+    stop_before_wall_L : float  [-], the run stops when the hub gets this close to the front
+        wall (fixed bed only)
+    window : BedWindow or None  (None: the fixed bed)
+    """
+
+    mode: str
+    size: str
+    bed: BedSpec
+    M: float
+    omega: float
+    sphere_diameter: float
+    duration_t_tilde: float
+    sample_interval_t_tilde: float
+    snapshot_t_tilde: tuple
+    hub_height_L: float = 0.05
+    initial_angle: float = 0.0
+    start_x_L: float = 1.0
+    exit_height_L: float = 3.0
+    stop_before_wall_L: float = 0.75
+    window: BedWindow | None = None
+
+    def __post_init__(self):
+        for name in ("M", "omega", "sphere_diameter", "duration_t_tilde",
+                     "sample_interval_t_tilde", "hub_height_L", "start_x_L"):
+            _positive(f"run.{name}", getattr(self, name))
+        n = self.n_spheres
+        if abs(n * self.sphere_diameter - self.bed.L) > 1e-6 * self.bed.L:
+            raise SpecError(f"run.sphere_diameter: L = {self.bed.L} m is not a whole number of "
+                            f"{self.sphere_diameter} m spheres")
+        if self.window is not None and (self.start_x_L + self.window.ahead_L > self.bed.length_L
+                                        or self.window.segment_L > self.bed.length_L):
+            raise SpecError(f"run.window: ahead_L {self.window.ahead_L} + start_x_L "
+                            f"{self.start_x_L} exceeds the bed length {self.bed.length_L} L")
+        if self.hub_height_L * self.bed.L <= 0.5 * self.sphere_diameter:
+            raise SpecError(f"run.hub_height_L: {self.hub_height_L} L puts the bar into the bed; "
+                            f"use > {0.5 * self.sphere_diameter / self.bed.L:.4f}")
+
+    @property
+    def n_spheres(self) -> int:
+        return int(round(self.bed.L / self.sphere_diameter))
+
+    @property
+    def t_scale(self) -> float:
+        """sqrt(L / g) [s]: one unit of t_tilde."""
+        return math.sqrt(self.bed.L / self.bed.g)
+
+    @property
+    def n_steps(self) -> int:
+        return int(math.ceil(self.duration_t_tilde * self.t_scale / self.bed.contact.dt))
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["snapshot_t_tilde"] = list(self.snapshot_t_tilde)
+        d["kind"] = "dem_bar_wheel"
+        return d
+
+    @property
+    def hash(self) -> str:
+        return spec_hash(self.to_json())
+
+    def yade_input(self, bed_file: str, checkpoint_wall_s: float = 300.0) -> dict:
+        """The JSON ``yade_scripts/bar_wheel.py`` reads (``bed_file`` is not part of the hash)."""
+        b, c = self.bed, self.bed.contact
+        return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
+                "dt": c.dt, "n_size_classes": b.engine.n_size_classes,
+                "fixer_period": b.engine.fixer_period, "g": b.g, "L": b.L, "M": self.M,
+                "omega": self.omega, "n_spheres": self.n_spheres,
+                "sphere_radius": 0.5 * self.sphere_diameter, "hub_height_L": self.hub_height_L,
+                "initial_angle": self.initial_angle, "start_x_L": self.start_x_L,
+                "bed_length_L": b.length_L, "bed_depth_L": b.depth_L,
+                "exit_height_L": self.exit_height_L,
+                "stop_before_wall_L": self.stop_before_wall_L,
+                "duration_t_tilde": self.duration_t_tilde,
+                "sample_interval_t_tilde": self.sample_interval_t_tilde,
+                "snapshot_t_tilde": list(self.snapshot_t_tilde),
+                "checkpoint_wall_s": checkpoint_wall_s, "check_torque": False,
+                "conveyor": None if self.window is None else asdict(self.window),
+                "bed_file": bed_file}

@@ -1,0 +1,91 @@
+"""Build the specs of one DEM pair at one tier from the paper tables.
+
+The tier's numbers (stiffness factor, step factor, bed size, duration, sample interval, seeds)
+live in ``paper_tables.yaml`` under ``modelling.dem_tiers``; this module adds the run choices
+common to every tier, each with its reason:
+
+- ``HUB_HEIGHT_L = 0.05``: hub 0.05 L above the local surface at rest, bar horizontal (angle 0):
+  the bar's spheres (radius 0.4 mm) clear the grains in both sizes (0.84 / 1.12 mm), so both
+  tests start from the same state in units of L and drop a fraction of a grain.
+- ``START_X_L = 1.0``: one L of bed behind the hub (the rear tip clears the wall by L/2).
+- ``WINDOW``: the bed is a moving window around the wheel, 1 L behind and at least 1.5 L
+  ahead of the hub (the bar's tips reach L/2 either side), fed with fresh settled segments of 0.5 L;
+  the skipping wheel travels tens of L, so a fixed bed long enough for it would cost ten
+  times more.  The window's size is not yet justified by a sweep (issue 5).
+- snapshots at 1/4, 1/2, 3/4 and the end of the run, in t_tilde, for panel (a).
+
+Measured cost on this machine (one YADE thread per run, damping fix every 5 steps, see
+``python -m replication bench``): 1.2e6 to 1.6e6 particle-steps/s per run with two runs side by
+side on two otherwise idle cores, 0.2e6 to 0.45e6 when five to seven processes share them.
+The quick tier's six runs took 45 min of wall time (2026-12-13, machine shared for the first
+35 min): walking 19.6 / 22.7 min (small / big), trudging 12.9 / 11.8, skipping 5.6 / 7.1.
+"""
+from __future__ import annotations
+
+from .specs import BedSpec, BedWindow, ContactSpec, EngineOptions, WheelRunSpec
+
+HUB_HEIGHT_L = 0.05
+START_X_L = 1.0
+WINDOW = BedWindow(behind_L=1.0, ahead_L=1.5, segment_L=0.5)
+SIZES = ("small", "big")
+MODES = ("walking", "trudging", "skipping")
+
+
+def tier_of(tables, tier: str):
+    try:
+        return tables.modelling.dem_tiers[tier]
+    except KeyError:
+        raise ValueError(f"tier: {tier!r} is not one of {sorted(tables.modelling.dem_tiers)}; "
+                         "add it under modelling.dem_tiers in paper_tables.yaml") from None
+
+
+def contact_spec(tables, tier: str) -> ContactSpec:
+    m = tables.dem.material
+    t = tier_of(tables, tier)
+    return ContactSpec(density=m.density, k_n=m.k_n, k_t=m.k_t, gamma_n=m.gamma_n,
+                       gamma_t=tables.modelling.dem_gamma_t, mu=m.mu, r_min=m.r_min,
+                       r_max=m.r_max, stiffness_factor=t.stiffness_factor,
+                       dt_factor=t.dt_factor)
+
+
+def bed_spec(tables, tier: str, g: float, L: float, seed: int) -> BedSpec:
+    t = tier_of(tables, tier)
+    return BedSpec(contact=contact_spec(tables, tier), g=g, L=L, length_L=t.bed_length_L,
+                   depth_L=t.bed_depth_L, seed=seed, engine=EngineOptions())
+
+
+def run_specs(tables, mode: str, tier: str, seed: int | None = None) -> dict:
+    """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of one mode at one tier."""
+    if mode not in MODES:
+        raise ValueError(f"mode: {mode!r} is not one of {list(MODES)}")
+    t = tier_of(tables, tier)
+    seed = t.seeds[0] if seed is None else seed
+    pair = tables.dem.pairs[mode]
+    d = t.duration_t_tilde
+    out = {}
+    for size in SIZES:
+        inp = getattr(pair, size)
+        out[size] = WheelRunSpec(
+            mode=mode, size=size, bed=bed_spec(tables, tier, inp.g, inp.L, seed),
+            M=inp.M, omega=inp.omega, sphere_diameter=tables.dem.material.wheel_sphere_diameter,
+            duration_t_tilde=d, sample_interval_t_tilde=t.sample_interval_t_tilde,
+            snapshot_t_tilde=(0.25 * d, 0.5 * d, 0.75 * d, d),
+            hub_height_L=HUB_HEIGHT_L, start_x_L=START_X_L, window=WINDOW)
+    return out
+
+
+def pair_spec(runs: dict) -> dict:
+    """The spec of a mode's dataset: both runs' specs (their hashes identify the dataset)."""
+    return {"kind": "dem_pair", "runs": {s: r.to_json() for s, r in runs.items()}}
+
+
+def cost_estimate(run: WheelRunSpec, particle_steps_per_s: float = 1.2e6) -> dict:
+    """Expected grains, steps and wall time [s] of a run at a measured throughput."""
+    import math
+
+    c = run.bed.contact
+    mean_area = math.pi * (c.r_min**2 + c.r_min * c.r_max + c.r_max**2) / 3.0  # [m^2]
+    grains = 0.80 * run.bed.length_L * run.bed.depth_L * run.bed.L**2 / mean_area
+    steps = run.n_steps
+    return {"grains": grains, "steps": steps, "dt_s": c.dt,
+            "wall_s": grains * steps / particle_steps_per_s}

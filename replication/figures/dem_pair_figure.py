@@ -1,0 +1,141 @@
+"""Figs. 6-8: one DEM pair (small red, big blue) from ``data/dem_<mode>_<tier>.nc``.
+
+Panels: (a) both systems at a common t_tilde, grains and bar drawn in units of L about the
+hub, so their geometric similarity can be judged; (b) P_tilde and (c) V_tilde against t_tilde.
+Reads datasets only (made by :mod:`replication.runs.dem_pairs`); never runs an engine.
+"""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
+
+from replication.context import Section  # noqa: E402
+from replication.datasets import DatasetError, read_dataset  # noqa: E402
+from replication.dem.agreement import agreement  # noqa: E402
+
+COLOURS = {"small": "tab:red", "big": "tab:blue"}
+WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
+
+
+def _snapshot(ax, ds, size, j):
+    L = float(ds["L"].sel(size=size))
+    gx = ds["snap_grain_x"].sel(size=size).values[j]
+    gz = ds["snap_grain_z"].sel(size=size).values[j]
+    gr = ds["snap_grain_r"].sel(size=size).values[j]
+    wx = ds["snap_wheel_x"].sel(size=size).values[j]
+    wz = ds["snap_wheel_z"].sel(size=size).values[j]
+    ok = np.isfinite(gx)
+    hub = np.nanmean(wx)
+    x = (gx[ok] - hub) / L
+    z = gz[ok] / L
+    d = 2 * gr[ok] / L
+    ax.add_collection(EllipseCollection(d, d, 0.0, units="xy", offsets=np.c_[x, z],
+                                        offset_transform=ax.transData, facecolor="0.75",
+                                        edgecolor="0.45", linewidths=0.2))
+    okw = np.isfinite(wx)
+    dw = np.full(okw.sum(), float(ds.attrs.get("wheel_sphere_diameter", 0.8e-3)) / L)
+    ax.add_collection(EllipseCollection(dw, dw, 0.0, units="xy",
+                                        offset_transform=ax.transData,
+                                        offsets=np.c_[(wx[okw] - hub) / L, wz[okw] / L],
+                                        facecolor=COLOURS[size], edgecolor="k", linewidths=0.2))
+    ax.set_xlim(*WINDOW_L)
+    ax.set_ylim(-0.85, 0.75)
+    ax.set_aspect("equal")
+    t = float(ds["snapshot_time"].sel(size=size).values[j])
+    tt = t * np.sqrt(float(ds["g"].sel(size=size)) / L)
+    ax.set_title(f"{size}: L = {1e3 * L:.1f} mm, g = {float(ds['g'].sel(size=size)):.1f} "
+                 f"m/s$^2$, $\\tilde t$ = {tt:.2f}", fontsize=9)
+    ax.set_ylabel("z / L")
+
+
+def draw(ds, path, mode, fig_label):
+    fig = plt.figure(figsize=(11, 6.5), constrained_layout=True)
+    gs = fig.add_gridspec(2, 2)
+    snaps = ds["snapshot"].values
+    j = len(snaps) - 2 if len(snaps) > 1 else 0  # 3/4 of the run: mid-stride, not the last sample
+    for row, size in enumerate(("small", "big")):
+        ax = fig.add_subplot(gs[row, 0])
+        _snapshot(ax, ds, size, j)
+        if row == 1:
+            ax.set_xlabel("(x - x_hub) / L")
+    fig.text(0.01, 0.98, "(a)", fontsize=11, va="top")
+    agr = agreement(ds)
+    for row, (name, label, tag) in enumerate((("P_tilde", r"$\tilde P$", "(b)"),
+                                              ("V_tilde", r"$\tilde V$", "(c)"))):
+        ax = fig.add_subplot(gs[row, 1])
+        for size in ("small", "big"):
+            t = ds["t_tilde"].sel(size=size).values
+            ax.plot(t, ds[name].sel(size=size).values, color=COLOURS[size], lw=0.8,
+                    label=f"{size}")
+        ax.axvspan(*agr["window"], color="0.9", zorder=0, label="steady window")
+        ax.set_ylabel(label)
+        ax.set_xlabel(r"$\tilde t$")
+        ax.set_title(f"{tag} ratio big/small of means = {agr[name]['ratio']:.3f}", fontsize=9)
+        ax.legend(fontsize=8, loc="best")
+    fig.suptitle(f"Fig. {fig_label}: {mode}, DEM (YADE), tier {ds.attrs.get('tier', '?')}: "
+                 f"rho~ = {float(ds['rho_tilde'].sel(size='small')):.3g}, "
+                 f"g~ = {float(ds['g_tilde'].sel(size='small')):.3g}")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return agr
+
+
+def section(ctx, mode: str, fig_label: str) -> Section:
+    """Draw ``fig<label>.png`` from ``dem_<mode>_<tier>.nc`` and return its report section."""
+    title = f"Fig. {fig_label}: {mode} (DEM)"
+    path_ds = ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc"
+    command = f"python -m replication figure {fig_label} --tier {ctx.tier}"
+    try:
+        ds = read_dataset(path_ds)
+    except DatasetError as err:
+        return Section(title, f"Not available: {err}. Produce it with `{command}`.", ())
+    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+    path = ctx.fig_dir / f"fig{fig_label}.png"
+    agr = draw(ds, path, mode, fig_label)
+    P, V = agr["P_tilde"], agr["V_tilde"]
+    stop = (ds.attrs.get("stop_reason_small"), ds.attrs.get("stop_reason_big"))
+    md = [
+        f"DEM (YADE 2023.02a, LAMMPS gran/hooke/history mapped to FrictViscoMat with exact "
+        f"m_eff gamma_n dashpots), tier `{ctx.tier}`; dataset `{path_ds.name}`. "
+        f"Reproduce: `{command}`.", "",
+        f"Steady window t~ in [{agr['window'][0]:.2f}, {agr['window'][1]:.2f}]: the last "
+        f"{agr['half_turns']} whole half turn(s) of the bar (T_half = pi sqrt(g~) = "
+        f"{agr['T_half']:.3f}) after the transient (see `replication.dem.agreement`).", "",
+        "| quantity | <.>_small | <.>_big | big / small | (<.>_b - <.>_s) / RMS_s | "
+        "RMS diff / RMS_s (raw) | same, smoothed over T_half |",
+        "|---|---|---|---|---|---|---|",
+        f"| P~ | {P['small']:.4g} | {P['big']:.4g} | {P['ratio']:.4f} | "
+        f"{P['mean_diff_over_rms']:+.3f} | {P['rms_rel']:.3f} | {P['smoothed_rms_rel']:.3f} |",
+        f"| V~ | {V['small']:.4g} | {V['big']:.4g} | {V['ratio']:.4f} | "
+        f"{V['mean_diff_over_rms']:+.3f} | {V['rms_rel']:.3f} | {V['smoothed_rms_rel']:.3f} |", "",
+        f"Runs stopped by: {stop[0]} (small), {stop[1]} (big); grains removed (left the domain): "
+        f"{int(ds['removed_grains'].sel(size='small'))} / {int(ds['removed_grains'].sel(size='big'))}; "
+        f"run wall time {float(ds['run_wall_time'].sel(size='small')) / 60:.1f} / "
+        f"{float(ds['run_wall_time'].sel(size='big')) / 60:.1f} min.",
+    ]
+    return Section(title, "\n".join(md), (path,))
+
+
+def mode_slopes(ctx) -> str:
+    """Slopes through the origin of <X_b> against <X_s> across the three modes (markdown)."""
+    from replication.dem.agreement import slope_through_origin
+
+    rows = {}
+    for mode in ("walking", "trudging", "skipping"):
+        try:
+            rows[mode] = agreement(read_dataset(ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc"))
+        except DatasetError:
+            pass
+    if len(rows) < 2:
+        return "Mode-level slopes: need at least two modes' datasets."
+    out = []
+    for name in ("P_tilde", "V_tilde"):
+        s = [rows[m][name]["small"] for m in rows]
+        b = [rows[m][name]["big"] for m in rows]
+        out.append(f"{name}: {slope_through_origin(s, b):.4f}")
+    return (f"Mode level (least squares through the origin of <X~_b> against <X~_s> across "
+            f"{', '.join(rows)}): " + "; ".join(out) + ".")

@@ -1,0 +1,49 @@
+"""The DEM pairs of Figs. 6-8: run both tests of a mode in YADE and assemble their dataset.
+
+``produce(ctx, mode)`` builds the two settled beds (once, shared by every mode with the same
+g, L, tier and seed), runs the small and the big bar wheel two at a time, and writes
+``data/dem_<mode>_<tier>.nc`` (see ``replication.dem.assemble``).  A dataset whose spec hash
+matches is reused; so are finished beds and runs in ``data/cache/dem/`` (an interrupted run
+resumes from its checkpoint).
+
+Reproduce: ``python -m replication figure 6 --tier quick`` (7: trudging, 8: skipping), or all
+six quick runs in the background: ``python -m replication.dem.launch --tier quick``.
+Cost: see ``replication.dem.tiers`` and ``paper_tables.yaml`` (modelling.dem_tiers).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from replication.datasets import code_fingerprint, is_current, write_dataset
+from replication.dem import runner, tiers
+from replication.dem.assemble import assemble
+from replication.dem.yade_env import find_yade, yade_version
+
+
+def dataset_path(data_dir: Path, mode: str, tier: str) -> Path:
+    return Path(data_dir) / f"dem_{mode}_{tier}.nc"
+
+
+def write_pair(data_dir, mode, tier, runs, results, log=print) -> Path:
+    """Assemble one mode's dataset from finished run results and write it."""
+    ds, wall = assemble(mode, tier, runs, results)
+    ds.attrs["code_fingerprint_yade_scripts"] = code_fingerprint("yade_scripts")
+    path = dataset_path(data_dir, mode, tier)
+    write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big), tier {tier}",
+                  source=yade_version(find_yade(log=log)) + " via yade_scripts/bar_wheel.py",
+                  spec=tiers.pair_spec(runs), wall_time_s=wall)
+    log(f"computed {path}")
+    return path
+
+
+def produce(ctx, mode: str) -> list[Path]:
+    """Run (or reuse) both tests of ``mode`` at ``ctx.tier``; return ``[dataset path]``."""
+    runs = tiers.run_specs(ctx.tables, mode, ctx.tier)
+    path = dataset_path(ctx.data_dir, mode, ctx.tier)
+    if not ctx.force and is_current(path, tiers.pair_spec(runs)):
+        ctx.log(f"reused {path}")
+        return [path]
+    paths = runner.run_all([runs["small"], runs["big"]], ctx.data_dir, workers=2,
+                           force=ctx.force, log=ctx.log, progress=ctx.progress)
+    return [write_pair(ctx.data_dir, mode, ctx.tier, runs,
+                       {"small": paths[0], "big": paths[1]}, log=ctx.log)]

@@ -1,0 +1,71 @@
+"""DEM specs, tiers and the time-step rule (no YADE needed)."""
+import math
+
+import pytest
+
+from replication.dem import specs, tiers
+from replication.tables import load_tables
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return load_tables()
+
+
+def _contact(**kw):
+    base = dict(density=2500.0, k_n=16411.0, k_t=4689.0, gamma_n=184835.0, gamma_t=0.0, mu=0.4,
+                r_min=0.254e-3, r_max=0.381e-3, stiffness_factor=1.0, dt_factor=0.025)
+    base.update(kw)
+    return specs.ContactSpec(**base)
+
+
+def test_time_unit_matches_reference():
+    # dem.md: sqrt(m_min / k_n) = 3.23e-6 s for the paper's contacts
+    assert _contact().time_unit == pytest.approx(3.23e-6, rel=2e-3)
+
+
+def test_softening_scales_step_by_inverse_sqrt_f():
+    assert _contact(stiffness_factor=0.01).dt == pytest.approx(10 * _contact().dt, rel=1e-12)
+
+
+def test_too_large_step_is_refused_with_the_limit():
+    m_min = 2500 * 4 / 3 * math.pi * 0.254e-3**3
+    limit = 0.1 * math.sqrt(2 * m_min / 16411.0)  # STABILITY_SAFETY * sqrt(2 m_min / k)
+    with pytest.raises(specs.SpecError) as err:
+        _contact(dt_factor=0.5)
+    msg = str(err.value)
+    assert "contact.dt_factor" in msg and f"{limit:.3e}" in msg
+
+
+def test_bad_field_named():
+    with pytest.raises(specs.SpecError, match="contact.density"):
+        _contact(density=-1.0)
+
+
+def test_pair_inputs_scale_as_the_paper(tables):
+    for mode in tiers.MODES:
+        r = tiers.run_specs(tables, mode, "quick")
+        s, b = r["small"], r["big"]
+        assert b.bed.g / s.bed.g == pytest.approx(4.0)
+        assert b.bed.L / s.bed.L == pytest.approx(4 / 3)
+        assert b.M / s.M == pytest.approx(16 / 9, rel=0.01)
+        assert b.omega / s.omega == pytest.approx(math.sqrt(3), rel=0.01)
+        assert (s.n_spheres, b.n_spheres) == (21, 28)
+        # the big bed is the small one scaled by r = 4/3 in units of L: same numbers of L
+        assert (s.bed.length_L, s.bed.depth_L) == (b.bed.length_L, b.bed.depth_L)
+
+
+def test_hash_is_stable_and_sensitive(tables):
+    a = tiers.run_specs(tables, "walking", "quick")["small"]
+    b = tiers.run_specs(tables, "walking", "quick")["small"]
+    c = tiers.run_specs(tables, "trudging", "quick")["small"]
+    assert a.hash == b.hash != c.hash
+    assert a.bed.hash == c.bed.hash  # modes with the same g, L share a bed
+
+
+def test_quick_tier_fits_budget(tables):
+    # six runs, two at a time, at 0.55e6 particle-steps/s per run: measured here with two runs
+    # side by side and two other processes on the two cores (1.2e6 to 1.7e6 alone)
+    total = sum(tiers.cost_estimate(r, 0.55e6)["wall_s"]
+                for m in tiers.MODES for r in tiers.run_specs(tables, m, "quick").values())
+    assert total / 2 <= 90 * 60
