@@ -97,8 +97,8 @@ def _context(args, force: bool, executor=None) -> RunContext:
     return RunContext(
         tier=args.tier,
         force=force,
-        data_dir=args.data_dir,
-        fig_dir=args.fig_dir,
+        data_dir=args.data_dir.resolve(),  # engines run in their own folders: no relative paths
+        fig_dir=args.fig_dir.resolve(),
         tables=load_tables(args.tables),
         executor=executor,
         progress=sys.stderr.isatty(),

@@ -1,0 +1,233 @@
+"""RFT cross-check of the DEM: xi against g, and RFT against DEM for the three bar-wheel pairs.
+
+Reads datasets only, never runs an engine:
+
+- ``xi_calibration.nc`` (:mod:`replication.runs.xi_calibration`): per-seed xi against g with the
+  seed means, and the line xi = (xi(9.8) / 9.8) g of the paper's Eq. 7 (xi = rho g xi_hat);
+  the force-depth curves with their fitted lines;
+- ``rft_dem_pairs.nc`` (:mod:`replication.runs.rft_dem_pairs`): RFT P_tilde, V_tilde;
+- ``dem_<mode>_<tier>.nc`` (:mod:`replication.runs.dem_pairs`, format in
+  :mod:`replication.dem.assemble`) when present: the DEM curves, whose steady means come from
+  :func:`replication.dem.agreement.agreement` (whole half turns after the transient).
+
+Draws ``xi_vs_g.png`` and ``rft_dem_<mode>.png`` (the DEM pair with RFT as a third pair of
+curves).  Reproduce: ``python -m replication figure rft_dem``.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from replication.context import Section  # noqa: E402
+from replication.datasets import DatasetError, read_dataset  # noqa: E402
+
+COMMAND = "python -m replication figure rft_dem"
+MODES = ("walking", "trudging", "skipping")
+SIZES = ("small", "big")
+COLOURS = {"small": "tab:red", "big": "tab:blue"}
+#: Paper's prediction of xi(g) / xi(9.8) (Eq. 7): g / 9.8.
+PAPER_RATIOS = {39.2: 4.0, 1.62: 0.165}
+
+
+def _path(data_dir, stem, tier):
+    return Path(data_dir) / (f"{stem}.nc" if tier == "quick" else f"{stem}_{tier}.nc")
+
+
+def _draw_xi(ds, path):
+    fig, (a0, a1) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    main = ds["case"].values == "main"
+    a0.plot(ds["g"].values[main], ds["xi"].values[main], "o", mfc="none", label="seeds")
+    for case, marker in (("slow", "v"), ("wide", ">"), ("deep", "^"), ("stiff", "d")):
+        sel = ds["case"].values == case
+        if sel.any():
+            a0.plot(ds["g"].values[sel], ds["xi"].values[sel], marker, ms=5, alpha=0.7,
+                    label=f"check: {case}")
+    a0.errorbar(ds["gravity"].values, ds["xi_mean"].values, yerr=ds["xi_sem_pooled"].values, fmt="s",
+                color="k", capsize=3, label="seed mean +- s.e.")
+    g_ref = float(ds.attrs["reference_gravity_m_s2"])
+    k = int(np.argmin(abs(ds["gravity"].values - g_ref)))
+    gg = np.linspace(0, 1.05 * ds["gravity"].values.max(), 50)
+    a0.plot(gg, ds["xi_mean"].values[k] / g_ref * gg, "k--", lw=1,
+            label=r"Eq. 7: $\xi \propto g$ (through $g$ = 9.8)")
+    a0.set_xlabel("g [m s$^{-2}$]")
+    a0.set_ylabel(r"$\xi$ [N m$^{-3}$]")
+    a0.legend(fontsize=8)
+    a0.set_title("xi of the DEM grains (vertical plate penetration)")
+    lo, hi = (float(v) for v in ds.attrs["fit_range_m"].split())
+    for i in np.where(main)[0]:
+        d = ds["depth"].values[i]
+        p = ds["pressure"].values[i]
+        g = float(ds["g"].values[i])
+        line, = a1.plot(d * 1e3, p / g, lw=0.7, alpha=0.7,
+                        label=f"g={g:g}, seed {int(ds['seed'].values[i])}")
+        x = np.array([lo, hi])
+        a1.plot(x * 1e3, float(ds["xi"].values[i]) * x / g,
+                color=line.get_color(), lw=2)
+    a1.axvspan(lo * 1e3, hi * 1e3, color="0.9", zorder=0)
+    a1.set_xlabel("plate depth [mm]")
+    a1.set_ylabel(r"$F_z / (L D g)$ [kg m$^{-3}$]")
+    a1.set_title("F_z/(L D g) against depth; thick: xi depth, fitted range shaded", fontsize=9)
+    a1.legend(fontsize=7, ncol=2)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _xi_markdown(ds):
+    lines = [f"Tier `{ds.attrs['tier']}` (the contact law, stiffness and time step of the DEM "
+             f"bar-wheel runs of that tier). Plate: L = {ds.attrs['plate_length_m'] * 1e3:g} mm "
+             f"of 0.8 mm spheres, D = {ds.attrs['plate_width_m'] * 1e3:g} mm; xi = least-squares "
+             f"slope through the origin (RFT's sigma = xi depth) of F_z/(L D) against depth over "
+             f"{ds.attrs['fit_range_L']} L "
+             f"({' - '.join(f'{float(v) * 1e3:.2f}' for v in ds.attrs['fit_range_m'].split())} mm).",
+             "", "| case | g [m/s^2] | seed | bed [L] | v / sqrt(gL) | k factor | grains | "
+             "xi [N/m^3] | xi/(rho g) [1/m] | free slope [N/m^3] | linearity |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for i in range(ds.sizes["run"]):
+        lines.append(
+            f"| {ds['case'].values[i]} | {float(ds['g'].values[i]):g} | {int(ds['seed'].values[i])} | "
+            f"{float(ds['bed_length_L'].values[i]):g} x {float(ds['bed_depth_L'].values[i]):g} | "
+            f"{float(ds['speed_factor'].values[i]):g} | "
+            f"{float(ds['stiffness_factor'].values[i]):g} | {int(ds['n_grains'].values[i])} | "
+            f"{float(ds['xi'].values[i]):.4g} | {float(ds['xi_over_rho_g'].values[i]):.4g} | "
+            f"{float(ds['xi_slope'].values[i]):.4g} | {float(ds['linearity'].values[i]):.3f} |")
+    lines += ["", "| g [m/s^2] | seeds | xi mean +- s.e. (pooled) [N/m^3] | xi(g)/xi(9.8) | Eq. 7 |",
+              "|---|---|---|---|---|"]
+    for j, g in enumerate(ds["gravity"].values):
+        lines.append(f"| {g:g} | {int(ds['n_seeds'].values[j])} | {ds['xi_mean'].values[j]:.4g} +- "
+                     f"{ds['xi_sem_pooled'].values[j]:.2g} | {ds['ratio_to_ref'].values[j]:.3f} +- "
+                     f"{ds['ratio_to_ref_err'].values[j]:.3f} | {ds['ratio_predicted'].values[j]:.3f} |")
+    lines += ["", f"Checks against the main run of the same g and seed. Half speed: "
+              f"{ds.attrs['speed_check']}. Wider bed: {ds.attrs['wide_check']}. Deeper bed: "
+              f"{ds.attrs['deep_check']}. Twice the stiffness: "
+              f"{ds.attrs.get('stiffness_check', 'not run')}. Linearity tolerance "
+              f"{ds.attrs['linearity_tolerance']} (largest bin-mean deviation from a free line, "
+              f"relative to the line at the deepest point). Seed scatter pooled over the "
+              f"gravities: {float(ds.attrs['seed_relative_sd_pooled']):.3f} of the mean per run. "
+              f"Ratio checks: {ds.attrs.get('ratio_checks', 'none')}."]
+    return "\n".join(lines)
+
+
+def _dem_means(dem):
+    from replication.dem.agreement import agreement
+
+    a = agreement(dem)
+    return {q: {s: a[q][s] for s in SIZES} for q in ("P_tilde", "V_tilde")}, a["window"]
+
+
+def _draw_pair(rft, dem, mode, path):
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True, constrained_layout=True)
+    for ax, q in zip(axes, ("P_tilde", "V_tilde"), strict=True):
+        for s in SIZES:
+            r = rft.sel(mode=mode, size=s, xi_model="calibrated")
+            ax.plot(r["t_tilde"].values, r[q].values, color=COLOURS[s], ls="--", lw=1,
+                    label=f"RFT {s}")
+            if dem is not None:
+                ax.plot(dem["t_tilde"].sel(size=s).values, dem[q].sel(size=s).values,
+                        color=COLOURS[s], lw=0.8, alpha=0.8, label=f"DEM {s}")
+        ax.set_ylabel(q.replace("_tilde", "~"))
+        ax.legend(fontsize=7, ncol=2)
+    axes[1].set_xlabel("t~ = t sqrt(g/L)")
+    if dem is not None:
+        axes[1].set_xlim(0, float(np.nanmax(dem["t_tilde"].values)))
+    fig.suptitle(f"{mode}: RFT (calibrated xi) " + ("and DEM" if dem is not None else
+                                                    "(DEM dataset absent)"))
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _xi_part(ctx):
+    """(markdown parts, figures) of the xi calibration, or a one-line note when it is absent."""
+    try:
+        xi = read_dataset(_path(ctx.data_dir, "xi_calibration", ctx.tier))
+    except DatasetError as exc:
+        return [f"xi calibration not available: {exc} Produce it with "
+                f"`python -m replication figure xi --tier {ctx.tier}`."], []
+    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+    p = ctx.fig_dir / "xi_vs_g.png"
+    _draw_xi(xi, p)
+    return ["### xi of the DEM grains against gravity", "", _xi_markdown(xi), ""], [p]
+
+
+def _pairs_part(ctx):
+    """(markdown parts, figures) of RFT against DEM per mode."""
+    try:
+        rft = read_dataset(_path(ctx.data_dir, "rft_dem_pairs", ctx.tier))
+    except DatasetError as exc:
+        return [f"RFT pair predictions not available: {exc} Produce them with `{COMMAND}`."], []
+    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+    figs = []
+    parts = ["### RFT against DEM, per mode", "",
+             f"RFT: `rft_model.simulate`, bar of L and D = {float(rft.attrs['D_m']) * 1e3:g} mm, "
+             f"xi = the seed mean calibrated at the test's gravity (xi = "
+             + ", ".join(f"{float(rft['xi'].sel(mode='walking', size=s, xi_model='calibrated')):.4g}"
+                         f" N/m^3 at g = {float(rft['g'].sel(mode='walking', size=s, xi_model='calibrated')):g}"
+                         for s in SIZES)
+             + f"); steady means over the last {int(rft.attrs['periods']) // 2} of "
+             f"{int(rft.attrs['periods'])} half turns.  DEM: whole half turns after the transient "
+             "(`replication.dem.agreement`).  RFT big/small with xi calibrated at each gravity "
+             "and with xi proportional to g (Eq. 7, from the g = 9.8 value); RFT's own "
+             f"tolerance for big against small: {float(rft.attrs['rft_tolerance']):g}.", "",
+             "| mode | quantity | RFT small | RFT big | RFT big/small (calibrated xi) | "
+             "RFT big/small (xi ~ g) | DEM small | DEM big | DEM window [t~] | RFT/DEM small | "
+             "RFT/DEM big |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    absent = []
+    for mode in MODES:
+        dem_path = Path(ctx.data_dir) / f"dem_{mode}_{ctx.tier}.nc"
+        try:
+            dem = read_dataset(dem_path)
+            means, window = _dem_means(dem)
+        except DatasetError:
+            dem, means, window = None, None, None
+            absent.append(str(dem_path))
+        path = ctx.fig_dir / f"rft_dem_{mode}.png"
+        _draw_pair(rft, dem, mode, path)
+        figs.append(path)
+        for q in ("P_tilde", "V_tilde"):
+            m = rft[f"{q}_mean"].sel(mode=mode)
+            rs, rb = (float(m.sel(size=s, xi_model="calibrated")) for s in SIZES)
+            prop = m.sel(xi_model="proportional")
+            ratio_p = float(prop.sel(size="big")) / float(prop.sel(size="small"))
+            if means is not None:
+                d_s, d_b = means[q]["small"], means[q]["big"]
+                dem_cells = (f"{d_s:.4g} | {d_b:.4g} | {window[0]:.1f}-{window[1]:.1f} | "
+                             f"{rs / d_s:.3g} | {rb / d_b:.3g}")
+            else:
+                dem_cells = "- | - | - | - | -"
+            parts.append(f"| {mode} | <{q}> | {rs:.4g} | {rb:.4g} | {rb / rs:.4f} | "
+                         f"{ratio_p:.4f} | {dem_cells} |")
+    if absent:
+        parts += ["", "DEM datasets absent at this tier (RFT drawn alone): "
+                  + ", ".join(f"`{a}`" for a in absent) + "; produce them with "
+                  f"`python -m replication figure 6 --tier {ctx.tier}` (7, 8)."]
+    parts += ["", "RFT keeps no grain inertia and no memory of ruts: a skipping bar, which "
+              "throws grains and lands in its own ejecta, is where RFT and DEM are expected "
+              "to part."]
+    return parts, figs
+
+
+def plot_xi(ctx) -> Section:
+    """Report section of the xi calibration alone (xi against g, force-depth curves)."""
+    parts, figs = _xi_part(ctx)
+    return Section("RFT xi of the DEM grains against gravity (issue 6)", "\n".join(parts),
+                   tuple(figs))
+
+
+def plot_pairs(ctx) -> Section:
+    """Report section of RFT against DEM for the three pairs alone."""
+    parts, figs = _pairs_part(ctx)
+    return Section("RFT against DEM for the bar-wheel pairs (issue 6)", "\n".join(parts),
+                   tuple(figs))
+
+
+def plot(ctx) -> Section:
+    """Both parts in one section (xi against g, then RFT against DEM); never fails on a
+    missing dataset, says so instead."""
+    p1, f1 = _xi_part(ctx)
+    p2, f2 = _pairs_part(ctx)
+    return Section("RFT cross-check of the DEM (issue 6)", "\n".join(p1 + [""] + p2),
+                   tuple(f1 + f2))

@@ -1,0 +1,112 @@
+"""Issue 6: the YADE calibration of the RFT constant xi, and its scaling with gravity.
+
+Expected values come from the physics, not from the code under test:
+
+- RFT (Li et al. 2013; ``../shared/reference/rft.md``): a horizontal plate pushed down feels
+  sigma_z = xi * depth, so the force-depth curve is a straight line of positive slope;
+- hydrostatics: the resistance of a plate can never be below the weight of the grains above
+  it, so xi >= rho_bulk g with rho_bulk = phi (4/3)(r_mean / D) rho for discs of packing
+  fraction phi >= 0.75 (a random planar packing of polydisperse discs is 0.80-0.84) made of
+  spheres of radius r_mean in a slab of thickness D = 0.8 mm;
+- the paper (Slonaker et al. 2017, Eq. 7): xi = rho g xi_hat, so xi(g) / xi(9.8) = g / 9.8.
+"""
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from replication.runs import xi_calibration as xc
+from replication.tables import load_tables
+
+TABLES = load_tables()
+DATA = Path(__file__).resolve().parents[1] / "data"
+#: Lowest packing fraction of a settled random planar packing of discs assumed [-].
+PHI_MIN = 0.75
+#: Coverage of the ratio test: the measured ratio must lie within this many standard errors
+#: of the seed means (plus the largest shift of the ratio in the check runs) of g / 9.8.
+SIGMAS = 2.0
+
+
+def _hydrostatic_xi(g):
+    m = TABLES.dem.material
+    r_mean = 0.5 * (m.r_min + m.r_max)
+    return PHI_MIN * 4.0 / 3.0 * r_mean / m.D * m.density * g  # [N/m^3]
+
+
+def test_fit_of_rfts_exact_law_returns_xi():
+    depth = np.linspace(0, 0.01, 200)  # [m]
+    F = 3.0e5 * depth * 1e-5  # [N]: sigma = xi * depth on an area of 1e-5 m^2
+    fit = xc.fit_xi(depth, F, 1e-5, (0.002, 0.008))
+    assert fit["xi"] == pytest.approx(3.0e5, rel=1e-9)
+    assert fit["xi_slope"] == pytest.approx(3.0e5, rel=1e-9)
+    assert abs(fit["offset"]) < 1e-9 and fit["linearity"] < 1e-9
+
+
+def test_free_line_keeps_its_slope_and_reports_the_offset():
+    depth = np.linspace(0, 0.01, 200)  # [m]
+    F = (3.0e5 * depth + 600.0) * 1e-5  # [N]: 600 Pa offset
+    fit = xc.fit_xi(depth, F, 1e-5, (0.002, 0.008))
+    assert fit["xi_slope"] == pytest.approx(3.0e5, rel=1e-9)
+    assert fit["offset"] == pytest.approx(600.0 / (3.0e5 * 0.008 + 600.0), rel=1e-9)
+    assert fit["xi"] > 3.0e5  # through the origin, the offset raises the slope
+
+
+def test_fit_refuses_too_few_samples():
+    with pytest.raises(xc.CalibrationError, match="samples"):
+        xc.fit_xi([0.0, 1.0], [0.0, 1.0], 1.0, (0.5, 0.6))
+
+
+@pytest.mark.yade
+def test_smoke_calibration_gives_a_positive_linear_xi(tmp_path):
+    if shutil.which("yade") is None:
+        pytest.skip("yade not installed (sudo apt-get install -y yade)")
+    fit = xc.smoke_calibration(TABLES, tmp_path, log=lambda m: None)
+    assert fit["xi"] > 0
+    assert fit["xi"] > _hydrostatic_xi(xc.G_REF)
+    assert fit["linearity"] < xc.SMOKE_LINEARITY_TOL
+    assert fit["n"] >= xc.MIN_FIT_SAMPLES
+    assert fit["meta"]["reached_max_depth"]
+
+
+def _committed():
+    path = DATA / "xi_calibration.nc"
+    if not path.is_file():
+        pytest.skip(f"{path} not produced yet (python -m replication figure xi)")
+    from replication.datasets import read_dataset
+
+    return read_dataset(path)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "measured at the quick tier (stiffness 0.001): xi(39.2)/xi(9.8) = 3.37 +- 0.16 (2 seeds) "
+    "+- 0.24 (deeper-bed shift of the ratio), 16 % below Eq. 7's 4; the half-speed and "
+    "stiffness checks do not remove it (see figures/REPORT.md, issue 6). Strict: remove this "
+    "marker when a recomputed dataset agrees."))
+def test_committed_xi_scales_with_gravity_within_its_uncertainty():
+    """Eq. 7: xi(g) / xi(9.8) = g / 9.8 within SIGMAS standard errors of the seed means plus
+    the largest shift of the ratio measured by a check run at both gravities."""
+    ds = _committed()
+    gs = ds["gravity"].values
+    assert xc.G_REF in gs and len(gs) >= 2
+    assert (ds["n_seeds"].values >= 2).all()
+    sys_rel = float(ds.attrs["ratio_systematic_rel"])
+    for j, g in enumerate(gs):
+        if g == xc.G_REF:
+            continue
+        ratio, err = float(ds["ratio_to_ref"].values[j]), float(ds["ratio_to_ref_err"].values[j])
+        assert math.isfinite(err) and err > 0
+        allowed = SIGMAS * err + sys_rel * ratio
+        assert abs(ratio - g / xc.G_REF) <= allowed, (g, ratio, err, sys_rel)
+
+
+def test_committed_xi_is_positive_linear_and_above_hydrostatic():
+    ds = _committed()
+    main = ds["case"].values == "main"
+    for i in np.where(main)[0]:
+        g = float(ds["g"].values[i])
+        assert ds["xi"].values[i] > _hydrostatic_xi(g)
+        assert ds["linearity"].values[i] < float(ds.attrs["linearity_tolerance"])
