@@ -80,16 +80,20 @@ def spec_hash(spec: Mapping) -> str:
     return hashlib.sha256(canonical_json(spec).encode("utf-8")).hexdigest()
 
 
+#: What can change a result: "-dirty" flags uncommitted changes here, not in the README or data.
+_CODE_PATHS = ("replication", "rft_model", "yade_scripts", "paper_tables.yaml", "pyproject.toml")
+
+
 def git_commit() -> str:
-    """The repository's HEAD commit, with ``-dirty`` if the work tree differs; "unknown" outside git."""
+    """HEAD, with ``-dirty`` if the code or tables differ from it; "unknown" outside git."""
     try:
         head = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=_REPO, capture_output=True, text=True, timeout=10,
             check=True,
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=_REPO,
-            capture_output=True, text=True, timeout=10, check=True,
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", *_CODE_PATHS],
+            cwd=_REPO, capture_output=True, text=True, timeout=10, check=True,
         ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
