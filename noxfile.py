@@ -13,36 +13,32 @@ otherwise it stops with the exact command to run.
 
 from __future__ import annotations
 
-import os
-import shutil
+import importlib.util
+from pathlib import Path
 
 import nox
 
 nox.options.reuse_existing_virtualenvs = True
 nox.options.sessions = ["tests"]
 
-YADE_INSTALL = "apt-get update && apt-get install -y yade"
+HERE = Path(__file__).resolve().parent
+
+
+def _yade_env():
+    """``replication/dem/yade_env.py`` (stdlib only), loaded without installing the package."""
+    spec = importlib.util.spec_from_file_location("yade_env", HERE / "replication/dem/yade_env.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def _ensure_yade(session: nox.Session) -> None:
     """Make sure the `yade` executable exists, installing Debian's package if we can."""
-    if shutil.which("yade"):
-        return
-    if not shutil.which("apt-get"):
-        session.error(f"YADE is missing and this machine has no apt-get; install YADE 2023.02a "
-                      f"(Debian/Ubuntu: `sudo {YADE_INSTALL}`)")
-    if os.geteuid() == 0:
-        prefix = []
-    elif shutil.which("sudo"):
-        prefix = ["sudo", "-n"]
-    else:
-        session.error(f"YADE is missing; run as root: {YADE_INSTALL}")
-    session.log("YADE is missing: installing Debian's yade package (apt-get install -y yade)")
-    env = {"DEBIAN_FRONTEND": "noninteractive"}
-    session.run(*prefix, "apt-get", "update", "-qq", external=True, env=env)
-    session.run(*prefix, "apt-get", "install", "-y", "-qq", "yade", external=True, env=env)
-    if not shutil.which("yade"):
-        session.error(f"apt-get did not provide `yade`; run: {YADE_INSTALL}")
+    yade_env = _yade_env()
+    try:
+        session.log(f"YADE: {yade_env.find_yade(log=session.log)}")
+    except yade_env.YadeMissing as exc:
+        session.error(str(exc))
 
 
 def _install(session: nox.Session, *extras: str) -> None:
