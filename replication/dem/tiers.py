@@ -22,6 +22,8 @@ The quick tier's six runs took 45 min of wall time (2026-12-13, machine shared f
 """
 from __future__ import annotations
 
+from replication.datasets import code_fingerprint
+
 from .specs import BedSpec, BedWindow, ContactSpec, EngineOptions, WheelRunSpec
 
 HUB_HEIGHT_L = 0.05
@@ -75,8 +77,13 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None) -> dict:
 
 
 def pair_spec(runs: dict) -> dict:
-    """The spec of a mode's dataset: both runs' specs (their hashes identify the dataset)."""
-    return {"kind": "dem_pair", "runs": {s: r.to_json() for s, r in runs.items()}}
+    """The spec of a mode's dataset: both runs' specs and the scene code that runs them.
+
+    The fingerprint of ``yade_scripts/`` makes a changed scene invalidate the dataset. (The raw
+    runs under ``data/cache/dem/runs`` are still keyed by their run spec alone.)
+    """
+    return {"kind": "dem_pair", "runs": {s: r.to_json() for s, r in runs.items()},
+            "code": code_fingerprint("yade_scripts")}
 
 
 def cost_estimate(run: WheelRunSpec, particle_steps_per_s: float = 1.2e6) -> dict:

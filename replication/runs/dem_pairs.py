@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from replication.datasets import code_fingerprint, is_current, write_dataset
+from replication.datasets import is_current, write_dataset
 from replication.dem import runner, tiers
 from replication.dem.assemble import assemble
 from replication.dem.yade_env import find_yade, yade_version
@@ -27,7 +27,6 @@ def dataset_path(data_dir: Path, mode: str, tier: str) -> Path:
 def write_pair(data_dir, mode, tier, runs, results, log=print) -> Path:
     """Assemble one mode's dataset from finished run results and write it."""
     ds, wall = assemble(mode, tier, runs, results)
-    ds.attrs["code_fingerprint_yade_scripts"] = code_fingerprint("yade_scripts")
     path = dataset_path(data_dir, mode, tier)
     write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big), tier {tier}",
                   source=yade_version(find_yade(log=log)) + " via yade_scripts/bar_wheel.py",
