@@ -29,7 +29,7 @@ import sys
 from pathlib import Path
 
 from .context import TIERS, RunContext
-from .datasets import DatasetError
+from .datasets import DatasetError, write_text_atomic
 from .pipeline import STEPS, StepMissing, tables_section, write_report
 from .tables import TablesError, load_tables
 
@@ -174,10 +174,7 @@ def _cmd_plan(args) -> int:
     plan = _plan(args)
     print(plan.describe())
     if args.out is not None:
-        tmp = args.out.with_name(args.out.name + ".tmp")
-        tmp.write_text(plan.to_json(), encoding="utf-8")
-        tmp.replace(args.out)
-        print(f"wrote {args.out}")
+        print(f"wrote {write_text_atomic(args.out, plan.to_json())}")
     return 0
 
 

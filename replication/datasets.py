@@ -53,6 +53,20 @@ class DatasetError(RuntimeError):
     """A dataset that is missing, unreadable, truncated or lacks the required attributes."""
 
 
+def write_text_atomic(path: Path | str, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary file and a rename (never half-written)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
 def _jsonable(value):
     """Turn numpy scalars/arrays, tuples, paths and dataclass-free containers into JSON types."""
     if isinstance(value, Mapping):

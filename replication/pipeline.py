@@ -15,6 +15,7 @@ from pathlib import Path
 
 from .consistency import report_markdown
 from .context import RunContext, Section
+from .datasets import write_text_atomic
 
 
 class StepMissing(RuntimeError):
@@ -106,9 +107,4 @@ def write_report(ctx: RunContext, sections: list[Section], missing: list[str]) -
             except ValueError:
                 pass
             lines += [f"![{section.title}]({rel})", ""]
-    path = ctx.fig_dir / "REPORT.md"
-    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".md.tmp")
-    tmp.write_text("\n".join(lines), encoding="utf-8")
-    tmp.replace(path)
-    return path
+    return write_text_atomic(ctx.fig_dir / "REPORT.md", "\n".join(lines))

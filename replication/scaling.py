@@ -59,8 +59,6 @@ def xi_tilde(xi, D, L, M, g):
     return xi * D * L**2 / (M * g)
 
 
-rho_tilde_xi = xi_tilde  # the name the RFT code uses for the same group
-
 
 def drawbar_tilde(F_d, M, g):
     """Dimensionless drawbar pull F_d / (M g) (Eq. 9)."""

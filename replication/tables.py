@@ -493,9 +493,8 @@ def _dem(node: Any) -> Dem:
          "radius_distribution", "packing"),
     )
     wheel = _mapping(node["wheel"], "dem.wheel", ("source", "sphere_diameter", "D", "shape"))
-    for block in ("material", "wheel", "pair_factors"):
-        _string(node[block].get("source") if isinstance(node[block], Mapping) else None,
-                f"dem.{block}.source")
+    _string(mat["source"], "dem.material.source")
+    _string(wheel["source"], "dem.wheel.source")
     u = EXPECTED_UNITS["dem_material"]
     r_min = _number(mat["r_min"], "dem.material.r_min", "mm") * MM
     r_max = _number(mat["r_max"], "dem.material.r_max", "mm") * MM
@@ -518,6 +517,7 @@ def _dem(node: Any) -> Dem:
         wheel_shape=_string(wheel["shape"], "dem.wheel.shape", ("bar",)),
     )
     fac = _mapping(node["pair_factors"], "dem.pair_factors", ("source", "g", "L", "M", "omega"))
+    _string(fac["source"], "dem.pair_factors.source")
     factors = DemPairFactors(
         **{k: _factor(fac[k], f"dem.pair_factors.{k}") for k in ("g", "L", "M", "omega")},
         expressions=tuple(str(fac[k]) for k in ("g", "L", "M", "omega")),

@@ -145,3 +145,12 @@ def test_code_fingerprint_tracks_source(tmp_path):
     assert code_fingerprint(other) == before      # same file content and name, same identity
     with pytest.raises(FileNotFoundError, match="no such source"):
         code_fingerprint(tmp_path / "absent")
+
+
+def test_write_text_atomic_replaces_whole_and_leaves_no_temporary(tmp_path):
+    from replication.datasets import write_text_atomic
+
+    path = write_text_atomic(tmp_path / "sub" / "REPORT.md", "first")
+    write_text_atomic(path, "second")
+    assert path.read_text() == "second"
+    assert [p.name for p in path.parent.iterdir()] == ["REPORT.md"]

@@ -16,7 +16,7 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from replication.datasets import spec_hash
+from replication.datasets import spec_hash, write_text_atomic
 
 from .yade_env import find_yade
 
@@ -32,9 +32,7 @@ def cache_dir(data_dir: Path, kind: str, spec: dict) -> Path:
 
 
 def _write_json(path: Path, obj) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=1, sort_keys=True))
-    tmp.replace(path)
+    write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
 
 
 def _is_done(folder: Path, spec: dict, result: str) -> bool:
