@@ -1,6 +1,7 @@
 """nox sessions of the replication package.
 
     nox -s figures            # every figure, dataset and figures/REPORT.md (quick tier)
+    nox -s figures -- --scheduler tcp://HOST:8786 --data-dir /shared/data   # on a Dask cluster
     nox -s tests              # replication checks and unit tests (DEM at the smoke tier)
     nox -s fig4 ... fig8      # one figure; extra arguments go to `python -m replication figure`
     nox -s bench              # speed benchmarks, ratios measured side by side
@@ -56,7 +57,11 @@ def tests(session: nox.Session) -> None:
 
 @nox.session
 def figures(session: nox.Session) -> None:
-    """Regenerate every figure, its datasets and figures/REPORT.md."""
+    """Regenerate every figure, its datasets and figures/REPORT.md.
+
+    Arguments after ``--`` go to ``python -m replication figure all``, e.g. ``--tier paper``,
+    ``--force``, ``--scheduler tcp://HOST:PORT`` (see README, "Running on a cluster").
+    """
     _ensure_yade(session)
     _install(session)
     session.run("python", "-m", "replication", "figure", "all", *session.posargs)

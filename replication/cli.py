@@ -4,9 +4,10 @@ Commands
 --------
 check-tables [FILE]
     Validate ``paper_tables.yaml`` (or FILE) and print how exactly its numbers satisfy the scaling.
-figure N|all [--tier T] [--force]
+figure N|all [--tier T] [--force] [--workers N] [--scheduler tcp://HOST:PORT]
     Produce the datasets of figure N (4-8) or of all of them, draw them, and (for ``all``) write
-    ``figures/REPORT.md``.
+    ``figures/REPORT.md``.  Independent runs go to N local processes (default 2) or to the
+    workers of a Dask cluster, which must share the data folder (README, "Running on a cluster").
 report [--tier T]
     Redraw every figure whose datasets exist and rewrite ``figures/REPORT.md`` (runs no engine).
 plan --g G --L L --M M --D D --omega W [--F-d F] --lab-g G_LAB --fix NAME=VALUE ... [--out FILE]
@@ -58,7 +59,8 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--workers", type=int, default=None,
                        help="local worker processes for independent runs (default 2)")
         p.add_argument("--scheduler", default=None,
-                       help="Dask scheduler address tcp://HOST:PORT (runs go to its workers)")
+                       help="Dask scheduler address tcp://HOST:PORT: runs go to its workers, "
+                            "which must see --data-dir at the same path (shared filesystem)")
 
     fig = sub.add_parser("figure", help="produce and draw a figure (4-8) or all of them")
     fig.add_argument("which", choices=[*STEPS, "all"])

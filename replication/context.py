@@ -32,7 +32,9 @@ class RunContext:
     tables : PaperTables
         The validated paper tables.
     executor : concurrent.futures.Executor or None
-        Where independent runs go; ``None`` runs them in this process.
+        Where independent runs go (``replication.executor.make_executor``: local processes, or
+        a Dask cluster's workers sharing ``data_dir``); ``None``: DEM sweeps start two local
+        processes of their own, other runs go one after another in this process.
     log : callable
         Receives one-line messages ("reused ...", "computed ...").
     progress : bool

@@ -2,15 +2,65 @@
 
 Local worker processes by default (two here: one per core, since two single-thread runs use the
 cores better than one two-thread run); a Dask distributed cluster when a scheduler address is
-given. Both are ``concurrent.futures.Executor``-shaped (``submit``, ``map``, ``shutdown``).
+given. Both are ``concurrent.futures.Executor``-shaped (``submit``, ``map``, ``shutdown``), so a
+sweep is written once: it submits top-level functions with picklable arguments and reads back
+what they return (for a DEM scene, the path of its finished result).
+
+On a cluster the workers write into the data folder the host names, by its absolute path: that
+folder must be on a filesystem every worker and the host see (NFS, Lustre, ...), and each worker
+needs this package and the ``yade`` executable installed.  See README, "Running on a cluster".
 """
 
 from __future__ import annotations
 
 import os
-from concurrent.futures import Executor, ProcessPoolExecutor
+from collections.abc import Callable, Iterable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
 DEFAULT_WORKERS = 2
+#: Seconds to wait for a Dask scheduler to answer before giving up.
+CONNECT_TIMEOUT_S = 20
+
+
+class DaskExecutor(Executor):
+    """A ``concurrent.futures`` view of a Dask ``distributed.Client`` that owns the client.
+
+    Tasks are submitted with ``pure=False``: two submissions of the same function and arguments
+    (e.g. a rerun with ``--force``) both run, instead of Dask reusing a result it holds.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        A connected client; closed by :meth:`shutdown`.
+    """
+
+    def __init__(self, client):
+        self.client = client
+        self._executor = client.get_executor(pure=False)
+
+    @property
+    def address(self) -> str:
+        """The scheduler's address, e.g. ``"tcp://127.0.0.1:8786"``."""
+        return self.client.scheduler.address
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        """Run ``fn(*args, **kwargs)`` on a worker; return a ``concurrent.futures.Future``."""
+        return self._executor.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        """Stop accepting work, optionally wait for what runs, and close the client."""
+        self._executor.shutdown(wait=wait and not cancel_futures)
+        self.client.close()
+
+
+def _check_address(scheduler: str) -> str:
+    address = scheduler.strip()
+    rest = address.split("://", 1)[-1]
+    host, _, port = rest.rpartition(":")
+    if not host or not port.isdigit():
+        raise ValueError(f"scheduler: {scheduler!r} is not an address like tcp://HOST:PORT "
+                         "(the one `dask scheduler` prints, default port 8786)")
+    return address
 
 
 def make_executor(workers: int | None = None, scheduler: str | None = None) -> Executor:
@@ -21,22 +71,58 @@ def make_executor(workers: int | None = None, scheduler: str | None = None) -> E
     workers : int, optional
         Local worker processes (default 2, at most the CPU count). Ignored with ``scheduler``.
     scheduler : str, optional
-        Address of a Dask distributed scheduler, e.g. ``"tcp://10.0.0.5:8786"``.
+        Address of a Dask distributed scheduler, e.g. ``"tcp://10.0.0.5:8786"``; the runs go
+        to its workers, which must see the data folder at the same path (shared filesystem).
 
     Returns
     -------
     concurrent.futures.Executor
+        A ``ProcessPoolExecutor`` or a :class:`DaskExecutor`; call ``shutdown()`` when done.
+
+    Raises
+    ------
+    ValueError
+        ``workers`` below 1, a malformed ``scheduler`` address, or no scheduler answering there.
     """
     if scheduler:
+        address = _check_address(scheduler)
         try:
             from distributed import Client
         except ImportError as exc:  # pragma: no cover - dask is a declared dependency
             raise RuntimeError(
                 "--scheduler needs dask.distributed: pip install 'dask[distributed]'"
             ) from exc
-        return Client(scheduler).get_executor()
+        try:
+            client = Client(address, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError) as exc:
+            raise ValueError(f"scheduler: no Dask scheduler answered at {address!r} within "
+                             f"{CONNECT_TIMEOUT_S} s ({exc}); start one with `dask scheduler` "
+                             "and its workers with `dask worker ADDRESS`") from None
+        return DaskExecutor(client)
     if workers is None:
         workers = min(DEFAULT_WORKERS, os.cpu_count() or 1)
-    if workers < 1:
-        raise ValueError(f"workers: must be >= 1, got {workers!r}")
+    if not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers: must be a whole number >= 1, got {workers!r}")
     return ProcessPoolExecutor(max_workers=workers)
+
+
+def map_runs(executor: Executor | None, fn: Callable, *iterables: Iterable) -> list:
+    """``[fn(*args) for args in zip(*iterables)]``, on ``executor`` if one is given.
+
+    Parameters
+    ----------
+    executor : concurrent.futures.Executor or None
+        Where the calls go; ``None`` runs them one after another in this process.
+    fn : callable
+        A module-level function (it is pickled to reach another process).
+    *iterables
+        Its arguments, as for the builtin ``map``.
+
+    Returns
+    -------
+    list
+        The results, in the order of the arguments.
+    """
+    if executor is None:
+        return list(map(fn, *iterables))
+    return list(executor.map(fn, *iterables))

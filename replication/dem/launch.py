@@ -4,10 +4,13 @@ Usage::
 
     python -m replication.dem.launch --tier quick            # all three modes
     nohup setsid python -m replication.dem.launch --tier quick > data/cache/dem/quick.log 2>&1 &
+    python -m replication.dem.launch --tier paper --scheduler tcp://HOST:8786 --data-dir /shared/data
 
 ``--assemble-only`` writes the datasets of the modes whose runs have finished, without running
 anything.  Relaunching the same command reuses finished beds and runs and resumes interrupted runs from
-their checkpoints (every ``--checkpoint`` seconds of wall time).
+their checkpoints (every ``--checkpoint`` seconds of wall time).  ``--scheduler`` sends the beds
+and runs to the workers of a Dask cluster (``replication.executor``); they write into
+``--data-dir``, which must then be on a filesystem the workers share with this host.
 """
 from __future__ import annotations
 
@@ -17,6 +20,7 @@ from pathlib import Path
 
 from replication.datasets import is_current
 from replication.dem import runner, tiers
+from replication.executor import make_executor
 from replication.runs.dem_pairs import dataset_path, write_pair
 from replication.tables import load_tables
 
@@ -28,7 +32,10 @@ def main(argv=None) -> int:
     ap.add_argument("--tier", default="quick", choices=["smoke", "quick", "paper"])
     ap.add_argument("--modes", nargs="+", default=list(tiers.MODES), choices=list(tiers.MODES))
     ap.add_argument("--data-dir", type=Path, default=REPO / "data")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=2, help="local worker processes")
+    ap.add_argument("--scheduler", default=None,
+                    help="Dask scheduler tcp://HOST:PORT: runs go to its workers, which must "
+                         "share --data-dir with this host")
     ap.add_argument("--checkpoint", type=float, default=300.0, help="wall seconds")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--seed", type=int, default=None,
@@ -36,6 +43,7 @@ def main(argv=None) -> int:
     ap.add_argument("--assemble-only", action="store_true",
                     help="run nothing; write the datasets of the modes whose two runs are done")
     args = ap.parse_args(argv)
+    args.data_dir = args.data_dir.resolve()  # workers run in their own folders: absolute paths
     tables = load_tables()
     specs = {m: tiers.run_specs(tables, m, args.tier, seed=args.seed) for m in args.modes}
     order = [specs[m][s] for m in args.modes for s in tiers.SIZES]
@@ -52,14 +60,22 @@ def main(argv=None) -> int:
         for m in args.modes:
             res = {s: runner.cache_dir(args.data_dir, "runs", specs[m][s].to_json()) / "result.npz"
                    for s in tiers.SIZES}
-            if all(p.is_file() for p in res.values()):
+            if all(runner.result_problem(p) is None for p in res.values()):
                 write_pair(args.data_dir, m, args.tier, specs[m], res, log=log)
             else:
                 log(f"{m}: not all runs finished ({', '.join(str(p) for p in res.values())})")
         return 0
 
-    paths = runner.run_all(order, args.data_dir, workers=args.workers, log=log,
-                           progress=not args.no_progress, checkpoint_wall_s=args.checkpoint)
+    try:
+        executor = make_executor(args.workers, args.scheduler)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        paths = runner.run_all(order, args.data_dir, executor=executor, log=log,
+                               progress=not args.no_progress, checkpoint_wall_s=args.checkpoint)
+    finally:
+        executor.shutdown()
     if args.seed is not None:
         for r, p in zip(order, paths, strict=True):
             log(f"{r.mode} {r.size} seed {args.seed}: {p}")

@@ -1,26 +1,60 @@
 """Launch YADE scenes as subprocesses, show their progress, reuse finished ones by spec hash.
 
 Each scene runs as ``yade -n -j1 -x SCRIPT INPUT.json OUT_DIR`` in its own cache folder
-``data/cache/dem/{beds,runs}/<spec hash[:16]>/``; the folder holds ``spec.json`` (the hashed
-spec), the script's input, ``log.jsonl`` (its JSON progress lines) and its results.  A folder
-whose result exists and whose ``spec.json`` hashes to the same value is reused, and the log says
-"reused"; an interrupted run resumes from its checkpoint when launched again.  Two runs go side
-by side by default: two single-thread runs use two cores better than one two-thread run
-(``../shared/reference/dem.md``: 1.25-1.4x for two threads).
+``data/cache/dem/{beds,runs,xi}/<key[:16]>/``, the key being the hash of the scene's spec
+together with the fingerprint of the YADE scripts that run it (``SCENE_CODE``): a changed spec
+or a changed scene never reuses an old result.  The folder holds ``spec.json`` (the spec and the
+code fingerprint), the script's input, ``log.jsonl`` (its JSON progress lines) and its results.
+A folder whose result reads back whole (:func:`result_problem`) and whose ``spec.json`` hashes
+to the same key is reused, and the log says "reused"; a truncated or corrupt result is removed
+and recomputed, never read; an interrupted run resumes from its checkpoint when launched again.
+
+Sweeps (:func:`run_all`, :func:`run_scenes`) go through the executor seam
+(``replication.executor``): two local processes by default, or the workers of a Dask cluster.
+A worker runs YADE as a subprocess and returns the path of the finished result; the host draws
+one progress bar per running scene and one for the sweep from the scenes' ``log.jsonl``
+(:class:`SweepProgress`), which works the same for remote workers on a shared filesystem.  Two
+runs side by side by default: two single-thread runs use two cores better than one two-thread
+run (``../shared/reference/dem.md``: 1.25-1.4x for two threads).
 """
 from __future__ import annotations
 
+import fcntl
+import gzip
 import json
+import os
 import subprocess
+import sys
 import threading
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, Executor, wait
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
-from replication.datasets import spec_hash, write_text_atomic
+import numpy as np
+
+from replication.datasets import code_fingerprint, spec_hash, write_text_atomic
 
 from .yade_env import find_yade
 
 SCRIPTS = Path(__file__).resolve().parents[2] / "yade_scripts"
+
+#: The scripts each kind of scene runs (its own script, what it imports, and what built its
+#: input bed): their fingerprint is part of the scene's cache key.
+SCENE_CODE = {
+    "beds": ("contact_law.py", "build_bed.py"),
+    "runs": ("contact_law.py", "build_bed.py", "bar_wheel.py"),
+    "xi": ("contact_law.py", "build_bed.py", "xi_calibration.py"),
+}
+
+
+def keyed_spec(kind: str, spec: dict) -> dict:
+    """The spec as stored and hashed: the scene's spec plus its scripts' fingerprint."""
+    try:
+        files = SCENE_CODE[kind]
+    except KeyError:
+        raise ValueError(f"kind: {kind!r} is not one of {sorted(SCENE_CODE)}") from None
+    return {"scene": spec, "code": code_fingerprint(*(SCRIPTS / f for f in files))}
 
 
 class SceneFailed(RuntimeError):
@@ -28,19 +62,135 @@ class SceneFailed(RuntimeError):
 
 
 def cache_dir(data_dir: Path, kind: str, spec: dict) -> Path:
-    return Path(data_dir) / "cache" / "dem" / kind / spec_hash(spec)[:16]
+    """Cache folder of a scene of ``kind`` ("beds" or "runs") with ``spec`` (see ``keyed_spec``)."""
+    return Path(data_dir) / "cache" / "dem" / kind / spec_hash(keyed_spec(kind, spec))[:16]
+
+
+#: Arrays every ``result.npz`` of these scenes holds (all of them are written in one ``np.savez``).
+RESULT_KEYS = {"result.npz": ("meta_json",)}
+#: Files written beside a result that its readers need too.
+COMPANIONS = {"bed.yade.gz": ("bed.json",)}
+#: YADE's message when a run was killed between writing its two checkpoint files.
+_CHECKPOINT_MISMATCH = "checkpoint mismatch"
 
 
 def _write_json(path: Path, obj) -> None:
     write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
 
 
-def _is_done(folder: Path, spec: dict, result: str) -> bool:
+def result_problem(path: Path) -> str | None:
+    """Why the result file at ``path`` cannot be used, or ``None`` if it reads back whole.
+
+    A ``.npz`` must open with ``numpy.load``, hold the arrays of ``RESULT_KEYS`` and read every
+    array to its end (each is a zip member with a CRC-32, so a flipped or missing byte fails);
+    a ``.gz`` must decompress to its end (gzip checks its CRC-32 and length); companion files
+    (``COMPANIONS``) must parse as JSON.  A truncated file fails all of these.
+
+    Parameters
+    ----------
+    path : Path
+        A scene's result file, e.g. ``.../runs/<key>/result.npz``.
+
+    Returns
+    -------
+    str or None
+        A short reason ("missing", "unreadable (BadZipFile: ...)", ...), or ``None``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return "missing"
+    try:
+        if path.suffix == ".npz":
+            with np.load(path, allow_pickle=False) as d:
+                absent = [k for k in RESULT_KEYS.get(path.name, ()) if k not in d.files]
+                if absent:
+                    return f"lacks the arrays {absent}"
+                for key in d.files:
+                    d[key]  # noqa: B018 - reading the member checks its CRC-32
+                if "meta_json" in d.files:
+                    json.loads(str(d["meta_json"]))
+        elif path.name.endswith(".gz"):
+            size = 0
+            with gzip.open(path, "rb") as fh:
+                while chunk := fh.read(1 << 22):
+                    size += len(chunk)
+            if size == 0:
+                return "empty"
+        elif path.stat().st_size == 0:
+            return "empty"
+    except Exception as exc:  # noqa: BLE001 - whatever stops it reading, the file is unusable
+        return f"unreadable ({type(exc).__name__}: {exc})"
+    for name in COMPANIONS.get(path.name, ()):
+        try:
+            json.loads((path.parent / name).read_text())
+        except (OSError, ValueError) as exc:
+            return f"its companion {name} is unreadable ({type(exc).__name__})"
+    return None
+
+
+def _saved_spec_matches(folder: Path, spec: dict) -> bool:
     try:
         saved = json.loads((folder / "spec.json").read_text())
     except (OSError, ValueError):
         return False
-    return (folder / result).is_file() and spec_hash(saved) == spec_hash(spec)
+    return spec_hash(saved) == spec_hash(spec)
+
+
+def _is_done(folder: Path, spec: dict, result: str) -> bool:
+    """The folder holds a readable ``result`` of exactly ``spec``."""
+    return _saved_spec_matches(Path(folder), spec) and result_problem(Path(folder) / result) is None
+
+
+@dataclass(frozen=True)
+class Scene:
+    """One YADE scene: what it runs, where, and which scenes must finish before it.
+
+    Attributes
+    ----------
+    script : str
+        File name in ``yade_scripts/``.
+    spec : dict
+        The hashed spec (a ``keyed_spec``), stored as ``spec.json``; its hash names ``folder``.
+    yade_input : dict
+        What the script reads (the spec in the script's terms, plus absolute file paths).
+    folder : Path
+        The scene's cache folder (absolute; on a cluster, on the shared filesystem).
+    result : str
+        File name the script writes when done (``bed.yade.gz`` or ``result.npz``).
+    name : str
+        Label in logs and progress bars.
+    needs : tuple of Path
+        Folders of scenes whose results this one reads (its bed).
+    force : bool
+        Recompute even if a current result exists.
+    """
+
+    script: str
+    spec: dict
+    yade_input: dict
+    folder: Path
+    result: str
+    name: str
+    needs: tuple[Path, ...] = ()
+    force: bool = False
+
+    @property
+    def result_path(self) -> Path:
+        """Where the finished result is."""
+        return Path(self.folder) / self.result
+
+    def command(self, exe: str = "yade") -> list[str]:
+        """The command line that runs the scene (one thread, no GUI, exit when done)."""
+        folder = Path(self.folder)
+        return [exe, "-n", "-j1", "-x", str(SCRIPTS / self.script), str(folder / "input.json"),
+                str(folder)]
+
+    def prepare(self) -> None:
+        """Create the folder and write ``spec.json`` and ``input.json`` (atomically)."""
+        folder = Path(self.folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        _write_json(folder / "spec.json", self.spec)
+        _write_json(folder / "input.json", self.yade_input)
 
 
 _bar_lock = threading.Lock()
@@ -61,9 +211,147 @@ def _free(i):
         _bar_slots[i] = False
 
 
+def _clear(folder: Path, *names: str) -> None:
+    for f in names:
+        (folder / f).unlink(missing_ok=True)
+
+
+@contextmanager
+def _locked(folder: Path, name: str, log):
+    """Hold the folder's ``.lock`` (``flock``), waiting while another process holds it.
+
+    The lock's file descriptor is handed to YADE too (``pass_fds``), so a YADE process whose
+    launcher died (a lost Dask worker) keeps the folder locked until it exits: a relaunch waits
+    instead of running a second YADE into the same folder.
+    """
+    fd = os.open(folder / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            log(f"waiting for {name}: another process runs it in {folder}")
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        yield fd
+    finally:
+        os.close(fd)
+
+
+def _launch(scene: Scene, exe: str, progress: bool, lock_fd: int) -> tuple[int, list[str]]:
+    """Run the scene's YADE process to its end; stream its JSON lines into ``log.jsonl``."""
+    folder = Path(scene.folder)
+    bar = None
+    slot = _slot()
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=1.0, desc=scene.name, position=slot, leave=True, disable=None,
+                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
+    tail = []
+    try:
+        with open(folder / "log.jsonl", "a") as jl, subprocess.Popen(
+                scene.command(exe), cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                text=True, bufsize=1, pass_fds=(lock_fd,)) as proc:
+            for line in proc.stdout:
+                tail = (tail + [line.rstrip()])[-20:]
+                if not line.startswith("{"):
+                    continue
+                jl.write(line)
+                jl.flush()
+                if bar is None:
+                    continue
+                try:
+                    ev = json.loads(line)
+                except ValueError:
+                    continue
+                if ev.get("event") == "progress" and ev.get("n_total"):
+                    bar.n = min(1.0, ev["iter"] / ev["n_total"])
+                    bar.refresh()
+            rc = proc.wait()
+    finally:
+        if bar is not None:
+            bar.close()
+        _free(slot)
+    return rc, tail
+
+
+def execute(scene: Scene, *, log=print, progress: bool = False) -> Path:
+    """Run one scene in this process unless its result is current; return the result file.
+
+    A current result (same ``spec.json`` hash, readable, see :func:`result_problem`) is reused
+    and the log says "reused".  A result that does not read back whole is removed and the scene
+    recomputed; an interrupted run resumes from its checkpoint (written by the YADE script every
+    ``checkpoint_wall_s``).  A run killed between writing its two checkpoint files (YADE says
+    "checkpoint mismatch") restarts once from the beginning.  While it runs, the folder is
+    locked (``.lock``): a second launch of the same scene, from this or another process or
+    host, waits for it and then reuses its result.
+
+    Parameters
+    ----------
+    scene : Scene
+        What to run.
+    log : callable
+        Receives one-line messages ("reused ...", "computing ...", "computed ...").
+    progress : bool
+        Show a progress bar for this run (on stderr, only if it is a terminal).
+
+    Returns
+    -------
+    Path
+        ``scene.result_path``.
+
+    Raises
+    ------
+    SceneFailed
+        YADE exited with an error or left no readable result.
+    """
+    folder = Path(scene.folder)
+    if not scene.force and _is_done(folder, scene.spec, scene.result):
+        log(f"reused {scene.name}: {scene.result_path}")
+        return scene.result_path
+    folder.mkdir(parents=True, exist_ok=True)
+    with _locked(folder, scene.name, log) as lock_fd:
+        return _execute_locked(scene, log, progress, lock_fd)
+
+
+def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
+    folder = Path(scene.folder)
+    result = scene.result_path
+    if not scene.force:  # again: another process may have finished it while we waited
+        same_spec = _saved_spec_matches(folder, scene.spec)
+        problem = result_problem(result)
+        if same_spec and problem is None:
+            log(f"reused {scene.name}: {result}")
+            return result
+        if result.exists():
+            why = problem if same_spec else "left by another spec"
+            log(f"discarding {result}: {why}; recomputing")
+            _clear(folder, scene.result)
+        if not same_spec:  # a checkpoint of another spec must not be resumed
+            _clear(folder, "checkpoint.yade.gz", "checkpoint.npz")
+    exe = find_yade(log=log)
+    if scene.force:
+        _clear(folder, "checkpoint.yade.gz", "checkpoint.npz", scene.result)
+    scene.prepare()
+    for attempt in (1, 2):
+        log(f"computing {scene.name}: {' '.join(scene.command(exe))}")
+        rc, tail = _launch(scene, exe, progress, lock_fd)
+        problem = result_problem(result)
+        if rc == 0 and problem is None:
+            break
+        if attempt == 1 and any(_CHECKPOINT_MISMATCH in line for line in tail):
+            log(f"{scene.name}: its two checkpoint files disagree (killed while writing them); "
+                "restarting from the beginning")
+            _clear(folder, "checkpoint.yade.gz", "checkpoint.npz")
+            continue
+        raise SceneFailed(f"{scene.name}: yade exited with {rc} in {folder} (result: "
+                          f"{problem or 'written'}); last output:\n" + "\n".join(tail))
+    log(f"computed {scene.name}: {result}")
+    return result
+
+
 def run_scene(script: str, spec: dict, yade_input: dict, folder: Path, result: str, *,
               name: str, force: bool = False, log=print, progress: bool = True) -> Path:
-    """Run one scene unless its result is current; return the result file.
+    """Run one scene in this process unless its result is current; return the result file.
 
     Parameters
     ----------
@@ -77,86 +365,334 @@ def run_scene(script: str, spec: dict, yade_input: dict, folder: Path, result: s
         The scene's cache folder.
     result : str
         File name the script writes when done (``bed.yade.gz`` or ``result.npz``).
-    """
-    folder = Path(folder)
-    if not force and _is_done(folder, spec, result):
-        log(f"reused {name}: {folder / result}")
-        return folder / result
-    exe = find_yade(log=log)
-    folder.mkdir(parents=True, exist_ok=True)
-    if force:
-        for f in ("checkpoint.yade.gz", "checkpoint.npz", result):
-            (folder / f).unlink(missing_ok=True)
-    _write_json(folder / "spec.json", spec)
-    _write_json(folder / "input.json", yade_input)
-    cmd = [exe, "-n", "-j1", "-x", str(SCRIPTS / script), str(folder / "input.json"), str(folder)]
-    log(f"computing {name}: {' '.join(cmd)}")
-    bar = None
-    slot = _slot()
-    if progress:
-        from tqdm import tqdm
 
-        bar = tqdm(total=1.0, desc=name, position=slot, leave=True,
-                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
-    tail = []
-    with open(folder / "log.jsonl", "a") as jl, subprocess.Popen(
-            cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-            bufsize=1) as proc:
-        for line in proc.stdout:
-            tail = (tail + [line.rstrip()])[-20:]
-            if not line.startswith("{"):
-                continue
-            jl.write(line)
-            jl.flush()
+    See Also
+    --------
+    execute, run_scenes
+    """
+    return execute(Scene(script, spec, yade_input, Path(folder), result, name, force=force),
+                   log=log, progress=progress)
+
+
+def scene_task(scene: Scene) -> tuple[str, list[str]]:
+    """What a worker runs: one scene, its messages collected for the host to log.
+
+    Returns
+    -------
+    (str, list of str)
+        The result file's path and the log messages.
+    """
+    messages: list[str] = []
+    path = execute(scene, log=messages.append, progress=False)
+    return str(path), messages
+
+
+class _Tail:
+    """Reads a job's ``log.jsonl`` from where it stood at submission, for its progress."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        try:
+            self.offset = self.path.stat().st_size
+        except OSError:
+            self.offset = 0
+        self.partial = ""
+        self.started = False
+        self.fraction = 0.0
+        self.resumed = False
+
+    def poll(self) -> None:
+        try:
+            with open(self.path) as fh:
+                fh.seek(self.offset)
+                chunk = fh.read()
+                self.offset = fh.tell()
+        except OSError:
+            return
+        lines = (self.partial + chunk).split("\n")
+        self.partial = lines.pop()
+        for line in lines:
             try:
                 ev = json.loads(line)
             except ValueError:
                 continue
-            if bar is not None and ev.get("event") == "progress" and ev.get("n_total"):
-                bar.n = min(1.0, ev["iter"] / ev["n_total"])
+            self.started = True
+            kind = ev.get("event")
+            if kind == "start":
+                self.resumed = bool(ev.get("resumed"))
+            if ev.get("n_total") and "iter" in ev:
+                self.fraction = min(1.0, max(0.0, ev["iter"] / ev["n_total"]))
+            if kind == "done":
+                self.fraction = 1.0
+
+
+class SweepProgress:
+    """One bar for the whole sweep and one per running job, with ETA, from the jobs' logs.
+
+    The host reads each submitted job's ``log.jsonl`` in its cache folder (the YADE script's
+    JSON progress lines), so the bars work the same whether the job runs in a local process or
+    on a Dask worker that writes to the shared data folder.  A job's bar appears when its log
+    grows (the job started, not merely queued) and closes when it finishes.  Bars go to
+    ``file`` (default stderr) and only if it is a terminal: CI logs stay readable.
+
+    Parameters
+    ----------
+    total : int
+        Jobs in the sweep that are not reused.
+    enabled : bool
+        ``False`` shows nothing and reads no logs.
+    file : file-like, optional
+        Where bars are drawn (default ``sys.stderr``).
+    """
+
+    #: Seconds between two reads of the logs while jobs run.
+    poll_s = 1.0
+
+    def __init__(self, total: int, enabled: bool = True, file=None):
+        self.file = sys.stderr if file is None else file
+        self.enabled = bool(enabled) and bool(getattr(self.file, "isatty", lambda: False)())
+        self.jobs: dict[str, tuple[str, _Tail]] = {}
+        self.bars: dict[str, object] = {}
+        self.slots: dict[str, int] = {}
+        self.finished = 0
+        self.sweep = None
+        if self.enabled:
+            from tqdm import tqdm
+
+            self._tqdm = tqdm
+            self.sweep = tqdm(total=total, desc="sweep", unit="job", position=0, file=self.file,
+                              dynamic_ncols=True,
+                              bar_format="{desc}: {n:.2f}/{total} jobs |{bar}| "
+                                         "{elapsed}<{remaining}")
+
+    def _position(self) -> int:
+        used = set(self.slots.values())
+        return next(i for i in range(1, len(used) + 2) if i not in used)
+
+    def start(self, key: str, scene: Scene) -> None:
+        """Watch a job just submitted."""
+        if self.enabled:
+            self.jobs[key] = (scene.name, _Tail(Path(scene.folder) / "log.jsonl"))
+
+    def update(self) -> None:
+        """Read what the running jobs logged and redraw."""
+        if not self.enabled:
+            return
+        for key, (name, tail) in self.jobs.items():
+            tail.poll()
+            bar = self.bars.get(key)
+            if bar is None and tail.started:
+                self.slots[key] = self._position()
+                bar = self.bars[key] = self._tqdm(
+                    total=1.0, initial=tail.fraction, desc=name + (" (resumed)" if tail.resumed
+                                                                   else ""),
+                    position=self.slots[key], file=self.file, leave=False, dynamic_ncols=True,
+                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
+            if bar is not None:
+                bar.n = tail.fraction
                 bar.refresh()
-        rc = proc.wait()
-    if bar is not None:
-        bar.close()
-    _free(slot)
-    if rc != 0 or not (folder / result).is_file():
-        raise SceneFailed(f"{name}: yade exited with {rc} in {folder}; last output:\n"
-                          + "\n".join(tail))
-    log(f"computed {name}: {folder / result}")
-    return folder / result
+        running = sum(t.fraction for _, t in self.jobs.values())
+        self.sweep.n = self.finished + running
+        self.sweep.refresh()
+
+    def finish(self, key: str) -> None:
+        """A job ended (finished or failed): drop its bar, count it."""
+        if not self.enabled:
+            return
+        self.jobs.pop(key, None)
+        self.slots.pop(key, None)
+        bar = self.bars.pop(key, None)
+        if bar is not None:
+            bar.close()
+        self.finished += 1
+        self.update()
+
+    def close(self) -> None:
+        """Close every bar."""
+        for bar in self.bars.values():
+            bar.close()
+        self.bars.clear()
+        self.slots.clear()
+        if self.sweep is not None:
+            self.sweep.close()
+
+
+def _key(folder) -> str:
+    return str(Path(folder))
+
+
+def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None = None,
+               log=print, progress: bool = True, progress_file=None) -> list[Path]:
+    """Run scenes through the executor seam, each after the scenes it needs; results in order.
+
+    Scenes with the same folder run once (two runs on one bed build it once).  Current results
+    are reused without submitting anything; the rest go to ``executor`` as soon as their
+    ``needs`` are finished, so runs start while other beds still settle.  A failed scene does not
+    stop the others (their results stay in the cache); the ones that need it are skipped, and
+    :class:`SceneFailed` is raised at the end naming every failure.
+
+    Parameters
+    ----------
+    scenes : iterable of Scene
+        What to run; ``needs`` outside this list are taken as finished.
+    executor : concurrent.futures.Executor, optional
+        Where scenes run (``replication.executor.make_executor``: local processes or a Dask
+        cluster).  Default: ``workers`` local processes for the duration of the call.
+    workers : int, optional
+        Local processes when no ``executor`` is given (default 2).
+    log : callable
+        Receives one-line messages; a worker's messages are logged when its scene ends.
+    progress : bool
+        Draw a bar for the sweep and one per running scene (see :class:`SweepProgress`).
+    progress_file : file-like, optional
+        Where bars go (default stderr); nothing is drawn unless it is a terminal.
+
+    Returns
+    -------
+    list of Path
+        The result file of each scene, in the order given.
+    """
+    from replication.executor import make_executor
+
+    scenes = list(scenes)
+    unique: dict[str, Scene] = {}
+    for s in scenes:
+        unique.setdefault(_key(s.folder), s)
+    done: dict[str, Path] = {}
+    for key, s in unique.items():
+        if not s.force and _is_done(Path(s.folder), s.spec, s.result):
+            log(f"reused {s.name}: {s.result_path}")
+            done[key] = s.result_path
+    todo = {k: s for k, s in unique.items() if k not in done}
+    failed: dict[str, str] = {}
+    if not todo:
+        return [done[_key(s.folder)] for s in scenes]
+    own = executor is None
+    if own:
+        executor = make_executor(workers)
+    watch = SweepProgress(len(todo), enabled=progress, file=progress_file)
+    running: dict = {}
+    try:
+        while todo or running:
+            for key, s in list(todo.items()):
+                needs = [_key(n) for n in s.needs if _key(n) in unique]
+                lost = [n for n in needs if n in failed]
+                if lost:
+                    failed[key] = f"{s.name}: not run, it needs {', '.join(lost)}, which failed"
+                    del todo[key]
+                    watch.finish(key)
+                elif all(n in done for n in needs):
+                    watch.start(key, s)
+                    running[executor.submit(scene_task, s)] = key
+                    log(f"submitted {s.name}: {s.folder}")
+                    del todo[key]
+            if not running:
+                break
+            finished, _ = wait(list(running), timeout=watch.poll_s if watch.enabled else None,
+                               return_when=FIRST_COMPLETED)
+            watch.update()
+            for fut in finished:
+                key = running.pop(fut)
+                watch.finish(key)
+                try:
+                    path, messages = fut.result()
+                except Exception as exc:  # noqa: BLE001 - reported below with every failure
+                    failed[key] = str(exc)
+                    log(f"failed {unique[key].name}: {str(exc).splitlines()[0]}")
+                    continue
+                for m in messages:
+                    log(m)
+                done[key] = Path(path)
+    finally:
+        watch.close()
+        if own:
+            executor.shutdown(wait=True, cancel_futures=True)
+    for key, s in todo.items():  # only if the needs form a cycle
+        failed[key] = f"{s.name}: not run, its needs never finished ({', '.join(map(str, s.needs))})"
+    if failed:
+        raise SceneFailed(f"{len(failed)} of {len(unique)} scenes failed:\n"
+                          + "\n".join(failed.values()))
+    return [done[_key(s.folder)] for s in scenes]
 
 
 _bed_locks: dict = {}
 _bed_locks_guard = threading.Lock()
 
 
+def bed_scene(bed, data_dir) -> Scene:
+    """The scene that settles the bed of a ``BedSpec`` (never forced: beds are shared)."""
+    spec = bed.to_json()
+    folder = cache_dir(data_dir, "beds", spec)
+    return Scene("build_bed.py", keyed_spec("beds", spec), bed.yade_input(), folder,
+                 "bed.yade.gz", name=f"bed g={bed.g:g} L={bed.L:g} seed={bed.seed}")
+
+
+def wheel_scene(run, data_dir, checkpoint_wall_s: float = 300.0, force: bool = False) -> Scene:
+    """The scene of a ``WheelRunSpec``; it needs ``bed_scene(run.bed, data_dir)``.
+
+    ``checkpoint_wall_s`` (wall seconds between two checkpoints) is not part of the spec: a run
+    checkpointed at any interval is the same run.
+    """
+    bed = bed_scene(run.bed, data_dir)
+    spec = run.to_json()
+    folder = cache_dir(data_dir, "runs", spec)
+    return Scene("bar_wheel.py", keyed_spec("runs", spec),
+                 run.yade_input(str(bed.result_path), checkpoint_wall_s), folder, "result.npz",
+                 name=f"{run.mode} {run.size}", needs=(bed.folder,), force=force)
+
+
 def build_bed(bed, data_dir, **kw) -> Path:
-    """Settled bed file of a ``BedSpec`` (built once, shared by every run on it).
+    """Settled bed file of a ``BedSpec`` (built once, shared by every run on it), in this process.
 
     Threads that need the same bed wait for one build.
     """
-    spec = bed.to_json()
-    folder = cache_dir(data_dir, "beds", spec)
+    scene = bed_scene(bed, data_dir)
     with _bed_locks_guard:
-        lock = _bed_locks.setdefault(str(folder), threading.Lock())
+        lock = _bed_locks.setdefault(str(scene.folder), threading.Lock())
     with lock:
-        return run_scene("build_bed.py", spec, bed.yade_input(), folder, "bed.yade.gz",
-                         name=f"bed g={bed.g:g} L={bed.L:g} seed={bed.seed}", **kw)
+        return run_scene(scene.script, scene.spec, scene.yade_input, scene.folder, scene.result,
+                         name=scene.name, **kw)
 
 
 def run_wheel(run, data_dir, checkpoint_wall_s=300.0, **kw) -> Path:
-    """``result.npz`` of a ``WheelRunSpec`` (builds its bed first if needed)."""
-    bed_file = build_bed(run.bed, data_dir, **{k: v for k, v in kw.items() if k != "force"})
-    spec = run.to_json()
-    folder = cache_dir(data_dir, "runs", spec)
-    return run_scene("bar_wheel.py", spec, run.yade_input(str(bed_file), checkpoint_wall_s),
-                     folder, "result.npz", name=f"{run.mode} {run.size}", **kw)
+    """``result.npz`` of a ``WheelRunSpec`` in this process (builds its bed first if needed)."""
+    build_bed(run.bed, data_dir, **{k: v for k, v in kw.items() if k != "force"})
+    s = wheel_scene(run, data_dir, checkpoint_wall_s)
+    return run_scene(s.script, s.spec, s.yade_input, s.folder, s.result, name=s.name, **kw)
 
 
-def run_all(runs, data_dir, workers: int = 2, **kw) -> list:
-    """Run several ``WheelRunSpec`` two at a time; results in order.
+def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | None = None,
+            checkpoint_wall_s: float = 300.0, force: bool = False, log=print,
+            progress: bool = True, progress_file=None) -> list:
+    """Run several ``WheelRunSpec`` (and their beds) through the executor seam; results in order.
 
-    Each run builds its bed first if no other run has (one build per bed, see ``build_bed``).
+    Parameters
+    ----------
+    runs : iterable of WheelRunSpec
+        The runs; each bed is built once, before the runs on it.
+    data_dir : Path
+        The data folder (absolute; shared by every worker on a cluster).
+    workers : int, optional
+        Local processes when no ``executor`` is given (default 2).
+    executor : concurrent.futures.Executor, optional
+        See :func:`run_scenes`.
+    checkpoint_wall_s : float
+        Wall seconds between two checkpoints of a run.
+    force : bool
+        Recompute the runs (not their beds) even if current.
+    log, progress, progress_file
+        See :func:`run_scenes`.
+
+    Returns
+    -------
+    list of Path
+        Each run's ``result.npz``.
     """
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(lambda r: run_wheel(r, data_dir, **kw), runs))
+    data_dir = Path(data_dir).resolve()
+    scenes = []
+    for r in runs:
+        scenes += [bed_scene(r.bed, data_dir),
+                   wheel_scene(r, data_dir, checkpoint_wall_s, force=force)]
+    paths = run_scenes(scenes, executor=executor, workers=workers, log=log, progress=progress,
+                       progress_file=progress_file)
+    return paths[1::2]

@@ -79,8 +79,9 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None) -> dict:
 def pair_spec(runs: dict) -> dict:
     """The spec of a mode's dataset: both runs' specs and the scene code that runs them.
 
-    The fingerprint of ``yade_scripts/`` makes a changed scene invalidate the dataset. (The raw
-    runs under ``data/cache/dem/runs`` are still keyed by their run spec alone.)
+    The fingerprint of ``yade_scripts/`` makes a changed scene invalidate the dataset; the raw
+    runs under ``data/cache/dem/runs`` are keyed by their run spec and the fingerprint of the
+    scripts they run (``replication.dem.runner.SCENE_CODE``).
     """
     return {"kind": "dem_pair", "runs": {s: r.to_json() for s, r in runs.items()},
             "code": code_fingerprint("yade_scripts")}

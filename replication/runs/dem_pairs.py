@@ -1,7 +1,8 @@
 """The DEM pairs of Figs. 6-8: run both tests of a mode in YADE and assemble their dataset.
 
 ``produce(ctx, mode)`` builds the two settled beds (once, shared by every mode with the same
-g, L, tier and seed), runs the small and the big bar wheel two at a time, and writes
+g, L, tier and seed), runs the small and the big bar wheel through ``ctx.executor`` (two local
+processes by default, or a Dask cluster: ``--scheduler``), and writes
 ``data/dem_<mode>_<tier>.nc`` (see ``replication.dem.assemble``).  A dataset whose spec hash
 matches is reused; so are finished beds and runs in ``data/cache/dem/`` (an interrupted run
 resumes from its checkpoint).
@@ -42,7 +43,7 @@ def produce(ctx, mode: str) -> list[Path]:
     if not ctx.force and is_current(path, tiers.pair_spec(runs)):
         ctx.log(f"reused {path}")
         return [path]
-    paths = runner.run_all([runs["small"], runs["big"]], ctx.data_dir, workers=2,
+    paths = runner.run_all([runs["small"], runs["big"]], ctx.data_dir, executor=ctx.executor,
                            force=ctx.force, log=ctx.log, progress=ctx.progress)
     return [write_pair(ctx.data_dir, mode, ctx.tier, runs,
                        {"small": paths[0], "big": paths[1]}, log=ctx.log)]

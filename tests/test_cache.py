@@ -1,0 +1,280 @@
+"""The DEM cache by content (issue 7, item 2), with a stand-in for YADE.
+
+A small executable plays ``yade -n -j1 -x SCRIPT INPUT.json OUT_DIR``: it prints JSON progress
+lines, writes ``result.npz`` (holding a value of its input, so a result can be traced to its
+spec) and counts its launches, so the tests see exactly when a scene is recomputed.  The scenes
+go through ``runner.run_scenes`` on a thread pool (an executor of the seam, and one that sees
+the monkeypatched ``find_yade``).  Real YADE runs are reused, recomputed and compared in
+``tests/test_scaleout.py``.
+"""
+import gzip
+import io
+import json
+import os
+import stat
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from replication.dem import runner
+
+FAKE_YADE = """#!{python}
+import json, os, sys
+import numpy as np
+script, inp, out = sys.argv[-3:]
+spec = json.load(open(inp))
+with open(os.path.join(out, "launches"), "a") as fh:
+    fh.write("1\\n")
+for i in range(3):
+    print(json.dumps({{"event": "progress", "iter": i + 1, "n_total": 3}}), flush=True)
+if spec.get("fail"):
+    sys.exit(5)
+if os.path.exists(os.path.join(out, "checkpoint.npz")):  # as bar_wheel.py on a torn checkpoint
+    print("RuntimeError: checkpoint mismatch: npz at iteration 640, scene at 320", flush=True)
+    sys.exit(1)
+tmp = os.path.join(out, "result.tmp.npz")
+np.savez(tmp, value=np.array(spec["value"]), meta_json=np.array(json.dumps({{"ok": True}})))
+os.replace(tmp, os.path.join(out, "result.npz"))
+print(json.dumps({{"event": "done"}}), flush=True)
+"""
+
+
+@pytest.fixture
+def fake_yade(tmp_path, monkeypatch):
+    exe = tmp_path / "fake_yade"
+    exe.write_text(FAKE_YADE.format(python=sys.executable))
+    exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
+    monkeypatch.setattr(runner, "find_yade", lambda log=print: str(exe))
+    return exe
+
+
+def scene(data: Path, value: float, **kw) -> runner.Scene:
+    spec = {"value": value}
+    folder = data / "cache" / "dem" / "runs" / runner.spec_hash(spec)[:16]
+    return runner.Scene("bar_wheel.py", spec, {"value": value, **kw.pop("extra", {})}, folder,
+                        "result.npz", name=f"fake {value}", **kw)
+
+
+def launches(s: runner.Scene) -> int:
+    try:
+        return len((Path(s.folder) / "launches").read_text().split())
+    except FileNotFoundError:
+        return 0
+
+
+def run(scenes, messages):
+    with ThreadPoolExecutor(2) as pool:
+        return runner.run_scenes(scenes, executor=pool, log=messages.append, progress=False)
+
+
+def value_of(path: Path) -> float:
+    with np.load(path) as d:
+        return float(d["value"])
+
+
+def test_reused_when_current(fake_yade, tmp_path):
+    s = scene(tmp_path / "data", 1.0)
+    messages = []
+    assert run([s], messages) == [s.result_path]
+    assert launches(s) == 1
+    assert any(m.startswith("computed fake 1.0") for m in messages)
+    messages.clear()
+    assert run([s], messages) == [s.result_path]
+    assert launches(s) == 1  # not launched again
+    assert messages == [f"reused fake 1.0: {s.result_path}"]
+
+
+def test_force_recomputes(fake_yade, tmp_path):
+    s = scene(tmp_path / "data", 1.0)
+    run([s], [])
+    messages = []
+    forced = scene(tmp_path / "data", 1.0, force=True)
+    run([forced], messages)
+    assert launches(s) == 2
+    assert not any(m.startswith("reused") for m in messages)
+
+
+def test_changed_spec_never_reuses(fake_yade, tmp_path):
+    data = tmp_path / "data"
+    old, new = scene(data, 1.0), scene(data, 2.0)
+    run([old], [])
+    messages = []
+    (path,) = run([new], messages)
+    assert path != old.result_path
+    assert launches(new) == 1
+    assert value_of(path) == 2.0
+    assert not any(m.startswith("reused") for m in messages)
+
+
+def test_other_spec_in_the_same_folder_is_recomputed(fake_yade, tmp_path):
+    """A folder whose ``spec.json`` is another spec's (say a hash-prefix collision) is not
+    reused, and its checkpoint is not resumed."""
+    s = scene(tmp_path / "data", 1.0)
+    run([s], [])
+    impostor = runner.Scene(s.script, {"value": 3.0}, {"value": 3.0}, s.folder, s.result,
+                            name="fake 3.0")
+    (Path(s.folder) / "checkpoint.npz").write_bytes(b"stale")
+    messages = []
+    (path,) = run([impostor], messages)
+    assert value_of(path) == 3.0
+    assert not (Path(s.folder) / "checkpoint.npz").exists()
+    assert any("left by another spec" in m for m in messages)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip_byte", "empty"])
+def test_damaged_result_is_recomputed_not_read(fake_yade, tmp_path, damage):
+    s = scene(tmp_path / "data", 1.0)
+    run([s], [])
+    raw = s.result_path.read_bytes()
+    if damage == "truncate":
+        s.result_path.write_bytes(raw[: len(raw) // 2])
+    elif damage == "flip_byte":  # inside the first array's data: only its CRC-32 sees it
+        i = raw.index(b"\x93NUMPY") + 130
+        s.result_path.write_bytes(raw[:i] + bytes([raw[i] ^ 0xFF]) + raw[i + 1:])
+    else:
+        s.result_path.write_bytes(b"")
+    assert runner.result_problem(s.result_path) is not None
+    messages = []
+    (path,) = run([s], messages)
+    assert launches(s) == 2
+    assert any(m.startswith(f"discarding {s.result_path}") for m in messages)
+    assert runner.result_problem(path) is None
+    assert value_of(path) == 1.0
+
+
+def test_failed_scene_skips_what_needs_it_and_names_it(fake_yade, tmp_path):
+    data = tmp_path / "data"
+    bad = scene(data, 1.0, extra={"fail": True})
+    child = scene(data, 2.0, needs=(bad.folder,))
+    other = scene(data, 3.0)
+    with pytest.raises(runner.SceneFailed) as info:
+        run([bad, child, other], [])
+    text = str(info.value)
+    assert "fake 1.0: yade exited with 5" in text
+    assert "fake 2.0: not run" in text
+    assert launches(child) == 0
+    assert value_of(other.result_path) == 3.0  # the independent scene still ran
+
+
+def test_needs_run_first(fake_yade, tmp_path):
+    data = tmp_path / "data"
+    bed = scene(data, 1.0)
+    runs = [scene(data, v, needs=(bed.folder,)) for v in (2.0, 3.0)]
+    order = []
+
+    class Recording(ThreadPoolExecutor):
+        def submit(self, fn, *args, **kwargs):
+            order.append((args[0].name, tuple(sorted(
+                str(s.name) for s in [bed, *runs] if s.result_path.exists()))))
+            return super().submit(fn, *args, **kwargs)
+
+    with Recording(2) as pool:
+        paths = runner.run_scenes([bed, runs[0], bed, runs[1]], executor=pool, log=print,
+                                  progress=False)
+    assert paths == [bed.result_path, runs[0].result_path, bed.result_path, runs[1].result_path]
+    assert launches(bed) == 1  # listed twice, run once
+    assert order[0] == ("fake 1.0", ())
+    assert all("fake 1.0" in done for _, done in order[1:])  # submitted after the bed finished
+
+
+def test_result_problem_on_gz_and_companion(tmp_path):
+    bed = tmp_path / "bed.yade.gz"
+    with gzip.open(bed, "wb") as fh:
+        fh.write(os.urandom(1 << 16))
+    (tmp_path / "bed.json").write_text("{}")
+    assert runner.result_problem(bed) is None
+    (tmp_path / "bed.json").unlink()
+    assert "bed.json" in runner.result_problem(bed)
+    (tmp_path / "bed.json").write_text("{}")
+    raw = bed.read_bytes()
+    bed.write_bytes(raw[:-100])
+    assert runner.result_problem(bed).startswith("unreadable")
+    assert runner.result_problem(tmp_path / "absent.npz") == "missing"
+
+
+def test_result_problem_needs_meta_json(tmp_path):
+    path = tmp_path / "result.npz"
+    np.savez(path, series_t=np.arange(3.0))
+    assert "meta_json" in runner.result_problem(path)
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def _write_log(folder: Path, *events):
+    with open(folder / "log.jsonl", "a") as fh:
+        for ev in events:
+            fh.write(json.dumps(ev) + "\n")
+
+
+def test_progress_bars_follow_the_logs_and_stay_quiet_off_a_terminal(tmp_path):
+    s = scene(tmp_path / "data", 1.0)
+    Path(s.folder).mkdir(parents=True)
+    _write_log(Path(s.folder), {"event": "done"})  # an earlier attempt: not this job's progress
+    for stream, shown in ((io.StringIO(), False), (_Terminal(), True)):
+        watch = runner.SweepProgress(2, enabled=True, file=stream)
+        watch.start("a", s)
+        watch.update()
+        assert not watch.bars  # queued, not started: no bar yet
+        _write_log(Path(s.folder), {"event": "start", "resumed": True},
+                   {"event": "progress", "iter": 30, "n_total": 120})
+        watch.update()
+        if shown:
+            assert watch.sweep.n == pytest.approx(0.25)
+            assert list(watch.bars) == ["a"]
+        watch.finish("a")
+        watch.close()
+        out = stream.getvalue()
+        if shown:
+            assert "sweep" in out and "fake 1.0 (resumed)" in out and "25%" in out
+        else:
+            assert out == ""
+
+
+def test_a_second_launch_waits_for_the_running_one_then_reuses(fake_yade, tmp_path):
+    """While another process holds the scene's lock (a run in progress, maybe one whose
+    launcher died), a launch waits, then reuses what that run wrote, and never starts YADE."""
+    import fcntl
+    import threading
+    import time
+
+    first = scene(tmp_path / "data", 1.0)
+    run([first], [])  # a finished result to stand for the other process's
+    raw = first.result_path.read_bytes()
+    first.result_path.unlink()
+    folder = Path(first.folder)
+    fd = os.open(folder / ".lock", os.O_RDWR | os.O_CREAT)
+    fcntl.flock(fd, fcntl.LOCK_EX)  # "the other process"
+    messages = []
+    out = []
+    worker = threading.Thread(target=lambda: out.append(runner.execute(first, log=messages.append)))
+    worker.start()
+    while not messages:
+        time.sleep(0.05)
+    assert messages[0].startswith("waiting for fake 1.0")
+    assert worker.is_alive()
+    first.result_path.write_bytes(raw)  # the other process finishes...
+    os.close(fd)  # ... and releases the lock
+    worker.join()
+    assert out == [first.result_path]
+    assert messages[-1].startswith("reused fake 1.0")
+    assert launches(first) == 1  # only the launch that made the result
+
+
+def test_torn_checkpoint_restarts_the_run_once(fake_yade, tmp_path):
+    """A run killed between writing its two checkpoint files leaves them disagreeing; the
+    relaunch says so, drops them and starts over instead of failing for ever."""
+    s = scene(tmp_path / "data", 1.0)
+    s.prepare()  # the run's own spec.json: its checkpoints are resumed
+    (Path(s.folder) / "checkpoint.npz").write_bytes(b"from a later step")
+    (Path(s.folder) / "checkpoint.yade.gz").write_bytes(b"from an earlier step")
+    messages = []
+    (path,) = run([s], messages)
+    assert launches(s) == 2
+    assert any("checkpoint files disagree" in m for m in messages)
+    assert value_of(path) == 1.0
