@@ -30,6 +30,8 @@ from replication.datasets import spec_hash
 STABILITY_SAFETY = 0.1
 #: Largest dt_factor whose collision check passes within 2 % (measured; see module docstring).
 ACCURATE_DT_FACTOR = 0.025
+#: Simulated time each bed-settling phase may take at most [units of sqrt(L/g)].
+SETTLE_BUDGET_T = 40.0
 
 
 class SpecError(ValueError):
@@ -172,10 +174,23 @@ class BedSpec:
         """The JSON ``yade_scripts/build_bed.py`` reads."""
         c = self.contact
         return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
-                "dt": c.dt, "settle_dt": min(0.15 * c.time_unit, c.dt_limit * 1.0),
+                "dt": c.dt, "settle_dt": min(0.15 * c.time_unit, c.dt_limit),
                 "g": self.g, "L": self.L, "length_L": self.length_L, "depth_L": self.depth_L,
                 "seed": self.seed, "settle_speed_factor": self.settle_speed_factor,
-                "n_size_classes": self.engine.n_size_classes}
+                "n_size_classes": self.engine.n_size_classes,
+                "max_settle_steps": self.max_settle_steps}
+
+    @property
+    def max_settle_steps(self) -> int:
+        """Step budget of each settling phase: ``SETTLE_BUDGET_T`` sqrt(L/g), at least 1e5 steps.
+
+        Stiff contacts take small steps and weak gravity settles slowly; a fixed step count
+        would stop a stiff or a Moon bed's fall midway (at the paper's stiffness 1e5 steps are
+        0.05 s, about the fall time).
+        """
+        settle_dt = min(0.15 * self.contact.time_unit, self.contact.dt_limit)
+        budget_s = SETTLE_BUDGET_T * math.sqrt(self.L / self.g)
+        return max(100_000, int(math.ceil(budget_s / settle_dt)))
 
 
 @dataclass(frozen=True)

@@ -65,7 +65,7 @@ def _slope_table(slope, header):
     return [header, ""] + lines + [""]
 
 
-def _convergence_markdown(conv):
+def convergence_markdown(conv):
     lines = ["Convergence at the default settings (every run: largest |relative change| of "
              "its mean):", "",
              "| change | <P~> | <V~> |", "|---|---|---|"]
@@ -160,7 +160,7 @@ def plot(ctx) -> Section:
         lines += [f"Numerics (dataset `data/rft_convergence.nc`, `{COMMAND}`). Scheme: BDF2 with "
                   "Newton's method on the hub velocity (analytic Jacobian, line search); "
                   "direction and leading-edge rule smoothed over v_reg = 1e-3 omega L.", ""]
-        lines += _convergence_markdown(conv)
+        lines += convergence_markdown(conv)
     except DatasetError as exc:
         lines += [f"Convergence study not available: {exc}", ""]
     try:

@@ -1,0 +1,160 @@
+"""Error against run time of the DEM bar-wheel runs (issue 5): a ladder of fidelities.
+
+Every rung is the same physical scene as the ``quick`` tier (the same pair inputs, the same
+initial state in units of L) run with one numerical choice changed: the stiffness factor f
+(contacts softened by f, damping rescaled so every pair keeps the paper's restitution), the bed
+depth, the moving window's extent, or the bed's seed.  Every rung uses the conservative step
+dt_factor 0.025, and the stiffest rung run so far (``REFERENCE``) is the reference the others are
+measured against.
+
+A rung's steps grow as 1/sqrt(f) (dt ~ sqrt(m_min / k)), so the study is run over a short window
+of ``STUDY_DURATION_T_TILDE`` units of sqrt(L/g) from the common initial state: the bar's drop
+and first dig-in, where every rung starts from the same state and the time-resolved curves can
+be compared sample by sample.  The error measures (``replication.dem.fidelity_error``) are
+relative to the reference over that window; the run-to-run noise, measured with a second seed,
+is the yardstick they are read against.
+
+Reproduce: ``python -m replication.dem.fidelity run`` (every rung, two at a time, reusing
+finished runs), then ``python -m replication figure fidelity``.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from .specs import BedWindow, WheelRunSpec
+from .tiers import MODES, WINDOW, run_specs
+
+#: Length of the study's common window [units of sqrt(L/g)].
+STUDY_DURATION_T_TILDE = 3.0
+#: Sample interval of the study [units of sqrt(L/g)] (the quick tier's).
+STUDY_SAMPLE_T_TILDE = 0.05
+#: Modes the study covers (issue 5: walking and trudging at least).
+STUDY_MODES = ("walking", "trudging")
+#: The tier whose geometry every rung starts from.
+BASE_TIER = "quick"
+
+
+@dataclass(frozen=True)
+class Rung:
+    """One numerical variant of the quick-tier scene.
+
+    Attributes
+    ----------
+    name : str
+        Label in datasets and tables.
+    group : str
+        What the rung varies: "stiffness", "bed", "window" or "seed".
+    stiffness_factor : float  [-], f = k used / k paper
+    dt_factor : float  [-], dt / sqrt(m_min / k_n used)
+    bed_depth_L, bed_length_L : float  [-], settled bed size in units of L
+    window : BedWindow or None
+    seed : int
+    """
+
+    name: str
+    group: str
+    stiffness_factor: float
+    dt_factor: float = 0.025
+    bed_depth_L: float = 0.7
+    bed_length_L: float = 3.0
+    window: BedWindow | None = WINDOW
+    seed: int = 1
+
+
+#: The stiffest rung run so far: the reference of every error.  A rung at the paper's contacts
+#: (f = 1) needs a bed settled at f = 1, which ``build_bed.py`` does not reach within its step
+#: budget (measured: the fall still moves grains at 0.04 m/s after 3.3e5 steps, 0.15 s); it
+#: waits for a bed stiffened from a soft settled one.
+REFERENCE = "f=0.1"
+
+LADDER = (
+    Rung("f=0.1", "stiffness", 0.1),
+    Rung("f=0.02", "stiffness", 0.02),
+    Rung("f=0.006", "stiffness", 0.006),
+    Rung("f=0.002 (quick)", "stiffness", 0.002),
+    Rung("f=0.02 seed 2", "seed", 0.02, seed=2),
+    Rung("f=0.002 seed 2", "seed", 0.002, seed=2),
+    Rung("f=0.002 depth 1.0 L", "bed", 0.002, bed_depth_L=1.0),
+    Rung("f=0.002 depth 0.5 L", "bed", 0.002, bed_depth_L=0.5),
+    Rung("f=0.002 window 0.5/1.0 L", "window", 0.002,
+         window=BedWindow(behind_L=0.5, ahead_L=1.0, segment_L=0.5)),
+    Rung("f=0.002 fixed bed 6 L", "window", 0.002, bed_length_L=6.0, window=None),
+)
+
+
+def rung(name: str) -> Rung:
+    """The rung called ``name``."""
+    for r in LADDER:
+        if r.name == name:
+            return r
+    raise ValueError(f"rung: {name!r} is not one of {[r.name for r in LADDER]}")
+
+
+def rung_specs(tables, mode: str, r: Rung) -> dict:
+    """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of ``mode`` on rung ``r``."""
+    if mode not in MODES:
+        raise ValueError(f"mode: {mode!r} is not one of {list(MODES)}")
+    base = run_specs(tables, mode, BASE_TIER, seed=r.seed)
+    out = {}
+    for size, spec in base.items():
+        contact = dataclasses.replace(spec.bed.contact, stiffness_factor=r.stiffness_factor,
+                                      dt_factor=r.dt_factor)
+        bed = dataclasses.replace(spec.bed, contact=contact, depth_L=r.bed_depth_L,
+                                  length_L=r.bed_length_L, seed=r.seed)
+        d = STUDY_DURATION_T_TILDE
+        out[size] = dataclasses.replace(
+            spec, bed=bed, window=r.window, duration_t_tilde=d,
+            sample_interval_t_tilde=STUDY_SAMPLE_T_TILDE, snapshot_t_tilde=(d,))
+    return out
+
+
+def study_runs(tables, rungs=LADDER, modes=STUDY_MODES) -> list[tuple[Rung, str, WheelRunSpec]]:
+    """Every (rung, mode, spec) of the study, most expensive rung first (it sets the wall time).
+
+    Within a rung the sizes alternate, so two workers build the rung's two beds side by side.
+    """
+    out = [(r, m, s) for r in rungs for m in modes for s in rung_specs(tables, m, r).values()]
+    rung_cost = {r.name: max(_cost(s) for q, _, s in out if q.name == r.name) for r in rungs}
+    return sorted(out, key=lambda t: (-rung_cost[t[0].name], modes.index(t[1]), t[2].size))
+
+
+def _cost(spec: WheelRunSpec) -> float:
+    from .tiers import cost_estimate
+
+    return cost_estimate(spec)["wall_s"]
+
+
+def _main(argv=None) -> int:
+    import argparse
+    from pathlib import Path
+
+    from replication.tables import load_tables
+
+    from . import runner
+
+    ap = argparse.ArgumentParser(description="run the DEM fidelity ladder (issue 5)")
+    ap.add_argument("command", choices=["run", "plan"])
+    ap.add_argument("--data-dir", type=Path, default=Path(__file__).resolve().parents[2] / "data")
+    ap.add_argument("--rungs", nargs="+", default=None, help="rung names (default: all)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--no-progress", action="store_true")
+    args = ap.parse_args(argv)
+    tables = load_tables()
+    rungs = LADDER if args.rungs is None else tuple(rung(n) for n in args.rungs)
+    todo = study_runs(tables, rungs)
+    for r, m, s in todo:
+        print(f"{r.name:>26} {m:>8} {s.size:>5}: about {_cost(s) / 60:6.1f} min at 1.2e6 "
+              f"particle-steps/s", flush=True)
+    if args.command == "plan":
+        return 0
+    runner.run_all([s for _, _, s in todo], args.data_dir, workers=args.workers,
+                   log=lambda msg: print(msg, flush=True), progress=not args.no_progress,
+                   checkpoint_wall_s=300.0)
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(_main())

@@ -1,0 +1,92 @@
+"""Errors of the fidelity ladder's rungs against the reference rung (issue 5).
+
+For one mode and size, a rung's curve X(t_tilde) (X = P_tilde or V_tilde) is compared with the
+reference rung's over the study window (every sample, t_tilde in (0, duration]), sample by
+sample (every rung samples at the same t_tilde):
+
+- ``mean_rel``: (<X> - <X>_ref) / |<X>_ref|, the relative error of the window mean;
+- ``mean_over_rms``: (<X> - <X>_ref) / RMS(X_ref), the same in units of the reference curve's
+  size, well conditioned when the mean is small against the curve's swings (the walking bar's
+  power changes sign);
+- ``curve_rms``: RMS(X - X_ref) / RMS(X_ref), the time-resolved discrepancy.
+
+Run-to-run noise: the same measures between the seed-2 and seed-1 runs of one stiffness; an
+error below the noise is not resolved by these runs.  Cost: the wall time of the run on one
+core, and its particle-steps.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+QUANTITIES = ("P_tilde", "V_tilde")
+
+
+def _curves(ds, rung, mode, size, name):
+    t = ds["t_tilde"].sel(rung=rung, mode=mode, size=size).values
+    y = ds[name].sel(rung=rung, mode=mode, size=size).values
+    ok = np.isfinite(t) & np.isfinite(y)
+    return t[ok], y[ok]
+
+
+def compare(ds, rung, other, mode, size, name) -> dict:
+    """The error measures of ``rung`` against ``other`` for one curve (see module docstring)."""
+    t, y = _curves(ds, rung, mode, size, name)
+    t0, y0 = _curves(ds, other, mode, size, name)
+    n = min(len(t), len(t0))
+    if n < 2:
+        raise ValueError(f"rung {rung!r} or {other!r}, {mode} {size}: fewer than 2 samples")
+    if np.max(np.abs(t[:n] - t0[:n])) > 1e-6 * max(1.0, float(t0[n - 1])):
+        raise ValueError(f"rungs {rung!r} and {other!r} ({mode} {size}) sample at different "
+                         "t_tilde; the study needs a common sample interval")
+    y, y0 = y[:n], y0[:n]
+    mean, mean0 = float(y.mean()), float(y0.mean())
+    rms0 = float(np.sqrt(np.mean(y0**2)))
+    return {"mean": mean, "mean_ref": mean0,
+            "mean_rel": (mean - mean0) / abs(mean0) if mean0 != 0 else float("nan"),
+            "mean_over_rms": (mean - mean0) / rms0 if rms0 > 0 else float("nan"),
+            "curve_rms": float(np.sqrt(np.mean((y - y0) ** 2))) / rms0 if rms0 > 0 else float("nan")}
+
+
+def table(ds) -> list[dict]:
+    """One row per (rung, mode, size): cost and the errors of P_tilde and V_tilde."""
+    ref = ds.attrs["reference_rung"]
+    rows = []
+    for rung in ds["rung"].values:
+        for mode in ds["mode"].values:
+            for size in ds["size"].values:
+                sel = dict(rung=rung, mode=mode, size=size)
+                row = {"rung": str(rung), "mode": str(mode), "size": str(size),
+                       "group": str(ds["group"].sel(rung=rung).values),
+                       "stiffness_factor": float(ds["stiffness_factor"].sel(rung=rung)),
+                       "wall_s": float(ds["run_wall_time"].sel(**sel)),
+                       "grains": float(ds["n_grains"].sel(**sel)),
+                       "particle_steps": float(ds["n_grains"].sel(**sel) * ds["n_steps"].sel(**sel))}
+                for q in QUANTITIES:
+                    row[q] = compare(ds, rung, ref, mode, size, q)
+                rows.append(row)
+    return rows
+
+
+def seed_noise(ds, mode, size, stiffness_factor) -> dict | None:
+    """Seed-2 against seed-1 at one stiffness, per quantity; None if the ladder lacks the pair."""
+    f = ds["stiffness_factor"].values
+    seed = ds["seed"].values
+    group = ds["group"].values
+    base = [r for r, ff, s, g in zip(ds["rung"].values, f, seed, group, strict=True)
+            if ff == stiffness_factor and s == 1 and g == "stiffness"]
+    other = [r for r, ff, s in zip(ds["rung"].values, f, seed, strict=True)
+             if ff == stiffness_factor and s == 2]
+    if not base or not other:
+        return None
+    return {q: compare(ds, other[0], base[0], mode, size, q) for q in QUANTITIES}
+
+
+def pair_ratio(ds, rung, mode) -> dict:
+    """Big over small window means of P_tilde and V_tilde on one rung (the paper's claim: 1)."""
+    out = {}
+    for q in QUANTITIES:
+        _, ys = _curves(ds, rung, mode, "small", q)
+        _, yb = _curves(ds, rung, mode, "big", q)
+        n = min(len(ys), len(yb))
+        out[q] = float(yb[:n].mean() / ys[:n].mean())
+    return out

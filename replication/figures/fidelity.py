@@ -1,0 +1,199 @@
+"""Error against run time of the DEM (issue 5), with the RFT scheme's table beside it.
+
+Reads ``dem_fidelity.nc`` (:mod:`replication.runs.dem_fidelity`) and, for the RFT table,
+``rft_convergence.nc``; draws ``figures/dem_fidelity.png``: per mode, the error of each rung's
+window means and curves against the reference rung, against the run's
+wall time on one core, with the seed-to-seed noise of the cheap rungs as the yardstick.
+The reference is the stiffest rung run so far (``replication.dem.fidelity.REFERENCE``).
+
+Reproduce: ``python -m replication figure fidelity``.
+"""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from replication.context import Section  # noqa: E402
+from replication.datasets import DatasetError, read_dataset  # noqa: E402
+from replication.dem import fidelity, overlap  # noqa: E402
+from replication.dem.fidelity_error import pair_ratio, seed_noise, table  # noqa: E402
+
+COMMAND = "python -m replication figure fidelity"
+TITLE = "DEM error against run time (issue 5)"
+#: The issue's target for the quick tier against the paper-parameter reference [-].
+TARGET = 0.05
+MARKERS = {"stiffness": "o", "seed": "x", "bed": "^", "window": "s"}
+
+
+def _draw(rows, noise, path):
+    modes = list(fidelity.STUDY_MODES)
+    fig, axes = plt.subplots(2, len(modes), figsize=(5.2 * len(modes), 7.2),
+                             constrained_layout=True, squeeze=False)
+    for j, mode in enumerate(modes):
+        for i, (q, label) in enumerate((("P_tilde", r"$\tilde P$"), ("V_tilde", r"$\tilde V$"))):
+            ax = axes[i, j]
+            for size, colour in (("small", "tab:red"), ("big", "tab:blue")):
+                sel = [r for r in rows if r["mode"] == mode and r["size"] == size
+                       and r["rung"] != fidelity.REFERENCE]
+                for r in sel:
+                    x = r["wall_s"] / 60.0
+                    ax.plot(x, abs(r[q]["mean_over_rms"]), MARKERS[r["group"]], color=colour,
+                            mfc="none" if r["group"] != "stiffness" else colour, ms=6)
+                    ax.plot(x, r[q]["curve_rms"], MARKERS[r["group"]], color=colour, alpha=0.35,
+                            ms=4)
+                    if r["group"] == "stiffness":
+                        ax.annotate(f"f={r['stiffness_factor']:g}", (x, abs(r[q]["mean_over_rms"])),
+                                    fontsize=7, xytext=(3, 3), textcoords="offset points")
+                ref = [r for r in rows if r["mode"] == mode and r["size"] == size
+                       and r["rung"] == fidelity.REFERENCE]
+                if ref:
+                    ax.axvline(ref[0]["wall_s"] / 60.0, color=colour, ls=":", lw=1)
+                nz = _largest_noise(noise, mode, size, q)
+                if nz is not None:
+                    ax.axhline(nz, color=colour, ls="--", lw=1)
+            ax.axhline(TARGET, color="k", lw=0.8)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("wall time of the run, one core [min]")
+            ax.set_ylabel(f"error of {label}")
+            ax.set_title(f"{mode}: {label}", fontsize=10)
+            ax.grid(alpha=0.3, which="both")
+    axes[0, 0].plot([], [], "o", color="k", label="|mean error| / RMS of reference")
+    axes[0, 0].plot([], [], "o", color="k", alpha=0.35, ms=4, label="RMS curve error / RMS ref")
+    axes[0, 0].plot([], [], "--", color="k", label="seed-to-seed |mean diff| / RMS (noise)")
+    axes[0, 0].plot([], [], ":", color="k", label="wall time of the reference")
+    axes[0, 0].plot([], [], "-", color="k", lw=0.8, label=f"target {TARGET:g}")
+    for g, m in MARKERS.items():
+        axes[0, 0].plot([], [], m, color="0.4", mfc="none", label=f"rung varies: {g}")
+    axes[0, 0].legend(fontsize=6.5, loc="lower left")
+    fig.suptitle(f"DEM rungs against the reference rung {fidelity.REFERENCE!r} "
+                 "(red: small test, blue: big test)", fontsize=10)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _noise(ds) -> dict:
+    """{(mode, size, f): seed-2 against seed-1 errors} for every f that has a seed-2 rung."""
+    out = {}
+    fs = sorted({float(f) for f, seed in zip(ds["stiffness_factor"].values, ds["seed"].values,
+                                            strict=True) if seed == 2})
+    for f in fs:
+        for mode in ds["mode"].values:
+            for size in ds["size"].values:
+                nz = seed_noise(ds, str(mode), str(size), f)
+                if nz is not None:
+                    out[(str(mode), str(size), f)] = nz
+    return out
+
+
+def _largest_noise(noise, mode, size, q) -> float | None:
+    vals = [abs(v[q]["mean_over_rms"]) for (m, s, _), v in noise.items() if m == mode and s == size]
+    return max(vals) if vals else None
+
+
+def _verdict(rows) -> str:
+    """The cheapest stiffness rung whose window means are within ``TARGET`` of the reference."""
+    worst = {}
+    cost = {}
+    for r in rows:
+        if r["group"] != "stiffness" or r["rung"] == fidelity.REFERENCE:
+            continue
+        e = max(abs(r[q]["mean_rel"]) for q in ("P_tilde", "V_tilde"))
+        worst[r["rung"]] = max(worst.get(r["rung"], 0.0), e)
+        cost[r["rung"]] = cost.get(r["rung"], 0.0) + r["particle_steps"]
+    ref_cost = sum(r["particle_steps"] for r in rows if r["rung"] == fidelity.REFERENCE)
+    parts = [f"`{k}` {100 * v:.1f} % at {ref_cost / cost[k]:.1f}x fewer particle-steps"
+             for k, v in sorted(worst.items(), key=lambda kv: cost[kv[0]])]
+    ok = [k for k in sorted(worst, key=lambda k: cost[k]) if worst[k] <= TARGET]
+    head = ("Largest |relative error| of <P~> and <V~> over walking and trudging, both sizes, "
+            f"against `{fidelity.REFERENCE}`: " + "; ".join(parts) + ". ")
+    if ok:
+        return head + f"Cheapest rung within the {100 * TARGET:g} % target: `{ok[0]}`."
+    return head + f"No cheaper rung is within the {100 * TARGET:g} % target."
+
+
+def _markdown(ds, rows, noise, tables) -> list[str]:
+    d = ds.attrs["study_duration_t_tilde"]
+    lines = [
+        f"Dataset `data/dem_fidelity.nc`; reproduce: `python -m replication.dem.fidelity run` "
+        f"(the runs, two at a time), then `{COMMAND}`. Every rung is the `quick` tier's scene "
+        f"(bed 3.0 x 0.7 L, moving window 1 L behind / 1.5 L ahead, dt_factor 0.025, seed 1) "
+        f"with one choice changed, run over t~ in [0, {float(d):g}] from the same initial state "
+        "(the drop and first dig-in; stiff rungs cost too much for longer here). "
+        f"Reference: rung `{ds.attrs['reference_rung']}`, the stiffest run so far (the paper's "
+        "f = 1 awaits a bed settled at that stiffness, see `replication.dem.fidelity`). Errors over the whole "
+        "window: `mean/rms` = (<X> - <X>_ref) / RMS(X_ref), `mean rel` = (<X> - <X>_ref) / "
+        "|<X>_ref|, `curve` = RMS(X - X_ref) / RMS(X_ref) (see `replication.dem.fidelity_error`). "
+        "Wall time: one run on one core, two runs side by side on this 2-core machine.",
+        "",
+        "| rung | mode | size | grains | particle-steps | wall [min] | P~ mean/rms | P~ mean rel "
+        "| P~ curve | V~ mean/rms | V~ mean rel | V~ curve |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        p, v = r["P_tilde"], r["V_tilde"]
+        lines.append(
+            f"| {r['rung']} | {r['mode']} | {r['size']} | {r['grains']:.0f} | "
+            f"{r['particle_steps']:.3g} | {r['wall_s'] / 60:.1f} | {p['mean_over_rms']:+.3f} | "
+            f"{p['mean_rel']:+.3f} | {p['curve_rms']:.3f} | {v['mean_over_rms']:+.3f} | "
+            f"{v['mean_rel']:+.3f} | {v['curve_rms']:.3f} |")
+    lines += ["", _verdict(rows)]
+    lines += ["", "Run-to-run noise (seed 2 against seed 1 at the same stiffness, same measures; "
+              "the dashed lines of the figure show the larger of the two stiffnesses' values):", "",
+              "| f | mode | size | P~ mean/rms | P~ curve | V~ mean/rms | V~ curve |",
+              "|---|---|---|---|---|---|---|"]
+    for (mode, size, f), nz in noise.items():
+        lines.append(f"| {f:g} | {mode} | {size} | {nz['P_tilde']['mean_over_rms']:+.3f} | "
+                     f"{nz['P_tilde']['curve_rms']:.3f} | {nz['V_tilde']['mean_over_rms']:+.3f} | "
+                     f"{nz['V_tilde']['curve_rms']:.3f} |")
+    lines += ["", "Big over small window means on each stiffness rung (the paper's scaling: 1):", "",
+              "| rung | mode | <P~_b>/<P~_s> | <V~_b>/<V~_s> |", "|---|---|---|---|"]
+    for rung in ds["rung"].values:
+        if str(ds["group"].sel(rung=rung).values) != "stiffness":
+            continue
+        for mode in ds["mode"].values:
+            pr = pair_ratio(ds, rung, mode)
+            lines.append(f"| {rung} | {mode} | {pr['P_tilde']:.3f} | {pr['V_tilde']:.3f} |")
+    lines += ["", "Overlap the stiffness allows, as a fraction of the mean grain diameter "
+              "(estimates from the inputs, `replication.dem.overlap`: bed floor under its own "
+              "weight, the bar's weight on two contacts, the bar tip's impact on a grain):", "",
+              "| f | mode | size | bed | bar static | impact |", "|---|---|---|---|---|---|"]
+    for rung in fidelity.LADDER:
+        if rung.group != "stiffness":
+            continue
+        for mode in fidelity.STUDY_MODES:
+            for size, spec in fidelity.rung_specs(tables, mode, rung).items():
+                e = overlap.estimates(spec)
+                lines.append(f"| {rung.stiffness_factor:g} | {mode} | {size} | {e['bed']:.2e} | "
+                             f"{e['bar_static']:.2e} | {e['impact']:.2e} |")
+    return lines
+
+
+def plot(ctx) -> Section:
+    """Draw ``dem_fidelity.png`` and report the table, the noise and the RFT scheme's table."""
+    lines = []
+    figures = ()
+    try:
+        ds = read_dataset(ctx.data_dir / "dem_fidelity.nc")
+        rows = table(ds)
+        noise = _noise(ds)
+        ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+        path = ctx.fig_dir / "dem_fidelity.png"
+        _draw(rows, noise, path)
+        figures = (path,)
+        lines += _markdown(ds, rows, noise, ctx.tables)
+    except DatasetError as exc:
+        lines += [f"DEM fidelity study not available: {exc}"]
+    try:
+        from replication.figures.fig4 import convergence_markdown
+
+        conv = read_dataset(ctx.data_dir / "rft_convergence.nc")
+        lines += ["", "### RFT: error against run time", "",
+                  "The RFT scheme's own table (dataset `data/rft_convergence.nc`, "
+                  "`python -m replication figure 4`):", ""]
+        lines += convergence_markdown(conv)
+    except DatasetError as exc:
+        lines += ["", f"RFT convergence table not available: {exc}"]
+    return Section(TITLE, "\n".join(lines), figures)

@@ -1,0 +1,140 @@
+"""The DEM fidelity ladder (issue 5) as one dataset, ``data/dem_fidelity.nc``.
+
+``produce(ctx)`` runs (or reuses) every rung of ``replication.dem.fidelity.LADDER`` for walking
+and trudging, both sizes, and writes their series along dimensions ``rung``, ``mode``, ``size``
+and ``sample``, with each run's wall time, grains and steps (the cost axis of the error-against-
+run-time figure).  The runs are long (the ``paper`` rung costs about 16 min of one core per run
+here); launch them in the background with ``python -m replication.dem.fidelity run`` and this
+step then only assembles.
+
+Reproduce: ``python -m replication figure fidelity``.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from replication.datasets import code_fingerprint, is_current, write_dataset
+from replication.dem import fidelity, runner
+from replication.dem.assemble import load_result
+from replication.dem.yade_env import find_yade, yade_version
+from replication.scaling import P_tilde, V_tilde, t_tilde
+
+SIZES = ("small", "big")
+FILENAME = "dem_fidelity.nc"
+
+
+def dataset_path(data_dir: Path) -> Path:
+    return Path(data_dir) / FILENAME
+
+
+def study_spec(tables) -> dict:
+    """The dataset's spec: every run's spec and the scene code that runs them."""
+    runs = {}
+    for r in fidelity.LADDER:
+        for m in fidelity.STUDY_MODES:
+            for s, spec in fidelity.rung_specs(tables, m, r).items():
+                runs[f"{r.name}|{m}|{s}"] = spec.to_json()
+    return {"kind": "dem_fidelity", "runs": runs,
+            "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE["runs"]))}
+
+
+def assemble(tables, result_paths: dict) -> xr.Dataset:
+    """Dataset from ``{(rung name, mode, size): result.npz}`` of every run of the ladder."""
+    rungs = [r.name for r in fidelity.LADDER]
+    modes = list(fidelity.STUDY_MODES)
+    shape = (len(rungs), len(modes), len(SIZES))
+    res = {}
+    n_samples = 0
+    for key, path in result_paths.items():
+        res[key] = load_result(Path(path))
+        n_samples = max(n_samples, len(res[key]["t"]))
+    series = {k: np.full(shape + (n_samples,), np.nan)
+              for k in ("t_tilde", "P_tilde", "V_tilde", "x_over_L", "z_over_L")}
+    scalars = {k: np.full(shape, np.nan) for k in
+               ("run_wall_time", "n_grains", "n_steps", "dt", "removed_grains", "g", "L", "M",
+                "omega")}
+    for i, r in enumerate(fidelity.LADDER):
+        for j, m in enumerate(modes):
+            specs = fidelity.rung_specs(tables, m, r)
+            for k, s in enumerate(SIZES):
+                spec, out = specs[s], res[(r.name, m, s)]
+                g, L, M = spec.bed.g, spec.bed.L, spec.M
+                n = len(out["t"])
+                series["t_tilde"][i, j, k, :n] = t_tilde(out["t"], g, L)
+                series["P_tilde"][i, j, k, :n] = P_tilde(out["P"], M, g, L)
+                series["V_tilde"][i, j, k, :n] = V_tilde(out["V_mean"], g, L)
+                series["x_over_L"][i, j, k, :n] = out["x"] / L
+                series["z_over_L"][i, j, k, :n] = out["z"] / L
+                meta = out["meta"]
+                scalars["run_wall_time"][i, j, k] = meta["wall_time_s"]
+                scalars["n_grains"][i, j, k] = meta["n_grains_end"]
+                scalars["n_steps"][i, j, k] = spec.n_steps
+                scalars["dt"][i, j, k] = meta["dt"]
+                scalars["removed_grains"][i, j, k] = meta["removed_grains"]
+                for name, v in (("g", g), ("L", L), ("M", M), ("omega", spec.omega)):
+                    scalars[name][i, j, k] = v
+    dims = ("rung", "mode", "size")
+    units = {"t_tilde": "1", "P_tilde": "1", "V_tilde": "1", "x_over_L": "1", "z_over_L": "1",
+             "run_wall_time": "s", "n_grains": "1", "n_steps": "1", "dt": "s",
+             "removed_grains": "1", "g": "m s-2", "L": "m", "M": "kg", "omega": "rad s-1"}
+    long = {"t_tilde": "t sqrt(g/L)", "P_tilde": "P / (M g sqrt(L g)), mean over the interval",
+            "V_tilde": "V_mean / sqrt(L g)", "run_wall_time": "wall time of the run, one core",
+            "n_grains": "grains in the scene at the end of the run"}
+    data = {k: (dims + ("sample",), v, {"units": units[k], "long_name": long.get(k, k)})
+            for k, v in series.items()}
+    data.update({k: (dims, v, {"units": units[k], "long_name": long.get(k, k)})
+                 for k, v in scalars.items()})
+    lad = fidelity.LADDER
+    coords = {
+        "rung": ("rung", rungs, {"units": "1", "long_name": "numerical variant"}),
+        "mode": ("mode", modes, {"units": "1"}),
+        "size": ("size", list(SIZES), {"units": "1"}),
+        "group": ("rung", [r.group for r in lad], {"units": "1", "long_name": "what the rung varies"}),
+        "stiffness_factor": ("rung", [r.stiffness_factor for r in lad],
+                             {"units": "1", "long_name": "k used / k paper"}),
+        "dt_factor": ("rung", [r.dt_factor for r in lad],
+                      {"units": "1", "long_name": "dt / sqrt(m_min / k used)"}),
+        "bed_depth_L": ("rung", [r.bed_depth_L for r in lad], {"units": "1"}),
+        "bed_length_L": ("rung", [r.bed_length_L for r in lad], {"units": "1"}),
+        "window_behind_L": ("rung", [np.nan if r.window is None else r.window.behind_L
+                                     for r in lad], {"units": "1", "long_name": "NaN: fixed bed"}),
+        "window_ahead_L": ("rung", [np.nan if r.window is None else r.window.ahead_L
+                                    for r in lad], {"units": "1", "long_name": "NaN: fixed bed"}),
+        "seed": ("rung", [r.seed for r in lad], {"units": "1"}),
+    }
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update({"reference_rung": fidelity.REFERENCE,
+                     "study_duration_t_tilde": fidelity.STUDY_DURATION_T_TILDE,
+                     "base_tier": fidelity.BASE_TIER})
+    return ds
+
+
+def _result_paths(tables, data_dir: Path) -> dict:
+    out = {}
+    for r in fidelity.LADDER:
+        for m in fidelity.STUDY_MODES:
+            for s, spec in fidelity.rung_specs(tables, m, r).items():
+                out[(r.name, m, s)] = runner.cache_dir(data_dir, "runs", spec.to_json()) / "result.npz"
+    return out
+
+
+def produce(ctx) -> list[Path]:
+    """Run (or reuse) the ladder and write ``data/dem_fidelity.nc``."""
+    path = dataset_path(ctx.data_dir)
+    spec = study_spec(ctx.tables)
+    if not ctx.force and is_current(path, spec):
+        ctx.log(f"reused {path}")
+        return [path]
+    todo = fidelity.study_runs(ctx.tables)
+    runner.run_all([s for _, _, s in todo], ctx.data_dir, executor=ctx.executor, force=ctx.force,
+                   log=ctx.log, progress=ctx.progress)
+    ds = assemble(ctx.tables, _result_paths(ctx.tables, ctx.data_dir))
+    wall = float(np.nansum(ds["run_wall_time"].values))
+    write_dataset(ds, path, title="DEM bar wheel: error against run time (fidelity ladder)",
+                  source=yade_version(find_yade(log=ctx.log)) + " via yade_scripts/bar_wheel.py",
+                  spec=spec, wall_time_s=wall)
+    ctx.log(f"computed {path}")
+    return [path]

@@ -1,0 +1,139 @@
+"""The fidelity ladder of issue 5: its specs, error measures and overlap estimates (no YADE)."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from replication.datasets import read_dataset
+from replication.dem import fidelity, fidelity_error, overlap, tiers
+from replication.tables import load_tables
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return load_tables()
+
+
+def test_rungs_change_only_what_they_say(tables):
+    base = tiers.run_specs(tables, "walking", "quick")
+    for r in fidelity.LADDER:
+        specs = fidelity.rung_specs(tables, "walking", r)
+        for size in ("small", "big"):
+            s, q = specs[size], base[size]
+            assert s.bed.contact.stiffness_factor == r.stiffness_factor
+            assert s.bed.depth_L == r.bed_depth_L and s.bed.seed == r.seed
+            assert s.window == r.window
+            assert s.duration_t_tilde == fidelity.STUDY_DURATION_T_TILDE
+            # the physics of the test is the quick tier's
+            assert (s.M, s.omega, s.bed.g, s.bed.L) == (q.M, q.omega, q.bed.g, q.bed.L)
+            assert s.hub_height_L == q.hub_height_L and s.start_x_L == q.start_x_L
+
+
+def test_rung_names_are_unique_and_reference_is_a_rung():
+    names = [r.name for r in fidelity.LADDER]
+    assert len(set(names)) == len(names)
+    assert fidelity.rung(fidelity.REFERENCE).group == "stiffness"
+    with pytest.raises(ValueError, match="rung"):
+        fidelity.rung("nope")
+
+
+def _synthetic(ref, other, t):
+    """A two-rung dataset with P_tilde = ref(t) / other(t), V_tilde = 1 + the same."""
+    rungs = ["ref", "other"]
+    shape = (2, 1, 1, len(t))
+    P = np.stack([ref, other]).reshape(shape)
+    ds = xr.Dataset(
+        {"t_tilde": (("rung", "mode", "size", "sample"), np.broadcast_to(t, shape).copy()),
+         "P_tilde": (("rung", "mode", "size", "sample"), P),
+         "V_tilde": (("rung", "mode", "size", "sample"), 1.0 + P)},
+        coords={"rung": rungs, "mode": ["walking"], "size": ["small"],
+                "group": ("rung", ["stiffness", "stiffness"]),
+                "stiffness_factor": ("rung", [1.0, 0.1]), "seed": ("rung", [1, 1])})
+    ds.attrs["reference_rung"] = "ref"
+    return ds
+
+
+def test_error_measures_of_a_known_perturbation():
+    t = np.linspace(0.05, 3.0, 60)
+    ref = np.sin(2 * np.pi * t / 3.0) + 0.5  # mean 0.5 over whole periods (sampled)
+    other = ref + 0.1  # a constant offset: mean error 0.1, curve error 0.1, all relative to ref
+    ds = _synthetic(ref, other, t)
+    e = fidelity_error.compare(ds, "other", "ref", "walking", "small", "P_tilde")
+    rms = math.sqrt(np.mean(ref**2))
+    assert e["mean_rel"] == pytest.approx(0.1 / abs(ref.mean()), rel=1e-12)
+    assert e["mean_over_rms"] == pytest.approx(0.1 / rms, rel=1e-12)
+    assert e["curve_rms"] == pytest.approx(0.1 / rms, rel=1e-12)
+    same = fidelity_error.compare(ds, "ref", "ref", "walking", "small", "P_tilde")
+    assert same["mean_rel"] == 0 and same["curve_rms"] == 0
+
+
+def test_a_phase_shift_shows_in_the_curve_not_in_the_mean():
+    t = np.linspace(0.0, 3.0, 61)[1:]
+    ref = np.sin(2 * np.pi * t / 1.5)
+    other = np.sin(2 * np.pi * t / 1.5 + 0.5)
+    e = fidelity_error.compare(_synthetic(ref, other, t), "other", "ref", "walking", "small",
+                               "P_tilde")
+    assert abs(e["mean_over_rms"]) < 1e-9
+    # sin(x + a) - sin(x) = 2 sin(a/2) cos(x + a/2): over whole periods its RMS is
+    # 2 |sin(a/2)| times the RMS of sin(x)
+    assert e["curve_rms"] == pytest.approx(2 * math.sin(0.25), rel=1e-6)
+
+
+def test_different_sampling_is_refused():
+    t = np.linspace(0.05, 3.0, 60)
+    ds = _synthetic(np.ones_like(t), np.ones_like(t), t)
+    ds["t_tilde"][1] = ds["t_tilde"][1] * 1.01
+    with pytest.raises(ValueError, match="sample at different"):
+        fidelity_error.compare(ds, "other", "ref", "walking", "small", "P_tilde")
+
+
+def test_overlap_scales_between_the_tests_of_a_pair(tables):
+    """Same grains, 4 g, 4/3 L, M x 1.764 (the tabulated 16/9), omega x sqrt(3): the bed overlap
+    grows as g L (16/3) and the bar's static one as M g; both are linear in 1/f."""
+    specs = tiers.run_specs(tables, "trudging", "quick")
+    s, b = (overlap.estimates(specs[k]) for k in ("small", "big"))
+    pair = tables.dem.pairs["trudging"]
+    assert b["bed"] / s["bed"] == pytest.approx(pair.big.g * pair.big.L / (pair.small.g * pair.small.L),
+                                                rel=1e-12)
+    assert b["bar_static"] / s["bar_static"] == pytest.approx(
+        pair.big.M * pair.big.g / (pair.small.M * pair.small.g), rel=1e-12)
+    soft = dataclasses.replace(specs["small"].bed.contact, stiffness_factor=0.001)
+    s2 = overlap.estimates(dataclasses.replace(specs["small"],
+                                               bed=dataclasses.replace(specs["small"].bed, contact=soft)))
+    assert s2["bar_static"] / s["bar_static"] == pytest.approx(2.0, rel=1e-12)  # 0.002 / 0.001
+    assert s2["impact"] / s["impact"] == pytest.approx(math.sqrt(2.0), rel=1e-12)
+
+
+def test_bar_static_overlap_by_hand(tables):
+    spec = tiers.run_specs(tables, "trudging", "quick")["big"]
+    m = tables.dem.material
+    k = m.k_n * spec.bed.contact.stiffness_factor
+    d = m.r_min + m.r_max  # mean diameter of uniform radii
+    assert overlap.estimates(spec)["bar_static"] == pytest.approx(224.0e-6 * 39.2 / 2 / k / d,
+                                                                  rel=1e-3)
+
+
+def test_settle_budget_grows_with_stiffness_and_weak_gravity(tables):
+    bed = tiers.run_specs(tables, "walking", "quick")["small"].bed
+    stiff = dataclasses.replace(bed, contact=dataclasses.replace(bed.contact, stiffness_factor=1.0))
+    moon = dataclasses.replace(bed, g=1.62)
+    assert stiff.max_settle_steps > 10 * bed.max_settle_steps
+    assert moon.max_settle_steps > bed.max_settle_steps
+    assert bed.max_settle_steps >= 100_000
+
+
+def test_committed_fidelity_dataset_matches_the_ladder(tables):
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "data" / "dem_fidelity.nc"
+    if not path.is_file():
+        pytest.skip("data/dem_fidelity.nc not produced (python -m replication figure fidelity)")
+    ds = read_dataset(path)
+    assert list(ds["rung"].values) == [r.name for r in fidelity.LADDER]
+    assert ds.attrs["reference_rung"] == fidelity.REFERENCE
+    assert np.all(ds["run_wall_time"].values > 0)
+    # every rung was sampled on the reference's clock
+    t = ds["t_tilde"].values
+    assert np.nanmax(np.abs(t - t[[list(ds["rung"].values).index(fidelity.REFERENCE)]])) < 1e-6
