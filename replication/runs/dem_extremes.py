@@ -1,0 +1,116 @@
+"""Stiff and extreme DEM cases (issue 5) into ``data/dem_extremes.nc``.
+
+Runs every case of ``replication.dem.extremes.DATASET_CASES`` for ``DURATION_T_TILDE`` units of sqrt(L/g)
+(two at a time, reusing finished runs) and records, per case, how the run ended, whether every
+series stayed finite, the energy check, the removed grains, the step and the cost.
+
+Reproduce: ``python -m replication figure extremes`` (a few minutes of one core; the stiff case
+is not in it yet, see ``replication.dem.extremes.DATASET_CASES``).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from replication.datasets import code_fingerprint, is_current, write_dataset
+from replication.dem import extremes, runner
+from replication.dem.assemble import load_result
+from replication.dem.yade_env import find_yade, yade_version
+from replication.scaling import P_tilde, V_tilde, t_tilde
+
+FILENAME = "dem_extremes.nc"
+#: Length of each case's run [units of sqrt(L/g)].
+DURATION_T_TILDE = 1.0
+
+
+def specs(tables) -> dict:
+    return {c: extremes.case_spec(tables, c, DURATION_T_TILDE) for c in extremes.DATASET_CASES}
+
+
+def produce(ctx) -> list[Path]:
+    """Run (or reuse) the extreme cases and write their dataset."""
+    path = Path(ctx.data_dir) / FILENAME
+    runs = specs(ctx.tables)
+    spec = {"kind": "dem_extremes", "runs": {c: s.to_json() for c, s in runs.items()},
+            "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE["runs"]),
+                                     Path(extremes.__file__))}
+    if not ctx.force and is_current(path, spec):
+        ctx.log(f"reused {path}")
+        return [path]
+    paths = runner.run_all(list(runs.values()), ctx.data_dir, executor=ctx.executor, force=ctx.force,
+                           log=ctx.log, progress=ctx.progress)
+    cases = list(runs)
+    results = [load_result(p) for p in paths]
+    n = max(len(r["t"]) for r in results)
+    series = {k: np.full((len(cases), n), np.nan) for k in ("t_tilde", "P_tilde", "V_tilde")}
+    scal = {k: [] for k in ("motor_work", "energy_excess", "grain_potential_gain", "wheel_gain",
+                            "removed_grains", "removed_fraction", "n_grains_end", "dt",
+                            "stiffness_factor", "g", "L", "M", "omega", "run_wall_time")}
+    stop, finite = [], []
+    for i, (c, res) in enumerate(zip(cases, results, strict=True)):
+        s = runs[c]
+        g, L, M = s.bed.g, s.bed.L, s.M
+        k = len(res["t"])
+        series["t_tilde"][i, :k] = t_tilde(res["t"], g, L)
+        series["P_tilde"][i, :k] = P_tilde(res["P"], M, g, L)
+        series["V_tilde"][i, :k] = V_tilde(res["V_mean"], g, L)
+        bal = extremes.energy_balance(s, res)
+        meta = res["meta"]
+        for key, v in (("motor_work", bal["work"]), ("energy_excess", bal["excess"]),
+                       ("grain_potential_gain", bal["grain_potential_gain"]),
+                       ("wheel_gain", bal["wheel_gain"]), ("removed_grains", meta["removed_grains"]),
+                       ("removed_fraction", bal["removed_fraction"]),
+                       ("n_grains_end", meta["n_grains_end"]), ("dt", meta["dt"]),
+                       ("stiffness_factor", s.bed.contact.stiffness_factor), ("g", g), ("L", L),
+                       ("M", M), ("omega", s.omega), ("run_wall_time", meta["wall_time_s"])):
+            scal[key].append(float(v))
+        stop.append(str(meta["stop_reason"]))
+        finite.append(bal["finite"])
+    units = {"motor_work": "J", "energy_excess": "J", "grain_potential_gain": "J", "wheel_gain": "J",
+             "removed_grains": "1", "removed_fraction": "1", "n_grains_end": "1", "dt": "s",
+             "stiffness_factor": "1", "g": "m s-2", "L": "m", "M": "kg", "omega": "rad s-1",
+             "run_wall_time": "s"}
+    data = {k: (("case", "sample"), v, {"units": "1"}) for k, v in series.items()}
+    data.update({k: ("case", np.array(v), {"units": units[k]}) for k, v in scal.items()})
+    data["energy_excess"][2]["long_name"] = "grain and wheel energy gain less the motor's work (<= 0)"
+    data["stop_reason"] = ("case", np.array(stop), {"units": "1"})
+    data["finite"] = ("case", np.array(finite, dtype=np.int8), {"units": "1", "long_name": "1: all finite"})
+    ds = xr.Dataset(data, coords={"case": ("case", cases, {"units": "1"})})
+    ds.attrs["duration_t_tilde"] = DURATION_T_TILDE
+    write_dataset(ds, path, title="DEM bar wheel: stiff and extreme cases",
+                  source=yade_version(find_yade(log=ctx.log)) + " via yade_scripts/bar_wheel.py",
+                  spec=spec, wall_time_s=float(sum(scal["run_wall_time"])))
+    ctx.log(f"computed {path}")
+    return [path]
+
+
+def plot(ctx):
+    """The report section of the extreme cases (a table; no figure)."""
+    from replication.context import Section
+    from replication.datasets import DatasetError, read_dataset
+
+    try:
+        ds = read_dataset(Path(ctx.data_dir) / FILENAME)
+    except DatasetError as exc:
+        return Section("DEM stiff and extreme cases (issue 5)", f"Not available: {exc}")
+    lines = [f"Dataset `data/{FILENAME}`; reproduce: `python -m replication figure extremes`. "
+             f"Each case runs {float(ds.attrs['duration_t_tilde']):g} units of sqrt(L/g) on a "
+             f"{extremes.BED_LENGTH_L:g} x {extremes.BED_DEPTH_L:g} L fixed bed at the smoke tier's "
+             "numerics unless the case sets them (see `replication.dem.extremes`); the step follows "
+             "the spec's rule. Energy check: grains' potential gain + wheel's energy gain - motor "
+             "work must be <= 0 (a necessary condition; the grains' final kinetic energy is not "
+             "recorded).", "",
+             "| case | f | g [m/s^2] | M [kg] | omega [rad/s] | dt [s] | ended by | finite | motor work [J] "
+             "| excess / work | removed grains | wall [min] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in ds["case"].values:
+        s = ds.sel(case=c)
+        w = float(s["motor_work"])
+        lines.append(f"| {c} | {float(s['stiffness_factor']):g} | {float(s['g']):g} | "
+                     f"{float(s['M']):.3g} | {float(s['omega']):.3g} | {float(s['dt']):.3g} | "
+                     f"{str(s['stop_reason'].values)} | {'yes' if int(s['finite']) else 'NO'} | "
+                     f"{w:.3g} | {float(s['energy_excess']) / w:+.3f} | "
+                     f"{int(s['removed_grains'])} | {float(s['run_wall_time']) / 60:.1f} |")
+    return Section("DEM stiff and extreme cases (issue 5)", "\n".join(lines))

@@ -1,0 +1,104 @@
+"""Stiff and extreme DEM cases (issue 5): they finish, stay finite, create no energy.
+
+The cheap cases (``replication.dem.extremes.CHEAP``) run here at the smoke tier's numerics
+over 0.5 units of sqrt(L/g) on a 4 x 0.3 L fixed bed (a few minutes in all, the Moon bed's
+settling the longest); ``python -m replication figure extremes`` runs them for longer into a
+dataset, checked in ``test_committed_extremes``.  The stiff case (f = 10) waits for a bed
+settled at that stiffness (``replication.dem.extremes.DATASET_CASES``); here only its step
+rule is checked.
+"""
+import dataclasses
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from replication.dem import extremes, runner
+from replication.dem.assemble import load_result
+from replication.tables import load_tables
+
+pytestmark = pytest.mark.yade
+
+
+@pytest.fixture(scope="module")
+def data_dir(tmp_path_factory):
+    if shutil.which("yade") is None:
+        pytest.skip("yade not installed (apt-get install yade)")
+    return tmp_path_factory.mktemp("extremes")
+
+
+def _run(spec, data_dir):
+    path = runner.run_wheel(spec, data_dir, progress=False, log=lambda m: None)
+    return load_result(path)
+
+
+@pytest.mark.parametrize("case", extremes.CHEAP)
+def test_cheap_case_completes_finite_without_creating_energy(case, data_dir):
+    tables = load_tables()
+    spec = extremes.case_spec(tables, case)
+    res = _run(spec, data_dir)
+    assert res["meta"]["stop_reason"] == "duration"
+    assert res["meta"]["dt"] == pytest.approx(spec.bed.contact.dt, rel=1e-12)
+    bal = extremes.energy_balance(spec, res)
+    assert bal["finite"]
+    assert bal["work"] > 0.0, "the motor must do work on the bed"
+    # energy conservation: gains of grains and wheel cannot exceed the motor's work; 1 % of the
+    # work allows for the wheel's z-velocity, taken by finite differences
+    assert bal["excess"] <= 0.01 * bal["work"], bal
+    assert bal["removed_fraction"] < 0.5, bal
+
+
+def test_moon_twin_is_the_scaled_twin_of_the_small_walking_test():
+    tables = load_tables()
+    spec = extremes.case_spec(tables, "moon_twin")
+    small = tables.dem.pairs["walking"].small
+    q = 1.62 / 9.8
+    assert spec.bed.g == pytest.approx(1.62)
+    assert spec.bed.L == pytest.approx(small.L)
+    assert spec.M == pytest.approx(small.M)
+    assert spec.omega == pytest.approx(small.omega * math.sqrt(q))
+    # the same g~ = g / (L omega^2) as the Earth test
+    assert spec.bed.g / (spec.bed.L * spec.omega**2) == pytest.approx(
+        small.g / (small.L * small.omega**2), rel=1e-12)
+
+
+def test_stiff_case_step_follows_the_rule():
+    """f = 10 gives a step sqrt(10) times smaller than f = 1 (dt ~ sqrt(m_min / k))."""
+    tables = load_tables()
+    stiff = extremes.case_spec(tables, "stiff_x10").bed.contact
+    paper = dataclasses.replace(stiff, stiffness_factor=1.0)
+    assert stiff.dt == pytest.approx(paper.dt / math.sqrt(10.0), rel=1e-12)
+    m = tables.dem.material
+    m_min = m.density * 4.0 / 3.0 * math.pi * m.r_min**3
+    assert stiff.dt == pytest.approx(stiff.dt_factor * math.sqrt(m_min / (10.0 * m.k_n)), rel=1e-12)
+
+
+def test_escaped_grains_are_removed_and_counted(data_dir):
+    """With the exit height lowered to 0.1 L, the fast skipping bar throws grains out of the
+    domain: the run still finishes, and grains at the end plus removed equal the settled bed."""
+    tables = load_tables()
+    spec = dataclasses.replace(extremes.case_spec(tables, "fast_skipping"), exit_height_L=0.1)
+    res = _run(spec, data_dir)
+    assert res["meta"]["stop_reason"] == "duration"
+    removed = res["meta"]["removed_grains"]
+    assert removed > 0
+    bed_json = runner.cache_dir(data_dir, "beds", spec.bed.to_json()) / "bed.json"
+    settled = json.loads(bed_json.read_text())["n_grains"]
+    assert res["meta"]["n_grains_end"] + removed == settled
+    assert np.all(np.isfinite(res["P"]))
+
+
+@pytest.mark.skipif(not (runner.SCRIPTS.parent / "data" / "dem_extremes.nc").is_file(),
+                    reason="data/dem_extremes.nc not produced (python -m replication figure extremes)")
+def test_committed_extremes():
+    from replication.datasets import read_dataset
+
+    ds = read_dataset(runner.SCRIPTS.parent / "data" / "dem_extremes.nc")
+    assert set(ds["case"].values) == set(extremes.DATASET_CASES)
+    for case in ds["case"].values:
+        c = ds.sel(case=case)
+        assert str(c["stop_reason"].values) == "duration", case
+        assert bool(c["finite"].values), case
+        assert float(c["energy_excess"]) <= 0.01 * float(c["motor_work"]), case
