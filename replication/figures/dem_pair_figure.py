@@ -1,8 +1,11 @@
 """Figs. 6-8: one DEM pair (small red, big blue) from ``data/dem_<mode>_<tier>.nc``.
 
 Panels: (a) both systems at a common t_tilde, grains and bar drawn in units of L about the
-hub, so their geometric similarity can be judged; (b) P_tilde and (c) V_tilde against t_tilde.
-Reads datasets only (made by :mod:`replication.runs.dem_pairs`); never runs an engine.
+hub, so their geometric similarity can be judged; (b) P_tilde and (c) V_tilde against t_tilde,
+with the RFT prediction of both tests as a third pair of (dashed) curves when
+``data/rft_dem_pairs.nc`` is there (issue 6: xi calibrated at each test's gravity).
+Reads datasets only (made by :mod:`replication.runs.dem_pairs` and
+:mod:`replication.runs.rft_dem_pairs`); never runs an engine.
 """
 from __future__ import annotations
 
@@ -52,7 +55,24 @@ def _snapshot(ax, ds, size, j):
     ax.set_ylabel("z / L")
 
 
-def draw(ds, path, mode, fig_label):
+def _rft_curves(data_dir, mode):
+    """{size: (t_tilde, P_tilde, V_tilde)} of the RFT prediction with calibrated xi, or {}."""
+    if data_dir is None:
+        return {}
+    try:
+        rft = read_dataset(data_dir / "rft_dem_pairs.nc")
+    except DatasetError:
+        return {}
+    out = {}
+    for size in ("small", "big"):
+        sel = rft.sel(mode=mode, size=size, xi_model="calibrated")
+        t = sel["t_tilde"].values
+        ok = np.isfinite(t)
+        out[size] = (t[ok], sel["P_tilde"].values[ok], sel["V_tilde"].values[ok])
+    return out
+
+
+def draw(ds, path, mode, fig_label, data_dir=None):
     fig = plt.figure(figsize=(11, 6.5), constrained_layout=True)
     gs = fig.add_gridspec(2, 2)
     snaps = ds["snapshot"].values
@@ -64,6 +84,7 @@ def draw(ds, path, mode, fig_label):
             ax.set_xlabel("(x - x_hub) / L")
     fig.text(0.01, 0.98, "(a)", fontsize=11, va="top")
     agr = agreement(ds)
+    rft = _rft_curves(data_dir, mode)
     for row, (name, label, tag) in enumerate((("P_tilde", r"$\tilde P$", "(b)"),
                                               ("V_tilde", r"$\tilde V$", "(c)"))):
         ax = fig.add_subplot(gs[row, 1])
@@ -71,6 +92,11 @@ def draw(ds, path, mode, fig_label):
             t = ds["t_tilde"].sel(size=size).values
             ax.plot(t, ds[name].sel(size=size).values, color=COLOURS[size], lw=0.8,
                     label=f"{size}")
+        t_end = float(np.nanmax(ds["t_tilde"].values))
+        for size, (t, P, V) in rft.items():
+            keep = t <= t_end
+            ax.plot(t[keep], (P if name == "P_tilde" else V)[keep], ls="--", lw=0.9,
+                    color=COLOURS[size], alpha=0.8, label=f"RFT {size}")
         ax.axvspan(*agr["window"], color="0.9", zorder=0, label="steady window")
         ax.set_ylabel(label)
         ax.set_xlabel(r"$\tilde t$")
@@ -95,7 +121,7 @@ def section(ctx, mode: str, fig_label: str) -> Section:
         return Section(title, f"Not available: {err}. Produce it with `{command}`.", ())
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / f"fig{fig_label}.png"
-    agr = draw(ds, path, mode, fig_label)
+    agr = draw(ds, path, mode, fig_label, ctx.data_dir)
     P, V = agr["P_tilde"], agr["V_tilde"]
     stop = (ds.attrs.get("stop_reason_small"), ds.attrs.get("stop_reason_big"))
     md = [
@@ -115,9 +141,26 @@ def section(ctx, mode: str, fig_label: str) -> Section:
         f"Runs stopped by: {stop[0]} (small), {stop[1]} (big); grains removed (left the domain): "
         f"{int(ds['removed_grains'].sel(size='small'))} / {int(ds['removed_grains'].sel(size='big'))}; "
         f"run wall time {float(ds['run_wall_time'].sel(size='small')) / 60:.1f} / "
-        f"{float(ds['run_wall_time'].sel(size='big')) / 60:.1f} min.",
+        f"{float(ds['run_wall_time'].sel(size='big')) / 60:.1f} min.", "",
+        _overlap_line(ctx, mode),
     ]
     return Section(title, "\n".join(md), (path,))
+
+
+def _overlap_line(ctx, mode: str) -> str:
+    """The contact overlaps this tier's stiffness allows in both tests (``replication.dem.overlap``)."""
+    from replication.dem import overlap, tiers
+
+    runs = tiers.run_specs(ctx.tables, mode, ctx.tier)
+    est = {s: overlap.estimates(r) for s, r in runs.items()}
+    f = runs["small"].bed.contact.stiffness_factor
+    return (f"Overlap / grain diameter allowed by the tier's stiffness (f = {f:g}; estimates from the "
+            "inputs, `replication.dem.overlap`), small / big: bed floor "
+            f"{est['small']['bed']:.2%} / {est['big']['bed']:.2%}, bar's weight on two contacts "
+            f"{est['small']['bar_static']:.2%} / {est['big']['bar_static']:.2%}, tip impact "
+            f"{est['small']['impact']:.2%} / {est['big']['impact']:.2%}. The paper's scaling "
+            "assumes rigid grains; an overlap that differs between the two tests breaks the "
+            "similarity the pair relies on.")
 
 
 def mode_slopes(ctx) -> str:
