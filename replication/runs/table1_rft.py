@@ -30,6 +30,7 @@ import xarray as xr
 
 import rft_model
 from replication.datasets import code_fingerprint, ensure_dataset, read_dataset
+from replication.executor import map_runs
 from replication.scaling import scaled_twin
 
 # Parameters: numerical settings of the Table I runs (justified in data/rft_convergence.nc)
@@ -191,8 +192,10 @@ def _produce_xi(ctx, path: Path) -> Path:
         xi = ctx.tables.modelling.rft_xi
         runs = table1_inputs(ctx.tables)
         P, V, S = [], [], []
-        for f in XI_FACTORS:
-            b = run_batch(runs, f * xi)
+        # independent batches: through the executor seam (one after another without one)
+        batches = map_runs(ctx.executor, run_batch, [runs] * len(XI_FACTORS),
+                           [f * xi for f in XI_FACTORS])
+        for b in batches:
             P.append(_grid(b["P_tilde_mean"].values))
             V.append(_grid(b["V_tilde_mean"].values))
             S.append(_six_slopes(P[-1], V[-1]))
