@@ -2,7 +2,7 @@
 
 For one mode and size, a rung's curve X(t_tilde) (X = P_tilde or V_tilde) is compared with the
 reference rung's over the study window (every sample, t_tilde in (0, duration]), sample by
-sample (every rung samples at the same t_tilde):
+sample (every rung samples at the same t_tilde, to within ``SAMPLE_TOLERANCE`` of the interval):
 
 - ``mean_rel``: (<X> - <X>_ref) / |<X>_ref|, the relative error of the window mean;
 - ``mean_over_rms``: (<X> - <X>_ref) / RMS(X_ref), the same in units of the reference curve's
@@ -19,6 +19,8 @@ from __future__ import annotations
 import numpy as np
 
 QUANTITIES = ("P_tilde", "V_tilde")
+#: Largest drift between two rungs' sample times, as a fraction of the sample interval [-].
+SAMPLE_TOLERANCE = 0.05
 
 
 def _curves(ds, rung, mode, size, name):
@@ -35,7 +37,9 @@ def compare(ds, rung, other, mode, size, name) -> dict:
     n = min(len(t), len(t0))
     if n < 2:
         raise ValueError(f"rung {rung!r} or {other!r}, {mode} {size}: fewer than 2 samples")
-    if np.max(np.abs(t[:n] - t0[:n])) > 1e-6 * max(1.0, float(t0[n - 1])):
+    # rungs with other steps round the sample interval to whole steps differently: their samples
+    # may drift by a few steps, which must stay small against the interval
+    if np.max(np.abs(t[:n] - t0[:n])) > SAMPLE_TOLERANCE * float(np.median(np.diff(t0[:n]))):
         raise ValueError(f"rungs {rung!r} and {other!r} ({mode} {size}) sample at different "
                          "t_tilde; the study needs a common sample interval")
     y, y0 = y[:n], y0[:n]
@@ -47,13 +51,20 @@ def compare(ds, rung, other, mode, size, name) -> dict:
             "curve_rms": float(np.sqrt(np.mean((y - y0) ** 2))) / rms0 if rms0 > 0 else float("nan")}
 
 
+def has_run(ds, rung, mode, size) -> bool:
+    """The dataset holds the run (a run whose bed did not settle is all NaN)."""
+    return bool(np.isfinite(ds["P_tilde"].sel(rung=rung, mode=mode, size=size).values).sum() >= 2)
+
+
 def table(ds) -> list[dict]:
-    """One row per (rung, mode, size): cost and the errors of P_tilde and V_tilde."""
+    """One row per (rung, mode, size) present: cost and the errors of P_tilde and V_tilde."""
     ref = ds.attrs["reference_rung"]
     rows = []
     for rung in ds["rung"].values:
         for mode in ds["mode"].values:
             for size in ds["size"].values:
+                if not (has_run(ds, rung, mode, size) and has_run(ds, ref, mode, size)):
+                    continue
                 sel = dict(rung=rung, mode=mode, size=size)
                 row = {"rung": str(rung), "mode": str(mode), "size": str(size),
                        "group": str(ds["group"].sel(rung=rung).values),
@@ -78,12 +89,16 @@ def seed_noise(ds, mode, size, stiffness_factor) -> dict | None:
              if ff == stiffness_factor and s == 2]
     if not base or not other:
         return None
+    if not (has_run(ds, base[0], mode, size) and has_run(ds, other[0], mode, size)):
+        return None
     return {q: compare(ds, other[0], base[0], mode, size, q) for q in QUANTITIES}
 
 
 def pair_ratio(ds, rung, mode) -> dict:
     """Big over small window means of P_tilde and V_tilde on one rung (the paper's claim: 1)."""
     out = {}
+    if not (has_run(ds, rung, mode, "small") and has_run(ds, rung, mode, "big")):
+        return {q: float("nan") for q in QUANTITIES}
     for q in QUANTITIES:
         _, ys = _curves(ds, rung, mode, "small", q)
         _, yb = _curves(ds, rung, mode, "big", q)

@@ -84,7 +84,8 @@ def result_problem(path: Path) -> str | None:
     A ``.npz`` must open with ``numpy.load``, hold the arrays of ``RESULT_KEYS`` and read every
     array to its end (each is a zip member with a CRC-32, so a flipped or missing byte fails);
     a ``.gz`` must decompress to its end (gzip checks its CRC-32 and length); companion files
-    (``COMPANIONS``) must parse as JSON.  A truncated file fails all of these.
+    (``COMPANIONS``) must parse as JSON, and a bed whose ``bed.json`` says it did not settle is
+    not used.  A truncated file fails all of these.
 
     Parameters
     ----------
@@ -122,9 +123,12 @@ def result_problem(path: Path) -> str | None:
         return f"unreadable ({type(exc).__name__}: {exc})"
     for name in COMPANIONS.get(path.name, ()):
         try:
-            json.loads((path.parent / name).read_text())
+            info = json.loads((path.parent / name).read_text())
         except (OSError, ValueError) as exc:
             return f"its companion {name} is unreadable ({type(exc).__name__})"
+        if isinstance(info, dict) and info.get("settled") is False:
+            # build_bed.py writes the bed and exits 3 when the settling criterion is not met
+            return f"{name} says the bed did not settle"
     return None
 
 

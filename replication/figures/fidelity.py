@@ -128,6 +128,9 @@ def _markdown(ds, rows, noise, tables) -> list[str]:
         "|<X>_ref|, `curve` = RMS(X - X_ref) / RMS(X_ref) (see `replication.dem.fidelity_error`). "
         "Wall time: one run on one core, two runs side by side on this 2-core machine.",
         "",
+        f"Runs missing (their bed did not settle by `build_bed.py`'s criterion): "
+        f"{ds.attrs.get('missing_runs', 'none')}.",
+        "",
         "| rung | mode | size | grains | particle-steps | wall [min] | P~ mean/rms | P~ mean rel "
         "| P~ curve | V~ mean/rms | V~ mean rel | V~ curve |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",

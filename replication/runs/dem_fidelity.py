@@ -49,6 +49,8 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
     res = {}
     n_samples = 0
     for key, path in result_paths.items():
+        if path is None:  # the run did not finish (its bed did not settle): NaN in the dataset
+            continue
         res[key] = load_result(Path(path))
         n_samples = max(n_samples, len(res[key]["t"]))
     series = {k: np.full(shape + (n_samples,), np.nan)
@@ -60,6 +62,8 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
         for j, m in enumerate(modes):
             specs = fidelity.rung_specs(tables, m, r)
             for k, s in enumerate(SIZES):
+                if (r.name, m, s) not in res:
+                    continue
                 spec, out = specs[s], res[(r.name, m, s)]
                 g, L, M = spec.bed.g, spec.bed.L, spec.M
                 n = len(out["t"])
@@ -106,7 +110,9 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
         "seed": ("rung", [r.seed for r in lad], {"units": "1"}),
     }
     ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update({"reference_rung": fidelity.REFERENCE,
+    missing = sorted("|".join(k) for k, p in result_paths.items() if p is None)
+    ds.attrs.update({"missing_runs": "; ".join(missing) if missing else "none",
+                     "reference_rung": fidelity.REFERENCE,
                      "study_duration_t_tilde": fidelity.STUDY_DURATION_T_TILDE,
                      "base_tier": fidelity.BASE_TIER})
     return ds
@@ -129,9 +135,14 @@ def produce(ctx) -> list[Path]:
         ctx.log(f"reused {path}")
         return [path]
     todo = fidelity.study_runs(ctx.tables)
-    runner.run_all([s for _, _, s in todo], ctx.data_dir, executor=ctx.executor, force=ctx.force,
-                   log=ctx.log, progress=ctx.progress)
-    ds = assemble(ctx.tables, _result_paths(ctx.tables, ctx.data_dir))
+    try:
+        runner.run_all([s for _, _, s in todo], ctx.data_dir, executor=ctx.executor,
+                       force=ctx.force, log=ctx.log, progress=ctx.progress)
+    except runner.SceneFailed as exc:  # keep what finished; the dataset names what did not
+        ctx.log(f"some fidelity runs did not finish; assembling the others: {exc}")
+    paths = {k: (p if runner.result_problem(p) is None else None)
+             for k, p in _result_paths(ctx.tables, ctx.data_dir).items()}
+    ds = assemble(ctx.tables, paths)
     wall = float(np.nansum(ds["run_wall_time"].values))
     write_dataset(ds, path, title="DEM bar wheel: error against run time (fidelity ladder)",
                   source=yade_version(find_yade(log=ctx.log)) + " via yade_scripts/bar_wheel.py",
