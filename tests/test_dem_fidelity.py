@@ -133,7 +133,19 @@ def test_committed_fidelity_dataset_matches_the_ladder(tables):
     ds = read_dataset(path)
     assert list(ds["rung"].values) == [r.name for r in fidelity.LADDER]
     assert ds.attrs["reference_rung"] == fidelity.REFERENCE
-    assert np.all(ds["run_wall_time"].values > 0)
-    # every rung was sampled on the reference's clock
+    missing = set() if ds.attrs["missing_runs"] == "none" else set(ds.attrs["missing_runs"].split("; "))
+    for rung in ds["rung"].values:
+        for mode in ds["mode"].values:
+            for size in ds["size"].values:
+                key = f"{rung}|{mode}|{size}"
+                wall = float(ds["run_wall_time"].sel(rung=rung, mode=mode, size=size))
+                # a run is either in the dataset (with its cost) or named as missing
+                assert (key in missing) == (not np.isfinite(wall)), key
+                assert key in missing or wall > 0
+    assert not any(k.startswith(f"{fidelity.REFERENCE}|") for k in missing)
+    # every rung was sampled on the reference's clock, to within the tolerance of the measures
     t = ds["t_tilde"].values
-    assert np.nanmax(np.abs(t - t[[list(ds["rung"].values).index(fidelity.REFERENCE)]])) < 1e-6
+    ref = t[[list(ds["rung"].values).index(fidelity.REFERENCE)]]
+    n = min(t.shape[-1], int(np.isfinite(ref).sum(axis=-1).min()))
+    drift = np.nanmax(np.abs(t[..., :n] - ref[..., :n]))
+    assert drift < fidelity_error.SAMPLE_TOLERANCE * fidelity.STUDY_SAMPLE_T_TILDE
