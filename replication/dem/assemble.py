@@ -34,6 +34,26 @@ def load_result(path: Path) -> dict:
     return out
 
 
+def unpack_snapshot(v: np.ndarray) -> dict:
+    """One snapshot of ``bar_wheel.py``, packed as [t, n, m, x(n), z(n), r(n), wx(m), wz(m)].
+
+    Returns
+    -------
+    dict
+        ``t`` [s]; grain ``x``, ``z``, ``r`` and bar-sphere ``wx``, ``wz`` [m].
+    """
+    n, m = int(v[1]), int(v[2])
+    body = v[3:]
+    return {"t": float(v[0]), "x": body[:n], "z": body[n: 2 * n], "r": body[2 * n: 3 * n],
+            "wx": body[3 * n: 3 * n + m], "wz": body[3 * n + m: 3 * n + 2 * m]}
+
+
+def dimensionless_series(result: dict, g: float, L: float, M: float) -> dict:
+    """``t_tilde``, ``P_tilde`` and ``V_tilde`` of one run's ``load_result`` (Eqs. 1, 4)."""
+    return {"t_tilde": t_tilde(result["t"], g, L), "P_tilde": P_tilde(result["P"], M, g, L),
+            "V_tilde": V_tilde(result["V_mean"], g, L)}
+
+
 def _pad(arrays, fill=np.nan):
     n = max(len(a) for a in arrays)
     out = np.full((len(arrays), n), fill, dtype=float)
@@ -55,14 +75,10 @@ def _snapshots(results, keys):
                 for k in per:
                     per[k].append(np.array([np.nan]))
                 continue
-            t, n, m = v[0], int(v[1]), int(v[2])
-            body = v[3:]
-            per["t"].append(np.array([t]))
-            per["gx"].append(body[:n])
-            per["gz"].append(body[n: 2 * n])
-            per["gr"].append(body[2 * n: 3 * n])
-            per["wx"].append(body[3 * n: 3 * n + m])
-            per["wz"].append(body[3 * n + m: 3 * n + 2 * m])
+            snap = unpack_snapshot(v)
+            per["t"].append(np.array([snap["t"]]))
+            for key, name in (("gx", "x"), ("gz", "z"), ("gr", "r"), ("wx", "wx"), ("wz", "wz")):
+                per[key].append(snap[name])
         grains["x"].append(per["gx"])
         grains["z"].append(per["gz"])
         grains["r"].append(per["gr"])

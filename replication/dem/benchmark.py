@@ -26,6 +26,9 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
+from replication.datasets import DatasetError, read_dataset
 from replication.dem import runner, tiers
 from replication.dem.yade_env import find_yade
 from replication.tables import load_tables
@@ -55,16 +58,14 @@ def _result(proc: subprocess.Popen, tmp: Path) -> dict:
 def _mean_speed(data_dir: Path, mode: str) -> float | None:
     """Mean x-speed in L per unit t~ of the committed quick-tier pair (both sizes), or None."""
     try:
-        from replication.datasets import read_dataset
-
         ds = read_dataset(Path(data_dir) / f"dem_{mode}_quick.nc")
-    except Exception:  # noqa: BLE001 - any missing or unreadable dataset: no projection
+    except DatasetError:
         return None
     out = []
     for s in ("small", "big"):
         x = ds["x_over_L"].sel(size=s).values
         t = ds["t_tilde"].sel(size=s).values
-        ok = (x == x) & (t == t)
+        ok = np.isfinite(x) & np.isfinite(t)
         out.append((x[ok][-1] - x[ok][0]) / (t[ok][-1] - t[ok][0]))
     return max(out)
 

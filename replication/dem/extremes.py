@@ -32,6 +32,7 @@ import numpy as np
 
 from replication.scaling import scaled_twin
 
+from .assemble import unpack_snapshot
 from .specs import WheelRunSpec
 from .tiers import run_specs
 
@@ -86,13 +87,6 @@ def case_spec(tables, case: str, duration_t_tilde: float = 0.5,
                                duration_t_tilde=d, snapshot_t_tilde=(0.0, d))
 
 
-def _snapshot(result: dict, key: str):
-    v = result["snaps"][key]
-    n = int(v[1])
-    body = v[3:]
-    return body[n: 2 * n], body[2 * n: 3 * n]  # z [m], r [m]
-
-
 def energy_balance(spec: WheelRunSpec, result: dict) -> dict:
     """Energy gained by grains and wheel against the motor's work, first sample to end [J].
 
@@ -111,11 +105,10 @@ def energy_balance(spec: WheelRunSpec, result: dict) -> dict:
     g, M = spec.bed.g, spec.M
     rho = spec.bed.contact.density
     keys = sorted(result["snaps"], key=float)
-    z0, r0 = _snapshot(result, keys[0])
-    z1, r1 = _snapshot(result, keys[-1])
-    pe = [float((rho * 4.0 / 3.0 * math.pi * r**3 * g * z).sum()) for z, r in ((z0, r0), (z1, r1))]
+    first, last = (unpack_snapshot(result["snaps"][k]) for k in (keys[0], keys[-1]))
+    pe = [float((rho * 4.0 / 3.0 * math.pi * s["r"]**3 * g * s["z"]).sum()) for s in (first, last)]
     t, P, z, V = (np.asarray(result[k], float) for k in ("t", "P", "z", "V"))
-    t_start = float(result["snaps"][keys[0]][0])
+    t_start = first["t"]
     k0 = int(np.searchsorted(t, t_start - 1e-12))
     work = float(np.sum(P[k0 + 1:] * np.diff(t[k0:])))
     vz = np.gradient(z, t)
@@ -125,5 +118,6 @@ def energy_balance(spec: WheelRunSpec, result: dict) -> dict:
     removed = int(result["meta"]["removed_grains"])
     return {"work": work, "grain_potential_gain": grain_gain, "wheel_gain": float(wheel),
             "excess": float(excess), "excess_over_work": float(excess / abs(work)) if work else float("nan"),
-            "removed_fraction": removed / max(1, removed + len(z1)),
-            "finite": bool(np.all(np.isfinite(P)) and np.all(np.isfinite(z)) and np.all(np.isfinite(z1)))}
+            "removed_fraction": removed / max(1, removed + len(last["z"])),
+            "finite": bool(np.all(np.isfinite(P)) and np.all(np.isfinite(z))
+                           and np.all(np.isfinite(last["z"])))}

@@ -109,12 +109,20 @@ def rung_specs(tables, mode: str, r: Rung) -> dict:
     return out
 
 
+def ladder_specs(tables, rungs=LADDER, modes=STUDY_MODES):
+    """Yield (rung, mode, size, WheelRunSpec) of every run of the study, in ladder order."""
+    for r in rungs:
+        for m in modes:
+            for size, spec in rung_specs(tables, m, r).items():
+                yield r, m, size, spec
+
+
 def study_runs(tables, rungs=LADDER, modes=STUDY_MODES) -> list[tuple[Rung, str, WheelRunSpec]]:
     """Every (rung, mode, spec) of the study, most expensive rung first (it sets the wall time).
 
     Within a rung the sizes alternate, so two workers build the rung's two beds side by side.
     """
-    out = [(r, m, s) for r in rungs for m in modes for s in rung_specs(tables, m, r).values()]
+    out = [(r, m, s) for r, m, _, s in ladder_specs(tables, rungs, modes)]
     rung_cost = {r.name: max(_cost(s) for q, _, s in out if q.name == r.name) for r in rungs}
     return sorted(out, key=lambda t: (-rung_cost[t[0].name], modes.index(t[1]), t[2].size))
 

@@ -174,11 +174,16 @@ class BedSpec:
         """The JSON ``yade_scripts/build_bed.py`` reads."""
         c = self.contact
         return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
-                "dt": c.dt, "settle_dt": min(0.15 * c.time_unit, c.dt_limit),
+                "dt": c.dt, "settle_dt": self.settle_dt,
                 "g": self.g, "L": self.L, "length_L": self.length_L, "depth_L": self.depth_L,
                 "seed": self.seed, "settle_speed_factor": self.settle_speed_factor,
                 "n_size_classes": self.engine.n_size_classes,
                 "max_settle_steps": self.max_settle_steps}
+
+    @property
+    def settle_dt(self) -> float:
+        """Step of the damped settling phases [s]: 0.15 sqrt(m_min / k), within the stability rule."""
+        return min(0.15 * self.contact.time_unit, self.contact.dt_limit)
 
     @property
     def max_settle_steps(self) -> int:
@@ -188,9 +193,8 @@ class BedSpec:
         would stop a stiff or a Moon bed's fall midway (at the paper's stiffness 1e5 steps are
         0.05 s, about the fall time).
         """
-        settle_dt = min(0.15 * self.contact.time_unit, self.contact.dt_limit)
         budget_s = SETTLE_BUDGET_T * math.sqrt(self.L / self.g)
-        return max(100_000, int(math.ceil(budget_s / settle_dt)))
+        return max(100_000, int(math.ceil(budget_s / self.settle_dt)))
 
 
 @dataclass(frozen=True)

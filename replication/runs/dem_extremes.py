@@ -16,9 +16,8 @@ import xarray as xr
 
 from replication.datasets import code_fingerprint, is_current, write_dataset
 from replication.dem import extremes, runner
-from replication.dem.assemble import load_result
+from replication.dem.assemble import dimensionless_series, load_result
 from replication.dem.yade_env import find_yade, yade_version
-from replication.scaling import P_tilde, V_tilde, t_tilde
 
 FILENAME = "dem_extremes.nc"
 #: Length of each case's run [units of sqrt(L/g)].
@@ -52,10 +51,8 @@ def produce(ctx) -> list[Path]:
     for i, (c, res) in enumerate(zip(cases, results, strict=True)):
         s = runs[c]
         g, L, M = s.bed.g, s.bed.L, s.M
-        k = len(res["t"])
-        series["t_tilde"][i, :k] = t_tilde(res["t"], g, L)
-        series["P_tilde"][i, :k] = P_tilde(res["P"], M, g, L)
-        series["V_tilde"][i, :k] = V_tilde(res["V_mean"], g, L)
+        for name, v in dimensionless_series(res, g, L, M).items():
+            series[name][i, :len(v)] = v
         bal = extremes.energy_balance(s, res)
         meta = res["meta"]
         for key, v in (("motor_work", bal["work"]), ("energy_excess", bal["excess"]),

@@ -18,9 +18,8 @@ import xarray as xr
 
 from replication.datasets import code_fingerprint, is_current, write_dataset
 from replication.dem import fidelity, runner
-from replication.dem.assemble import load_result
+from replication.dem.assemble import dimensionless_series, load_result
 from replication.dem.yade_env import find_yade, yade_version
-from replication.scaling import P_tilde, V_tilde, t_tilde
 
 SIZES = ("small", "big")
 FILENAME = "dem_fidelity.nc"
@@ -32,11 +31,8 @@ def dataset_path(data_dir: Path) -> Path:
 
 def study_spec(tables) -> dict:
     """The dataset's spec: every run's spec and the scene code that runs them."""
-    runs = {}
-    for r in fidelity.LADDER:
-        for m in fidelity.STUDY_MODES:
-            for s, spec in fidelity.rung_specs(tables, m, r).items():
-                runs[f"{r.name}|{m}|{s}"] = spec.to_json()
+    runs = {f"{r.name}|{m}|{s}": spec.to_json()
+            for r, m, s, spec in fidelity.ladder_specs(tables)}
     return {"kind": "dem_fidelity", "runs": runs,
             "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE["runs"]))}
 
@@ -67,9 +63,8 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
                 spec, out = specs[s], res[(r.name, m, s)]
                 g, L, M = spec.bed.g, spec.bed.L, spec.M
                 n = len(out["t"])
-                series["t_tilde"][i, j, k, :n] = t_tilde(out["t"], g, L)
-                series["P_tilde"][i, j, k, :n] = P_tilde(out["P"], M, g, L)
-                series["V_tilde"][i, j, k, :n] = V_tilde(out["V_mean"], g, L)
+                for name, v in dimensionless_series(out, g, L, M).items():
+                    series[name][i, j, k, :n] = v
                 series["x_over_L"][i, j, k, :n] = out["x"] / L
                 series["z_over_L"][i, j, k, :n] = out["z"] / L
                 meta = out["meta"]
@@ -119,12 +114,8 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
 
 
 def _result_paths(tables, data_dir: Path) -> dict:
-    out = {}
-    for r in fidelity.LADDER:
-        for m in fidelity.STUDY_MODES:
-            for s, spec in fidelity.rung_specs(tables, m, r).items():
-                out[(r.name, m, s)] = runner.cache_dir(data_dir, "runs", spec.to_json()) / "result.npz"
-    return out
+    return {(r.name, m, s): runner.cache_dir(data_dir, "runs", spec.to_json()) / "result.npz"
+            for r, m, s, spec in fidelity.ladder_specs(tables)}
 
 
 def produce(ctx) -> list[Path]:
