@@ -156,14 +156,25 @@ modelling:
       sample_interval_t_tilde: 0.05
       seeds: [1]
     quick:
-      description: "default of `nox -s figures`; all six runs in at most 90 min on 2 cores (3.3e9 particle-steps in all; measured 0.23-0.34e6 particle-steps/s per run with the machine shared by five processes, 1.2e6 alone)"
+      description: "default of `nox -s figures`; all six runs in at most 90 min on 2 cores; chosen from the fidelity study (figures/REPORT.md, issue 5)"
+      # walking: f = 0.002 moves <P~>, <V~> within the seed noise of the f = 0.1 reference
+      # (3 t~, both sizes). The 1.0 L bed: the 0.7 L bed of seed 1 (small) does not settle
+      # by build_bed.py's criterion, and 1.0 L changed the means within the noise.
       stiffness_factor: 0.002
       dt_factor: 0.025
       bed_length_L: 3.0
-      bed_depth_L: 0.7
+      bed_depth_L: 1.0
       duration_t_tilde: 16.0
       sample_interval_t_tilde: 0.05
       seeds: [1]
+      modes:
+        # trudging: at f = 0.002 the heavy bar's weight overlaps its contacts by 21 % of a grain
+        # diameter (big) against 3 % (small) and the big <P~> is 8-14 % low on every variant;
+        # f = 0.02 brings it within the noise (overlap 2.1 %).
+        trudging: {stiffness_factor: 0.02, bed_depth_L: 0.7}
+        # skipping (not in the study): the bar's tip impact overlaps 25 % (big) against 11 %
+        # (small) at f = 0.002; f = 0.02 gives 8 % / 3.5 % at 3.2x the steps.
+        skipping: {stiffness_factor: 0.02, bed_depth_L: 0.7}
     paper:
       description: "the paper's stiffness and damping exactly; cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0

@@ -16,6 +16,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections.abc import Mapping
@@ -46,6 +47,9 @@ EXPECTED_UNITS = {
 SHAPES = ("cylinder", "lug", "bar")
 DEM_MODES = ("walking", "trudging", "skipping")
 DEM_TIERS = ("smoke", "quick", "paper")
+#: What a tier may choose per mode (``modelling.dem_tiers.<tier>.modes.<mode>``), with units.
+DEM_MODE_CHOICES = {"stiffness_factor": "(k used / k paper)", "bed_depth_L": "L",
+                    "bed_length_L": "L"}
 TOP = "<top level>"  # the path of the document itself in error messages
 
 
@@ -256,6 +260,9 @@ class DemTier:
         Simulated duration and sample interval in units of sqrt(L/g).
     seeds : tuple of int
         Bed seeds.
+    modes : mapping of str to mapping of str to float
+        Per-mode replacements of the numbers above (``DEM_MODE_CHOICES``), e.g. a stiffer
+        contact for the mode whose overlap needs it; empty when every mode shares them.
     """
 
     name: str
@@ -267,6 +274,13 @@ class DemTier:
     duration_t_tilde: float
     sample_interval_t_tilde: float
     seeds: tuple[int, ...]
+    modes: Mapping[str, Mapping[str, float]] = dataclasses.field(default_factory=dict)
+
+    def for_mode(self, mode: str | None) -> DemTier:
+        """The tier's numbers for ``mode`` (its ``modes`` entry applied; ``None``: the base)."""
+        if mode is None or mode not in self.modes:
+            return self
+        return dataclasses.replace(self, modes={}, **self.modes[mode])
 
 
 @dataclass(frozen=True)
@@ -543,11 +557,21 @@ def _dem(node: Any) -> Dem:
     )
 
 
+def _dem_tier_modes(node: Any, path: str) -> dict[str, dict[str, float]]:
+    _mapping(node, path, (), DEM_MODES)
+    out = {}
+    for mode, choices in node.items():
+        _mapping(choices, f"{path}.{mode}", (), DEM_MODE_CHOICES)
+        out[mode] = {k: _number(v, f"{path}.{mode}.{k}", DEM_MODE_CHOICES[k])
+                     for k, v in choices.items()}
+    return out
+
+
 def _dem_tier(node: Any, name: str) -> DemTier:
     path = f"modelling.dem_tiers.{name}"
     fields = ("description", "stiffness_factor", "dt_factor", "bed_length_L", "bed_depth_L",
               "duration_t_tilde", "sample_interval_t_tilde", "seeds")
-    _mapping(node, path, fields)
+    _mapping(node, path, fields, ("modes",))
     seeds = _sequence(node["seeds"], f"{path}.seeds", None, "integer seeds")
     tier = DemTier(
         name=name,
@@ -561,6 +585,7 @@ def _dem_tier(node: Any, name: str) -> DemTier:
             node["sample_interval_t_tilde"], f"{path}.sample_interval_t_tilde", "sqrt(L/g)"
         ),
         seeds=tuple(_integer(s, f"{path}.seeds[{i}]", minimum=0) for i, s in enumerate(seeds)),
+        modes=_dem_tier_modes(node.get("modes", {}), f"{path}.modes"),
     )
     if tier.sample_interval_t_tilde > tier.duration_t_tilde:
         raise TablesError(

@@ -60,12 +60,31 @@ def test_hash_is_stable_and_sensitive(tables):
     b = tiers.run_specs(tables, "walking", "quick")["small"]
     c = tiers.run_specs(tables, "trudging", "quick")["small"]
     assert a.hash == b.hash != c.hash
-    assert a.bed.hash == c.bed.hash  # modes with the same g, L share a bed
+    # modes with the same g, L and tier numbers share a bed: every mode at the smoke tier, and
+    # trudging and skipping at the quick tier (which gives them a stiffer contact than walking)
+    smoke = {m: tiers.run_specs(tables, m, "smoke")["small"].bed.hash for m in tiers.MODES}
+    assert len(set(smoke.values())) == 1
+    d = tiers.run_specs(tables, "skipping", "quick")["small"]
+    assert c.bed.hash == d.bed.hash != a.bed.hash
+
+
+def test_tier_choices_per_mode_replace_only_what_they_name(tables):
+    quick = tables.modelling.dem_tiers["quick"]
+    for mode in tiers.MODES:
+        t = tiers.tier_of(tables, "quick", mode)
+        chosen = quick.modes.get(mode, {})
+        for name in ("stiffness_factor", "bed_depth_L", "bed_length_L", "dt_factor",
+                     "duration_t_tilde", "sample_interval_t_tilde"):
+            assert getattr(t, name) == chosen.get(name, getattr(quick, name)), (mode, name)
+        run = tiers.run_specs(tables, mode, "quick")["big"]
+        assert run.bed.contact.stiffness_factor == t.stiffness_factor
+        assert run.bed.depth_L == t.bed_depth_L
 
 
 def test_quick_tier_fits_budget(tables):
-    # six runs, two at a time, at 0.55e6 particle-steps/s per run: measured here with two runs
-    # side by side and two other processes on the two cores (1.2e6 to 1.7e6 alone)
-    total = sum(tiers.cost_estimate(r, 0.55e6)["wall_s"]
+    # six runs, two at a time on this otherwise idle 2-core machine, at 1.2e6 particle-steps/s
+    # per run: the low end measured with two runs side by side (1.2e6 to 1.6e6,
+    # ``replication.dem.tiers``; the machine shared with more processes runs slower)
+    total = sum(tiers.cost_estimate(r, 1.2e6)["wall_s"]
                 for m in tiers.MODES for r in tiers.run_specs(tables, m, "quick").values())
     assert total / 2 <= 90 * 60

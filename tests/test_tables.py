@@ -136,6 +136,12 @@ MALFORMED = [
     (lambda d: _set(d, ["dem", "pair_factors", "L"], "four thirds"), "dem.pair_factors.L: must be a number"),
     (lambda d: _set(d, ["units", "experiments", "L"], "mm"), "units.experiments.L: the loader converts from 'cm'"),
     (lambda d: _set(d, ["modelling", "dem_tiers", "quick", "seeds"], [1.5]), "modelling.dem_tiers.quick.seeds[0]: must be an integer"),
+    (lambda d: _set(d, ["modelling", "dem_tiers", "quick", "modes", "crawling"], {}),
+     "modelling.dem_tiers.quick.modes.crawling: unknown key"),
+    (lambda d: _set(d, ["modelling", "dem_tiers", "quick", "modes", "trudging", "seed"], 2),
+     "modelling.dem_tiers.quick.modes.trudging.seed: unknown key"),
+    (lambda d: _set(d, ["modelling", "dem_tiers", "quick", "modes", "trudging", "stiffness_factor"], -0.02),
+     "modelling.dem_tiers.quick.modes.trudging.stiffness_factor: must be > 0"),
     (lambda d: _delete(d, ["modelling", "rft_xi"]), "modelling.rft_xi: missing"),
     (lambda d: _set(d, ["claims"], [1, 2]), "claims: must be a mapping"),
 ]

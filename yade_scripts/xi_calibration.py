@@ -52,11 +52,13 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # the script dir
 
-import numpy as np  # noqa: E402
 import contact_law  # noqa: E402
-import __main__  # noqa: E402
+import numpy as np  # noqa: E402
+from scene_io import grains, log  # noqa: E402
 from yade import O, utils  # noqa: E402
 from yade.wrapper import PyRunner  # noqa: E402
+
+import __main__  # noqa: E402
 
 #: Mass given to each plate sphere [kg]; only YADE's placeholder dashpot of a new contact
 #: sees it, for one step, before ``contact_law.DampingFixer`` sets the exact m_grain gamma_n.
@@ -67,28 +69,12 @@ REQUIRED = ("bed_file", "material", "stiffness_factor", "dt", "n_size_classes", 
             "start_gap_r", "sample_every")
 
 
-def log(obj):
-    print(json.dumps(obj), flush=True)
-
-
-def grains():
-    """(x, z, r) arrays [m] of the bed's grains (dynamic spheres, not clump members)."""
-    out = []
-    for b in O.bodies:
-        if b is None or b.isClumpMember or b.isClump or not b.dynamic:
-            continue
-        if isinstance(b.shape, utils.Sphere):
-            out.append((b.state.pos[0], b.state.pos[2], b.shape.radius))
-    a = np.array(out)
-    return a[:, 0], a[:, 1], a[:, 2]
-
-
 def surface_under(x_c, L, r_max):
     """(mean, max) of the highest grain top [m] per x bin of width 4 r_max under the plate."""
-    x, z, r = grains()
+    _, x, z, r = grains()
     edges = np.linspace(x_c - 0.5 * L, x_c + 0.5 * L, max(1, int(L / (4 * r_max))) + 1)
     tops = []
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
         sel = (x >= a) & (x < b)
         if sel.any():
             tops.append(float((z + r)[sel].max()))
@@ -135,7 +121,7 @@ class Recorder:
         self.n = 0
         d = self.depth()
         for k, v in zip(self.series, (O.time - self.t0, O.bodies[self.cid].state.pos[2], d,
-                                      fz_m, fx_m)):
+                                      fz_m, fx_m), strict=True):
             self.series[k].append(float(v))
         now = time.time()
         if d >= self.max_depth:

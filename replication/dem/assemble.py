@@ -7,7 +7,8 @@ shorter run is padded with NaN).  ``time`` [s] and ``t_tilde`` [-] are 2D coordi
 ``z`` [m], ``angle`` [rad], ``V`` (instantaneous) and ``V_mean`` (mean over the interval ending at
 the sample) [m/s], ``T_y`` (interval mean) [N m], ``P`` = -omega T_y [W]; dimensionless:
 ``P_tilde`` = P / (M g sqrt(L g)), ``V_tilde`` = V_mean / sqrt(L g), ``x_over_L``, ``z_over_L``.
-Inputs per size: ``g``, ``L``, ``M``, ``omega``, ``rho_tilde``, ``g_tilde``.  Snapshots for panel
+Inputs per size: ``g``, ``L``, ``M``, ``omega``, ``rho_tilde``, ``g_tilde``, ``drawbar_force``
+(0 unless the pair is pulled; attribute ``drawbar_ratio`` = F_d / (M g), Eq. 9).  Snapshots for panel
 (a): grain and wheel positions (size, snapshot, grain | member), NaN-padded.
 """
 from __future__ import annotations
@@ -139,6 +140,8 @@ def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.D
     D = specs[0].sphere_diameter
     rho = specs[0].bed.contact.density
     data["rho_tilde"] = ("size", rho_tilde(rho, D, L, M), {"units": "1", "long_name": "rho D L^2 / M"})
+    data["drawbar_force"] = ("size", np.array([s.drawbar_force for s in specs]),
+                             {"units": "N", "long_name": "constant backward pull on the hub (Eq. 9)"})
     data["g_tilde"] = ("size", g_tilde(g, L, om), {"units": "1", "long_name": "g / (L omega^2)"})
     meta = [r["meta"] for r in results]
     data["removed_grains"] = ("size", np.array([m["removed_grains"] for m in meta]), {"units": "1"})
@@ -155,7 +158,7 @@ def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.D
     for k in ("x", "z"):
         data[f"snap_wheel_{k}"] = (("size", "snapshot", "member"), cube(wheel[k]), {"units": "m"})
     ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update({"mode": mode, "tier": tier,
+    ds.attrs.update({"mode": mode, "tier": tier, "drawbar_ratio": specs[0].drawbar_ratio,
                      "stop_reason_small": str(meta[0]["stop_reason"]),
                      "stop_reason_big": str(meta[1]["stop_reason"]),
                      "run_spec_hash_small": specs[0].hash, "run_spec_hash_big": specs[1].hash})

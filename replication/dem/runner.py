@@ -44,7 +44,8 @@ SCRIPTS = Path(__file__).resolve().parents[2] / "yade_scripts"
 SCENE_CODE = {
     "beds": ("contact_law.py", "build_bed.py"),
     "runs": ("contact_law.py", "build_bed.py", "bar_wheel.py"),
-    "xi": ("contact_law.py", "build_bed.py", "xi_calibration.py"),
+    "drawbar_runs": ("contact_law.py", "build_bed.py", "bar_wheel.py", "drawbar_wheel.py"),
+    "xi": ("contact_law.py", "build_bed.py", "scene_io.py", "xi_calibration.py"),
 }
 
 
@@ -639,8 +640,8 @@ def wheel_scene(run, data_dir, checkpoint_wall_s: float = 300.0, force: bool = F
     """
     bed = bed_scene(run.bed, data_dir)
     spec = run.to_json()
-    folder = cache_dir(data_dir, "runs", spec)
-    return Scene("bar_wheel.py", keyed_spec("runs", spec),
+    folder = cache_dir(data_dir, run.scene_kind, spec)
+    return Scene(run.script, keyed_spec(run.scene_kind, spec),
                  run.yade_input(str(bed.result_path), checkpoint_wall_s), folder, "result.npz",
                  name=f"{run.mode} {run.size}", needs=(bed.folder,), force=force)
 

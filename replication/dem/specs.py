@@ -236,6 +236,9 @@ class WheelRunSpec:
     stop_before_wall_L : float  [-], the run stops when the hub gets this close to the front
         wall (fixed bed only)
     window : BedWindow or None  (None: the fixed bed)
+    drawbar_force : float  [N], a constant backward pull on the hub (Eq. 9: F_d / (M g) is held
+        across a pair); 0 runs ``bar_wheel.py``, > 0 ``drawbar_wheel.py`` (the same scene plus
+        the pull).  Left out of the hashed spec when 0, so runs without a pull keep their hash.
     """
 
     mode: str
@@ -253,6 +256,7 @@ class WheelRunSpec:
     exit_height_L: float = 3.0
     stop_before_wall_L: float = 0.75
     window: BedWindow | None = None
+    drawbar_force: float = 0.0
 
     def __post_init__(self):
         for name in ("M", "omega", "sphere_diameter", "duration_t_tilde",
@@ -266,6 +270,9 @@ class WheelRunSpec:
                                         or self.window.segment_L > self.bed.length_L):
             raise SpecError(f"run.window: ahead_L {self.window.ahead_L} + start_x_L "
                             f"{self.start_x_L} exceeds the bed length {self.bed.length_L} L")
+        if not (math.isfinite(self.drawbar_force) and self.drawbar_force >= 0.0):
+            raise SpecError(f"run.drawbar_force: {self.drawbar_force!r} N; give the backward "
+                            "pull's magnitude, a finite number >= 0")
         if self.hub_height_L * self.bed.L <= 0.5 * self.sphere_diameter:
             raise SpecError(f"run.hub_height_L: {self.hub_height_L} L puts the bar into the bed; "
                             f"use > {0.5 * self.sphere_diameter / self.bed.L:.4f}")
@@ -283,8 +290,25 @@ class WheelRunSpec:
     def n_steps(self) -> int:
         return int(math.ceil(self.duration_t_tilde * self.t_scale / self.bed.contact.dt))
 
+    @property
+    def script(self) -> str:
+        """The scene script in ``yade_scripts/`` (a pull needs ``drawbar_wheel.py``)."""
+        return "drawbar_wheel.py" if self.drawbar_force else "bar_wheel.py"
+
+    @property
+    def scene_kind(self) -> str:
+        """Its kind in ``replication.dem.runner.SCENE_CODE`` (what its cache key fingerprints)."""
+        return "drawbar_runs" if self.drawbar_force else "runs"
+
+    @property
+    def drawbar_ratio(self) -> float:
+        """F_d / (M g) [-], the dimensionless pull of Eq. 9."""
+        return self.drawbar_force / (self.M * self.bed.g)
+
     def to_json(self) -> dict:
         d = asdict(self)
+        if not self.drawbar_force:
+            del d["drawbar_force"]
         d["snapshot_t_tilde"] = list(self.snapshot_t_tilde)
         d["kind"] = "dem_bar_wheel"
         return d
@@ -310,4 +334,4 @@ class WheelRunSpec:
                 "snapshot_t_tilde": list(self.snapshot_t_tilde),
                 "checkpoint_wall_s": checkpoint_wall_s, "check_torque": False,
                 "conveyor": None if self.window is None else asdict(self.window),
-                "bed_file": bed_file}
+                "drawbar_force": self.drawbar_force, "bed_file": bed_file}

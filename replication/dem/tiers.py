@@ -22,8 +22,11 @@ The quick tier's six runs took 45 min of wall time (2026-12-13, machine shared f
 """
 from __future__ import annotations
 
+import math
+
 from replication.datasets import code_fingerprint
 
+from .runner import SCENE_CODE, SCRIPTS
 from .specs import BedSpec, BedWindow, ContactSpec, EngineOptions, WheelRunSpec
 
 HUB_HEIGHT_L = 0.05
@@ -33,34 +36,45 @@ SIZES = ("small", "big")
 MODES = ("walking", "trudging", "skipping")
 
 
-def tier_of(tables, tier: str):
+def tier_of(tables, tier: str, mode: str | None = None):
+    """The ``DemTier`` called ``tier``, with its choices for ``mode`` applied (``None``: the
+    tier's base numbers)."""
     try:
-        return tables.modelling.dem_tiers[tier]
+        t = tables.modelling.dem_tiers[tier]
     except KeyError:
         raise ValueError(f"tier: {tier!r} is not one of {sorted(tables.modelling.dem_tiers)}; "
                          "add it under modelling.dem_tiers in paper_tables.yaml") from None
+    return t.for_mode(mode)
 
 
-def contact_spec(tables, tier: str) -> ContactSpec:
+def contact_spec(tables, tier: str, mode: str | None = None) -> ContactSpec:
     m = tables.dem.material
-    t = tier_of(tables, tier)
+    t = tier_of(tables, tier, mode)
     return ContactSpec(density=m.density, k_n=m.k_n, k_t=m.k_t, gamma_n=m.gamma_n,
                        gamma_t=tables.modelling.dem_gamma_t, mu=m.mu, r_min=m.r_min,
                        r_max=m.r_max, stiffness_factor=t.stiffness_factor,
                        dt_factor=t.dt_factor)
 
 
-def bed_spec(tables, tier: str, g: float, L: float, seed: int) -> BedSpec:
-    t = tier_of(tables, tier)
-    return BedSpec(contact=contact_spec(tables, tier), g=g, L=L, length_L=t.bed_length_L,
+def bed_spec(tables, tier: str, g: float, L: float, seed: int, mode: str | None = None) -> BedSpec:
+    t = tier_of(tables, tier, mode)
+    return BedSpec(contact=contact_spec(tables, tier, mode), g=g, L=L, length_L=t.bed_length_L,
                    depth_L=t.bed_depth_L, seed=seed, engine=EngineOptions())
 
 
-def run_specs(tables, mode: str, tier: str, seed: int | None = None) -> dict:
-    """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of one mode at one tier."""
+def run_specs(tables, mode: str, tier: str, seed: int | None = None,
+              drawbar_ratio: float = 0.0) -> dict:
+    """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of one mode at one tier.
+
+    ``drawbar_ratio`` is F_d / (M g) [-], the same for both sizes (Eq. 9): each run gets a
+    constant backward pull ``drawbar_ratio * M * g`` [N] on its hub.
+    """
+    if not (math.isfinite(drawbar_ratio) and drawbar_ratio >= 0.0):
+        raise ValueError(f"drawbar_ratio: {drawbar_ratio!r}; give F_d / (M g) as a finite "
+                         "number >= 0")
     if mode not in MODES:
         raise ValueError(f"mode: {mode!r} is not one of {list(MODES)}")
-    t = tier_of(tables, tier)
+    t = tier_of(tables, tier, mode)
     seed = t.seeds[0] if seed is None else seed
     pair = tables.dem.pairs[mode]
     d = t.duration_t_tilde
@@ -68,29 +82,29 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None) -> dict:
     for size in SIZES:
         inp = getattr(pair, size)
         out[size] = WheelRunSpec(
-            mode=mode, size=size, bed=bed_spec(tables, tier, inp.g, inp.L, seed),
+            mode=mode, size=size, bed=bed_spec(tables, tier, inp.g, inp.L, seed, mode),
             M=inp.M, omega=inp.omega, sphere_diameter=tables.dem.material.wheel_sphere_diameter,
             duration_t_tilde=d, sample_interval_t_tilde=t.sample_interval_t_tilde,
             snapshot_t_tilde=(0.25 * d, 0.5 * d, 0.75 * d, d),
-            hub_height_L=HUB_HEIGHT_L, start_x_L=START_X_L, window=WINDOW)
+            hub_height_L=HUB_HEIGHT_L, start_x_L=START_X_L, window=WINDOW,
+            drawbar_force=drawbar_ratio * inp.M * inp.g)
     return out
 
 
 def pair_spec(runs: dict) -> dict:
     """The spec of a mode's dataset: both runs' specs and the scene code that runs them.
 
-    The fingerprint of ``yade_scripts/`` makes a changed scene invalidate the dataset; the raw
-    runs under ``data/cache/dem/runs`` are keyed by their run spec and the fingerprint of the
-    scripts they run (``replication.dem.runner.SCENE_CODE``).
+    The fingerprint of the scripts the runs use (``replication.dem.runner.SCENE_CODE`` of their
+    kind) makes a changed scene invalidate the dataset, as it keys the raw runs under
+    ``data/cache/dem/runs``; a script the runs do not use (the xi plate's) does not.
     """
+    files = sorted({f for r in runs.values() for f in SCENE_CODE[r.scene_kind]})
     return {"kind": "dem_pair", "runs": {s: r.to_json() for s, r in runs.items()},
-            "code": code_fingerprint("yade_scripts")}
+            "code": code_fingerprint(*(SCRIPTS / f for f in files))}
 
 
 def cost_estimate(run: WheelRunSpec, particle_steps_per_s: float = 1.2e6) -> dict:
     """Expected grains, steps and wall time [s] of a run at a measured throughput."""
-    import math
-
     c = run.bed.contact
     mean_area = math.pi * (c.r_min**2 + c.r_min * c.r_max + c.r_max**2) / 3.0  # [m^2]
     grains = 0.80 * run.bed.length_L * run.bed.depth_L * run.bed.L**2 / mean_area

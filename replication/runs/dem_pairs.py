@@ -21,25 +21,30 @@ from replication.dem.assemble import assemble
 from replication.dem.yade_env import find_yade, yade_version
 
 
-def dataset_path(data_dir: Path, mode: str, tier: str) -> Path:
-    return Path(data_dir) / f"dem_{mode}_{tier}.nc"
+def dataset_path(data_dir: Path, mode: str, tier: str, drawbar_ratio: float = 0.0) -> Path:
+    """``dem_<mode>_<tier>.nc``, or ``dem_<mode>_pull<F_d/(M g)>_<tier>.nc`` for a pulled pair."""
+    pull = f"_pull{drawbar_ratio:g}" if drawbar_ratio else ""
+    return Path(data_dir) / f"dem_{mode}{pull}_{tier}.nc"
 
 
 def write_pair(data_dir, mode, tier, runs, results, log=print) -> Path:
     """Assemble one mode's dataset from finished run results and write it."""
     ds, wall = assemble(mode, tier, runs, results)
-    path = dataset_path(data_dir, mode, tier)
-    write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big), tier {tier}",
-                  source=yade_version(find_yade(log=log)) + " via yade_scripts/bar_wheel.py",
+    ratio = runs["small"].drawbar_ratio
+    path = dataset_path(data_dir, mode, tier, ratio)
+    pulled = f", pulled back by F_d = {ratio:g} M g" if ratio else ""
+    write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){pulled}, tier {tier}",
+                  source=yade_version(find_yade(log=log)) + f" via yade_scripts/{runs['small'].script}",
                   spec=tiers.pair_spec(runs), wall_time_s=wall)
     log(f"computed {path}")
     return path
 
 
-def produce(ctx, mode: str) -> list[Path]:
-    """Run (or reuse) both tests of ``mode`` at ``ctx.tier``; return ``[dataset path]``."""
-    runs = tiers.run_specs(ctx.tables, mode, ctx.tier)
-    path = dataset_path(ctx.data_dir, mode, ctx.tier)
+def produce(ctx, mode: str, drawbar_ratio: float = 0.0) -> list[Path]:
+    """Run (or reuse) both tests of ``mode`` at ``ctx.tier``, pulled back by
+    ``drawbar_ratio`` M g [N] (Eq. 9; default none); return ``[dataset path]``."""
+    runs = tiers.run_specs(ctx.tables, mode, ctx.tier, drawbar_ratio=drawbar_ratio)
+    path = dataset_path(ctx.data_dir, mode, ctx.tier, drawbar_ratio)
     if not ctx.force and is_current(path, tiers.pair_spec(runs)):
         ctx.log(f"reused {path}")
         return [path]

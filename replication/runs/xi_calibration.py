@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import math
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -44,14 +43,16 @@ from replication.dem import runner, tiers
 from replication.dem.yade_env import find_yade, yade_version
 
 # Parameters
-#: Gravities [m/s^2]: the DEM pairs' two (Figs. 6-8); the Moon's (1.62) is optional
-#: (``produce(ctx, moon=True)``): a run there costs 2.5x one at 9.8 (travel time ~ 1/sqrt(g)).
-GRAVITIES = (9.8, 39.2)
+#: Gravities [m/s^2]: the DEM pairs' two (Figs. 6-8) and the Moon's, where Eq. 7 predicts
+#: xi(1.62)/xi(9.8) = 0.165; a run there costs 2.5x one at 9.8 (travel time ~ 1/sqrt(g)).
+DEM_GRAVITIES = (9.8, 39.2)
 MOON_G = 1.62
+GRAVITIES = DEM_GRAVITIES + (MOON_G,)
 #: Reference gravity of the ratios [m/s^2].
 G_REF = 9.8
-#: Bed seeds of the main runs.
-SEEDS = (1, 2)
+#: Bed seeds of the main runs; the Moon's, 2.5 times dearer each, has the first two.
+SEEDS = (1, 2, 3)
+MOON_SEEDS = (1, 2)
 #: Plate speed / sqrt(g L) [-].  The dynamic pressure rho v^2 against the penetration
 #: resistance xi d ~ 10 rho g d (measured) is v^2 / (10 g d) = 0.01 at d = 0.1 L, the start of
 #: the fitted range, and less below; the ``slow`` run (half the speed) measures the effect.
@@ -65,12 +66,14 @@ FIT_RANGE_L = (0.10, 0.35)
 START_GAP_R = 0.1
 #: Depth between samples [L] (forces averaged over every step in between).
 SAMPLE_DEPTH_L = 0.002
-#: Main bed (length, depth) [L]: the quick tier's bar-wheel bed; the plate (1 L) sits in the
-#: middle with 1.25 L of bed either side and 0.45 L below its deepest point.
-BED_L = (3.5, 0.8)
+#: Main bed (length, depth) [L]: the plate (1 L) sits in the middle with 1.25 L of bed either
+#: side and 0.85 L below its deepest point.  A 0.8 L bed (0.45 L below) gave an xi 11-17 %
+#: higher than a 1.2 L one (the floor props up the soft contacts' force chains), so the main bed
+#: is the deeper one and the ``deep`` check goes deeper still.
+BED_L = (3.5, 1.2)
 #: Size checks (length, depth) [L].
-WIDE_BED_L = (5.0, 0.8)
-DEEP_BED_L = (3.5, 1.2)
+WIDE_BED_L = (5.0, 1.2)
+DEEP_BED_L = (3.5, 1.6)
 #: Speed check factor [-].
 SLOW_FACTOR = 0.5
 #: Checks (case, gravities [m/s^2]), each against the main run of the same g and seed 1.
@@ -93,7 +96,6 @@ N_BINS = 5
 #: Smallest number of samples a fit accepts.
 MIN_FIT_SAMPLES = 10
 
-_REPO = Path(__file__).resolve().parents[2]
 SCRIPT = "xi_calibration.py"
 
 
@@ -112,8 +114,8 @@ def plate_width(tables) -> float:
 
 
 def cases(tier: str, gravities=GRAVITIES, seeds=SEEDS, checks: bool = True) -> list[dict]:
-    """The runs of a calibration, in launch order (seeds interleaved across gravities, the
-    expensive low gravity last, then the checks).
+    """The runs of a calibration, in launch order: the main runs at g >= 9.8, the checks, then
+    the expensive low gravity (``MOON_SEEDS`` among ``seeds``).
 
     Checks (``CHECKS``, against the main run of the same g and seed): ``slow`` (half speed,
     same bed), ``wide``, ``deep`` (larger beds), ``stiff`` (twice the contact stiffness).
@@ -139,7 +141,7 @@ def cases(tier: str, gravities=GRAVITIES, seeds=SEEDS, checks: bool = True) -> l
                 elif case == "stiff":
                     c["stiffness_factor"] = STIFF_CHECK_FACTOR
                 out.append(c)
-    for s in seeds:
+    for s in (s for s in seeds if s in MOON_SEEDS):
         for g in order:
             if g < G_REF:
                 out.append({"case": "main", "g": g, "seed": s, "bed_L": BED_L,
@@ -182,8 +184,7 @@ def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
                       "speed_factor": case["speed_factor"], "max_depth_L": max_depth_L,
                       "x_centre_L": 0.5 * bed.length_L, "start_gap_r": START_GAP_R},
             "sample_depth_L": SAMPLE_DEPTH_L,
-            "code": code_fingerprint(_REPO / "yade_scripts" / SCRIPT,
-                                     _REPO / "yade_scripts" / "contact_law.py")}
+            "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE["xi"]))}
 
 
 def yade_input(spec: dict, bed_file: Path, dt: float) -> dict:
@@ -202,18 +203,34 @@ def yade_input(spec: dict, bed_file: Path, dt: float) -> dict:
             "start_gap_r": p["start_gap_r"], "sample_every": every}
 
 
-def run_case(tables, tier: str, case: dict, data_dir: Path, *, force=False, log=print,
-             progress=False, max_depth_L=MAX_DEPTH_L) -> tuple[dict, Path]:
-    """Build (or reuse) the case's bed, run (or reuse) the plate; return (spec, result.npz)."""
-    data_dir = Path(data_dir).resolve()  # the runner starts YADE inside the cache folder
+def case_scenes(tables, tier: str, case: dict, data_dir: Path, *, force=False,
+                max_depth_L=MAX_DEPTH_L) -> tuple[dict, runner.Scene, runner.Scene]:
+    """The spec of one case, the scene that settles its bed and the plate scene that needs it.
+
+    The scenes go through ``replication.dem.runner`` (``execute`` here, ``run_scenes`` on an
+    executor), cached by spec and by the fingerprint of ``runner.SCENE_CODE["xi"]``; ``force``
+    recomputes the plate, never the shared bed.
+    """
+    data_dir = Path(data_dir).resolve()  # YADE runs inside the cache folder
     spec = run_spec(tables, tier, case, max_depth_L)
     bed = bed_of(tables, tier, case)
-    bed_file = runner.build_bed(bed, data_dir, log=log, progress=progress)
-    folder = runner.cache_dir(data_dir, "xi", spec)
-    name = f"xi {case['case']} g={case['g']:g} seed={case['seed']}"
-    res = runner.run_scene(SCRIPT, spec, yade_input(spec, bed_file, bed.contact.dt), folder, "result.npz",
-                           name=name, force=force, log=log, progress=progress)
-    return spec, res
+    settle = runner.bed_scene(bed, data_dir)
+    plate = runner.Scene(SCRIPT, runner.keyed_spec("xi", spec),
+                         yade_input(spec, settle.result_path, bed.contact.dt),
+                         runner.cache_dir(data_dir, "xi", spec), "result.npz",
+                         name=f"xi {case['case']} g={case['g']:g} seed={case['seed']}",
+                         needs=(settle.folder,), force=force)
+    return spec, settle, plate
+
+
+def run_case(tables, tier: str, case: dict, data_dir: Path, *, force=False, log=print,
+             progress=False, max_depth_L=MAX_DEPTH_L) -> tuple[dict, Path]:
+    """Build (or reuse) the case's bed, run (or reuse) the plate, in this process; return
+    (spec, result.npz)."""
+    spec, settle, plate = case_scenes(tables, tier, case, data_dir, force=force,
+                                      max_depth_L=max_depth_L)
+    runner.execute(settle, log=log, progress=progress)
+    return spec, runner.execute(plate, log=log, progress=progress)
 
 
 def fit_xi(depth, F_z, area, fit_range):
@@ -469,30 +486,31 @@ def dataset_spec(ctx, case_list) -> dict:
             "code": code_fingerprint(Path(__file__).resolve())}
 
 
-def produce(ctx, workers: int = 2, moon: bool = False) -> list[Path]:
+def produce(ctx, workers: int | None = None) -> list[Path]:
     """Run (or reuse) every calibration run at ``ctx.tier``; write the dataset; return its path.
 
-    Smoke tier: the smoke bed and contacts (``smoke_cases``) at g = 9.8 and 39.2, one seed, no
-    checks (the pipeline, not the physics; about 2 x 40 s on one core).  ``moon`` adds
-    g = 1.62 (two seeds).
+    The runs go through the executor seam (``ctx.executor``: a Dask cluster's workers, or
+    ``workers`` local processes, default 2), each plate as soon as its bed has settled.  Smoke
+    tier: the smoke bed and contacts (``smoke_cases``) at g = 9.8 and 39.2, one seed, no checks
+    (the pipeline, not the physics; about 2 x 40 s on one core).
     """
     if ctx.tier == "smoke":  # the smoke bed at both DEM gravities, one seed
-        case_list = smoke_cases(GRAVITIES)
+        case_list = smoke_cases(DEM_GRAVITIES)
     else:
-        case_list = cases(ctx.tier, gravities=GRAVITIES + ((MOON_G,) if moon else ()))
+        case_list = cases(ctx.tier)
     spec = dataset_spec(ctx, case_list)
     path = dataset_path(ctx.data_dir, ctx.tier)
 
     def compute():
         t0 = time.time()
-        data_dir = Path(ctx.data_dir).resolve()
-        # each run builds its own bed first (the slow check shares the finished bed of the
-        # first case)
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            out = list(pool.map(lambda c: run_case(ctx.tables, ctx.tier, c, data_dir,
-                                                   force=ctx.force, log=ctx.log,
-                                                   progress=ctx.progress), case_list))
-        ds = build_dataset(ctx.tables, ctx.tier, [o[0] for o in out], [o[1] for o in out])
+        scenes = [case_scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force)
+                  for c in case_list]
+        # beds first in the list: a bed shared by several plates (the slow check's) runs once
+        results = runner.run_scenes([s[1] for s in scenes] + [s[2] for s in scenes],
+                                    executor=ctx.executor, workers=workers, log=ctx.log,
+                                    progress=ctx.progress)
+        ds = build_dataset(ctx.tables, ctx.tier, [s[0] for s in scenes],
+                           results[len(scenes):])
         ds.attrs["total_wall_time_s"] = time.time() - t0
         return (ds, f"RFT xi of the DEM grains from vertical plate penetration, tier {ctx.tier}",
                 yade_version(find_yade(log=ctx.log)) + " via yade_scripts/xi_calibration.py")

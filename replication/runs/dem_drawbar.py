@@ -1,0 +1,53 @@
+"""Drawbar-pull scaling (Eq. 9) in DEM: the trudging pair pulled back by F_d = F~ M g.
+
+The paper proposes, and leaves to future work, a constant backward drawbar force on the hub
+scaled as F_d' = s q F_d (Eq. 9), i.e. the same F~ = F_d / (M g) in both tests of a pair.  Here
+the trudging pair of Fig. 7 (small: g = 9.8 m/s^2; big: 4 g, 4/3 L, 16/9 M, sqrt(3) omega) runs
+at each pull of ``PULLS`` with everything else as in Fig. 7 (``yade_scripts/drawbar_wheel.py``,
+the bar-wheel scene plus the pull), and each pulled pair gets its own dataset
+``data/dem_trudging_pull<F~>_<tier>.nc`` (layout of ``replication.dem.assemble``; the unpulled
+pair is Fig. 7's ``dem_trudging_<tier>.nc``).
+
+The pulls: RFT with the calibrated xi (``python -m replication figure rft_dem``) has the small
+trudging bar's <V~> fall from 0.032 at F~ = 0 to 0.024 at 0.2 and 0.010 at 0.5, stalling near
+0.6; ``PULLS`` = 0.1 and 0.3 sit well inside that range.
+
+Reproduce: ``python -m replication figure drawbar_dem --tier quick``.  Cost: four trudging runs
+of the tier (quick: about 25 min each on a free core, two at a time).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from replication.datasets import is_current
+from replication.dem import runner, tiers
+from replication.runs import dem_pairs
+
+MODE = "trudging"
+#: F_d / (M g) of the pulled pairs [-].
+PULLS = (0.1, 0.3)
+
+
+def pulled_pairs(tables, tier: str) -> dict:
+    """``{F~: {"small": WheelRunSpec, "big": WheelRunSpec}}`` of every pull."""
+    return {r: tiers.run_specs(tables, MODE, tier, drawbar_ratio=r) for r in PULLS}
+
+
+def produce(ctx) -> list[Path]:
+    """Run (or reuse) the pulled pairs at ``ctx.tier`` through ``ctx.executor``; return their
+    dataset paths (one per pull, in ``PULLS`` order)."""
+    pairs = pulled_pairs(ctx.tables, ctx.tier)
+    paths = {r: dem_pairs.dataset_path(ctx.data_dir, MODE, ctx.tier, r) for r in PULLS}
+    todo = [r for r in PULLS if ctx.force or not is_current(paths[r], tiers.pair_spec(pairs[r]))]
+    for r in PULLS:
+        if r not in todo:
+            ctx.log(f"reused {paths[r]}")
+    if todo:  # all runs of every pull in one sweep, so both workers stay busy
+        runs = [pairs[r][s] for r in todo for s in tiers.SIZES]
+        results = runner.run_all(runs, ctx.data_dir, executor=ctx.executor, force=ctx.force,
+                                 log=ctx.log, progress=ctx.progress)
+        for i, r in enumerate(todo):
+            dem_pairs.write_pair(ctx.data_dir, MODE, ctx.tier, pairs[r],
+                                 {"small": results[2 * i], "big": results[2 * i + 1]},
+                                 log=ctx.log)
+    return [paths[r] for r in PULLS]
