@@ -45,6 +45,11 @@ SCENE_CODE = {
     "beds": ("contact_law.py", "build_bed.py"),
     "runs": ("contact_law.py", "build_bed.py", "bar_wheel.py"),
     "drawbar_runs": ("contact_law.py", "build_bed.py", "bar_wheel.py", "drawbar_wheel.py"),
+    "stiff_beds": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py"),
+    "stiff_runs": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py",
+                   "bar_wheel.py"),
+    "stiff_drawbar_runs": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py",
+                           "bar_wheel.py", "drawbar_wheel.py"),
     "xi": ("contact_law.py", "build_bed.py", "scene_io.py", "xi_calibration.py"),
 }
 
@@ -620,16 +625,34 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
     return [done[_key(s.folder)] for s in scenes]
 
 
-_bed_locks: dict = {}
-_bed_locks_guard = threading.Lock()
 
 
 def bed_scene(bed, data_dir) -> Scene:
-    """The scene that settles the bed of a ``BedSpec`` (never forced: beds are shared)."""
+    """The scene that makes the bed of a ``BedSpec`` (never forced: beds are shared).
+
+    A stiffened bed (``bed.stiffened_from``) needs its soft parent's scene (see
+    :func:`bed_scenes`).
+    """
     spec = bed.to_json()
-    folder = cache_dir(data_dir, "beds", spec)
-    return Scene("build_bed.py", keyed_spec("beds", spec), bed.yade_input(), folder,
-                 "bed.yade.gz", name=f"bed g={bed.g:g} L={bed.L:g} seed={bed.seed}")
+    folder = cache_dir(data_dir, bed.scene_kind, spec)
+    name = f"bed g={bed.g:g} L={bed.L:g} seed={bed.seed}"
+    if bed.parent is None:
+        return Scene(bed.builder, keyed_spec(bed.scene_kind, spec), bed.yade_input(), folder,
+                     "bed.yade.gz", name=name)
+    parent = bed_scene(bed.parent, data_dir)
+    return Scene(bed.builder, keyed_spec(bed.scene_kind, spec),
+                 bed.yade_input(str(parent.result_path)), folder, "bed.yade.gz",
+                 name=f"{name} stiffened to f={bed.contact.stiffness_factor:g}",
+                 needs=(parent.folder,))
+
+
+def bed_scenes(bed, data_dir) -> list[Scene]:
+    """The scenes that make a bed, the ones it needs first (soft parent, then the bed)."""
+    out = [bed_scene(bed, data_dir)]
+    while bed.parent is not None:
+        bed = bed.parent
+        out.insert(0, bed_scene(bed, data_dir))
+    return out
 
 
 def wheel_scene(run, data_dir, checkpoint_wall_s: float = 300.0, force: bool = False) -> Scene:
@@ -643,20 +666,20 @@ def wheel_scene(run, data_dir, checkpoint_wall_s: float = 300.0, force: bool = F
     folder = cache_dir(data_dir, run.scene_kind, spec)
     return Scene(run.script, keyed_spec(run.scene_kind, spec),
                  run.yade_input(str(bed.result_path), checkpoint_wall_s), folder, "result.npz",
-                 name=f"{run.mode} {run.size}", needs=(bed.folder,), force=force)
+                 name=f"{run.mode} {run.size}" + (f" pull {run.drawbar_ratio:g}" if run.drawbar_force else ""),
+                 needs=(bed.folder,), force=force)
 
 
 def build_bed(bed, data_dir, **kw) -> Path:
     """Settled bed file of a ``BedSpec`` (built once, shared by every run on it), in this process.
 
-    Threads that need the same bed wait for one build.
+    A stiffened bed's soft parent is made first.  Processes or threads that need the same bed
+    wait for one build (the folder's lock, see :func:`execute`).
     """
-    scene = bed_scene(bed, data_dir)
-    with _bed_locks_guard:
-        lock = _bed_locks.setdefault(str(scene.folder), threading.Lock())
-    with lock:
-        return run_scene(scene.script, scene.spec, scene.yade_input, scene.folder, scene.result,
-                         name=scene.name, **kw)
+    path = None
+    for scene in bed_scenes(bed, data_dir):
+        path = execute(scene, **kw)
+    return path
 
 
 def run_wheel(run, data_dir, checkpoint_wall_s=300.0, **kw) -> Path:
@@ -695,9 +718,10 @@ def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | 
     """
     data_dir = Path(data_dir).resolve()
     scenes = []
+    runs = list(runs)
     for r in runs:
-        scenes += [bed_scene(r.bed, data_dir),
-                   wheel_scene(r, data_dir, checkpoint_wall_s, force=force)]
+        scenes += bed_scenes(r.bed, data_dir)
+    scenes += [wheel_scene(r, data_dir, checkpoint_wall_s, force=force) for r in runs]
     paths = run_scenes(scenes, executor=executor, workers=workers, log=log, progress=progress,
                        progress_file=progress_file)
-    return paths[1::2]
+    return paths[len(paths) - len(runs):]

@@ -22,7 +22,7 @@ with the overlap reached, i.e. with v / sqrt(f) (measured at f = 0.001: -0.7 % a
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 from replication.datasets import spec_hash
 
@@ -32,6 +32,9 @@ STABILITY_SAFETY = 0.1
 ACCURATE_DT_FACTOR = 0.025
 #: Simulated time each bed-settling phase may take at most [units of sqrt(L/g)].
 SETTLE_BUDGET_T = 40.0
+#: Stiffness ratio of one stage of ``stiffen_bed.py`` [-]: each stage over-presses the bed by
+#: this factor (its overlaps, set by the softer contacts, now carry that much more force).
+STIFFEN_STAGE_FACTOR = 2.0
 
 
 class SpecError(ValueError):
@@ -146,6 +149,10 @@ class BedSpec:
     seed : int
     settle_speed_factor : float  [-], max grain speed at rest / sqrt(g 2 r_min)
     engine : EngineOptions
+    stiffened_from : float or None  [-], the bed settled (``build_bed.py``) at this softer
+        stiffness factor f_0 and was then stiffened to ``contact.stiffness_factor``
+        (``stiffen_bed.py``, ``STIFFEN_STAGE_FACTOR`` per stage); ``None``: settled at its own
+        contacts.  Left out of the hashed spec when ``None``, so other beds keep their hash.
     """
 
     contact: ContactSpec
@@ -156,23 +163,67 @@ class BedSpec:
     seed: int
     settle_speed_factor: float = 0.01
     engine: EngineOptions = field(default_factory=EngineOptions)
+    stiffened_from: float | None = None
 
     def __post_init__(self):
         for name in ("g", "L", "length_L", "depth_L", "settle_speed_factor"):
             _positive(f"bed.{name}", getattr(self, name))
+        f0 = self.stiffened_from
+        if f0 is not None and not (math.isfinite(f0) and 0 < f0 < self.contact.stiffness_factor):
+            raise SpecError(f"bed.stiffened_from: {f0!r}; give the softer stiffness factor the "
+                            f"bed settled at, 0 < f_0 < {self.contact.stiffness_factor}")
 
     def to_json(self) -> dict:
         d = asdict(self)
+        if self.stiffened_from is None:
+            del d["stiffened_from"]
         d["kind"] = "dem_bed"
         return d
+
+    @property
+    def parent(self) -> BedSpec | None:
+        """The soft bed a stiffened bed starts from (``None`` for a bed settled as it is)."""
+        if self.stiffened_from is None:
+            return None
+        return replace(self, contact=replace(self.contact, stiffness_factor=self.stiffened_from),
+                       stiffened_from=None)
+
+    @property
+    def builder(self) -> str:
+        """The script in ``yade_scripts/`` that makes it."""
+        return "build_bed.py" if self.stiffened_from is None else "stiffen_bed.py"
+
+    @property
+    def scene_kind(self) -> str:
+        """Its kind in ``replication.dem.runner.SCENE_CODE``."""
+        return "beds" if self.stiffened_from is None else "stiff_beds"
+
+    def stages(self) -> list[dict]:
+        """Stiffening stages: f_0 times ``STIFFEN_STAGE_FACTOR``^k up to the target f, each
+        with its run step and settling step [s] (the contact's time-step rule at that f)."""
+        f, target, out = self.stiffened_from, self.contact.stiffness_factor, []
+        while f < target:
+            f = min(f * STIFFEN_STAGE_FACTOR, target)
+            bed = replace(self, contact=replace(self.contact, stiffness_factor=f),
+                          stiffened_from=None)
+            out.append({"stiffness_factor": f, "dt": bed.contact.dt, "settle_dt": bed.settle_dt})
+        return out
 
     @property
     def hash(self) -> str:
         return spec_hash(self.to_json())
 
-    def yade_input(self) -> dict:
-        """The JSON ``yade_scripts/build_bed.py`` reads."""
+    def yade_input(self, parent_file: str | None = None) -> dict:
+        """The JSON its builder reads (``parent_file``: a stiffened bed's soft ``bed.yade.gz``)."""
         c = self.contact
+        if self.stiffened_from is not None:
+            if parent_file is None:
+                raise SpecError("bed.stiffened_from: a stiffened bed needs its soft bed's file")
+            return {"bed_file": parent_file, "material": c.material_json(),
+                    "stages": self.stages(), "g": self.g, "L": self.L,
+                    "length_L": self.length_L, "settle_speed_factor": self.settle_speed_factor,
+                    "n_size_classes": self.engine.n_size_classes,
+                    "max_settle_steps": self.max_settle_steps}
         return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
                 "dt": c.dt, "settle_dt": self.settle_dt,
                 "g": self.g, "L": self.L, "length_L": self.length_L, "depth_L": self.depth_L,
@@ -297,8 +348,10 @@ class WheelRunSpec:
 
     @property
     def scene_kind(self) -> str:
-        """Its kind in ``replication.dem.runner.SCENE_CODE`` (what its cache key fingerprints)."""
-        return "drawbar_runs" if self.drawbar_force else "runs"
+        """Its kind in ``replication.dem.runner.SCENE_CODE`` (what its cache key fingerprints:
+        its scene script and the scripts that made its bed)."""
+        kind = "drawbar_runs" if self.drawbar_force else "runs"
+        return kind if self.bed.stiffened_from is None else "stiff_" + kind
 
     @property
     def drawbar_ratio(self) -> float:
@@ -309,6 +362,8 @@ class WheelRunSpec:
         d = asdict(self)
         if not self.drawbar_force:
             del d["drawbar_force"]
+        if self.bed.stiffened_from is None:
+            del d["bed"]["stiffened_from"]
         d["snapshot_t_tilde"] = list(self.snapshot_t_tilde)
         d["kind"] = "dem_bar_wheel"
         return d

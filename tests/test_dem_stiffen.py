@@ -1,0 +1,81 @@
+"""Stiffened beds (issue 5): a bed settled at soft contacts, brought to stiffer ones at rest.
+
+What physics fixes: at rest the contacts carry the bed's weight whatever their stiffness, so
+raising k_n by a factor c shrinks the mean overlap by 1/c (Hooke's law at the same forces); every
+contact must carry the new k_n exactly; the bed must pass the settling criterion of
+``build_bed.py`` undamped and stay 2D.
+"""
+import dataclasses
+import json
+import shutil
+
+import pytest
+
+from replication.dem import runner, tiers
+from replication.dem.specs import STIFFEN_STAGE_FACTOR, SpecError
+from replication.tables import load_tables
+
+#: Soft and target stiffness factors of the smoke check (two stages of x2).
+F0, F1 = 0.01, 0.04
+#: Contacts are made and lost as a bed relaxes, so the mean overlap follows 1/c only up to the
+#: change of the contact network (measured: 0.51 for c = 2).
+OVERLAP_RTOL = 0.15
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return load_tables()
+
+
+def _stiff(bed, f0=F0, f1=F1):
+    return dataclasses.replace(bed, contact=dataclasses.replace(bed.contact, stiffness_factor=f1),
+                               stiffened_from=f0)
+
+
+def test_stages_double_up_to_the_target_and_follow_the_step_rule(tables):
+    bed = _stiff(tiers.run_specs(tables, "walking", "smoke")["small"].bed, 0.1, 1.0)
+    fs = [s["stiffness_factor"] for s in bed.stages()]
+    assert fs == pytest.approx([0.2, 0.4, 0.8, 1.0])
+    assert all(b / a <= STIFFEN_STAGE_FACTOR * (1 + 1e-12) for a, b in zip([0.1] + fs, fs))
+    for s in bed.stages():
+        c = dataclasses.replace(bed.contact, stiffness_factor=s["stiffness_factor"])
+        assert s["dt"] == c.dt and s["dt"] <= c.dt_limit
+
+
+def test_soft_bed_keeps_its_hash_and_a_run_on_a_stiffened_bed_fingerprints_the_stiffener(tables):
+    run = tiers.run_specs(tables, "walking", "smoke")["small"]
+    assert "stiffened_from" not in run.bed.to_json()
+    stiff = dataclasses.replace(run, bed=_stiff(run.bed))
+    assert stiff.bed.parent == dataclasses.replace(
+        run.bed, contact=dataclasses.replace(run.bed.contact, stiffness_factor=F0))
+    assert (stiff.bed.builder, stiff.bed.scene_kind, stiff.scene_kind) == (
+        "stiffen_bed.py", "stiff_beds", "stiff_runs")
+    assert "stiffen_bed.py" in runner.SCENE_CODE[stiff.scene_kind]
+
+
+@pytest.mark.parametrize("f0", [0.04, 0.1, 0.0, -0.01, float("nan")])
+def test_stiffened_from_must_be_softer(tables, f0):
+    bed = tiers.run_specs(tables, "walking", "smoke")["small"].bed
+    with pytest.raises(SpecError, match="bed.stiffened_from"):
+        _stiff(bed, f0=f0)
+
+
+def test_stiffened_smoke_bed_is_at_rest_with_the_new_contacts(tables, tmp_path):
+    if shutil.which("yade") is None:
+        pytest.skip("yade not installed (apt-get install yade)")
+    bed = _stiff(tiers.run_specs(tables, "walking", "smoke")["small"].bed)
+    path = runner.build_bed(bed, tmp_path, log=lambda m: None)
+    info = json.loads((path.parent / "bed.json").read_text())
+    assert info["settled"] is True
+    assert info["max_speed_m_s"] < info["criterion"]["v_tol"]
+    assert info["max_abs_y_m"] == 0.0 and info["max_abs_vy_m_s"] == 0.0
+    assert info["max_abs_omega_x_z_rad_s"] == 0.0
+    previous = info["mean_overlap_soft_m"]
+    f_prev = F0
+    for stage in info["stages"]:
+        k_n = bed.contact.k_n * stage["stiffness_factor"]
+        assert stage["kn_min"] == pytest.approx(k_n, rel=1e-12)
+        assert stage["kn_max"] == pytest.approx(k_n, rel=1e-12)
+        expected = previous * f_prev / stage["stiffness_factor"]
+        assert stage["mean_overlap_m"] == pytest.approx(expected, rel=OVERLAP_RTOL)
+        previous, f_prev = stage["mean_overlap_m"], stage["stiffness_factor"]

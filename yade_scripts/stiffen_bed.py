@@ -1,0 +1,144 @@
+"""Stiffen a settled bed: from the soft contacts it settled with to stiffer ones, at rest again.
+
+Usage (inside YADE): ``yade -n -x stiffen_bed.py SPEC.json OUT_DIR``
+
+Why: a bed settled from a loose fill at stiff contacts (the paper's, f = 1) needs a time step
+sqrt(f) times smaller for the same fall, and ``build_bed.py`` does not bring it to rest within
+any affordable budget (measured at f = 1 and 10: grains still at 0.02-0.04 m/s after 3e5-1.1e6
+steps).  A bed settled at a soft f_0 is already packed; only its contacts must stiffen, which
+shrinks every overlap by f_0 / f (the weight it carries does not change).
+
+SPEC.json (SI units): ``bed_file`` (the soft bed's ``bed.yade.gz``), ``material`` (density, k_n,
+k_t, gamma_n, mu, r_min, r_max: the paper's values), ``stages``: a list of {``stiffness_factor``,
+``dt``, ``settle_dt``} ending at the target f, ``g``, ``L``, ``length_L``,
+``settle_speed_factor``, ``n_size_classes``, ``max_settle_steps``.
+
+Each stage sets the contact law of its f on the scene: the materials' placeholder dashpots and
+the Ip2 functor (new contacts), and on every existing contact k_n, k_t and the exact LAMMPS
+dashpot m_eff gamma_n (re-fixed by ``contact_law.DampingFixer``); the normal force follows at
+once (it is k_n times the overlap), so the bed is over-pressed by the stage's factor (about 2)
+and relaxes.  The relaxation runs with NewtonIntegrator damping 0.5 at the stage's settling step
+until ``build_bed.settle``'s criterion holds.  Then, at the final f and the run's step, the bed
+must pass the same criterion undamped (no grain is removed here: a packed bed that does not come
+to rest is reported as not settled).  Output as ``build_bed.py``'s: ``OUT_DIR/bed.yade.gz`` and
+``OUT_DIR/bed.json`` (with ``stages``: per stage its f, steps, the mean overlap of grain-grain
+contacts and the k_n seen on the contacts), written to temporary names, then renamed; exit 3 if
+the bed did not settle.
+"""
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # the script dir
+
+import build_bed  # noqa: E402
+import contact_law  # noqa: E402
+import numpy as np  # noqa: E402
+from scene_io import log  # noqa: E402
+from yade import O, utils  # noqa: E402
+
+
+def contact_stats():
+    """(mean grain-grain overlap [m], min k_n, max k_n [N/m], contacts) of the real contacts.
+
+    The overlap r_1 + r_2 - |x_1 - x_2| is computed from the positions (a loaded scene's
+    contact geometry is only updated by its next step).
+    """
+    overlaps, kn = [], []
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        b1, b2 = O.bodies[i.id1], O.bodies[i.id2]
+        kn.append(i.phys.kn)
+        if isinstance(b1.shape, utils.Sphere) and isinstance(b2.shape, utils.Sphere):
+            gap = (b1.state.pos - b2.state.pos).norm()
+            overlaps.append(b1.shape.radius + b2.shape.radius - gap)
+    if not kn:
+        raise RuntimeError("the bed has no contacts; is it a settled bed?")
+    return float(np.mean(overlaps)), float(min(kn)), float(max(kn)), len(kn)
+
+
+def set_law(law, spec):
+    """Give the scene the contact law ``law``: materials, existing contacts (k_n, k_t; their
+    dashpots are re-fixed by the fixer once the engines run)."""
+    m = spec["material"]
+    mats = contact_law.Materials.from_scene(law, m["r_min"], m["r_max"], spec["n_size_classes"])
+    for k, mid in enumerate(mats.ids):
+        r_k = m["r_min"] + (k + 0.5) * (m["r_max"] - m["r_min"]) / mats.n
+        O.materials[mid].betan = contact_law.placeholder_beta(
+            law, contact_law.grain_mass(r_k, law["density"]))
+    r_mid = 0.5 * (m["r_min"] + m["r_max"])
+    O.materials[mats.other].betan = contact_law.placeholder_beta(
+        law, contact_law.grain_mass(r_mid, law["density"]))
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        i.phys.kn = law["k_n"]
+        i.phys.ks = law["k_t"]
+        i.phys.cn_crit = 0.0  # not yet fixed: the fixer sets cn = m_eff gamma_n of this law
+
+
+def main(spec_path, out_dir):
+    t0 = time.time()
+    with open(spec_path) as fh:
+        spec = json.load(fh)
+    stages = spec["stages"]
+    if not stages:
+        raise SystemExit(f"{spec_path}: stages is empty; give at least the target stiffness")
+    O.load(spec["bed_file"])
+    overlap0, *_ = contact_stats()
+    records = []
+    for st in stages:
+        law = contact_law.scaled_law(spec["material"], st["stiffness_factor"])
+        set_law(law, spec)
+        fixer = contact_law.install(law, gravity=spec["g"], dt=st["settle_dt"],
+                                    newton_damping=0.5, fixer_period=1)
+        fixer()  # the exact dashpot on every existing contact before the first step
+        newton = [e for e in O.engines if e.label == "newton"][0]
+        s = build_bed.settle(spec, fixer, newton, 0.5, int(spec["max_settle_steps"]), log)
+        overlap, kn_min, kn_max, n_contacts = contact_stats()
+        records.append({"stiffness_factor": st["stiffness_factor"], "settle": s,
+                        "mean_overlap_m": overlap, "kn_min": kn_min, "kn_max": kn_max,
+                        "contacts": n_contacts})
+        log({"event": "stage", **records[-1]})
+    final = stages[-1]
+    O.dt = final["dt"]
+    s_final = build_bed.settle(spec, fixer, newton, 0.0, int(spec["max_settle_steps"]), log)
+    ids, pos, vel, rad, _ = build_bed.grain_state()
+    length = spec["length_L"] * spec["L"]
+    x_edges = np.linspace(0.0, length, int(length / (4 * spec["material"]["r_max"])) + 1)
+    settled = not any(r["settle"].get("not_settled") for r in records) \
+        and not s_final.get("not_settled")
+    info = {
+        "spec": spec,
+        "n_grains": int(len(ids)),
+        "surface_x_edges_m": x_edges.tolist(),
+        "surface_z_m": build_bed.surface_profile(pos, rad, x_edges).tolist(),
+        "max_abs_y_m": float(np.abs(pos[:, 1]).max()),
+        "max_abs_vy_m_s": float(np.abs(vel[:, 1]).max()),
+        "max_abs_omega_x_z_rad_s": build_bed.max_abs_spin_xz(ids),
+        "max_speed_m_s": float(np.sqrt((vel**2).sum(axis=1)).max()),
+        "mean_overlap_soft_m": overlap0,
+        "stages": records,
+        "settle_final_undamped": s_final,
+        "criterion": dict(zip(("v_tol", "ke_tol"), build_bed.criterion(spec), strict=True)),
+        "settled": settled,
+        "wall_time_s": time.time() - t0,
+        "iterations": O.iter,
+    }
+    os.makedirs(out_dir, exist_ok=True)
+    tmp = os.path.join(out_dir, "bed.tmp.yade.gz")
+    O.save(tmp)
+    os.replace(tmp, os.path.join(out_dir, "bed.yade.gz"))
+    with open(os.path.join(out_dir, "bed.json.tmp"), "w") as fh:
+        json.dump(info, fh, indent=1)
+    os.replace(os.path.join(out_dir, "bed.json.tmp"), os.path.join(out_dir, "bed.json"))
+    log({"event": "done", "n_grains": info["n_grains"], "settled": settled,
+         "wall_time_s": info["wall_time_s"]})
+    if not settled:
+        sys.exit(3)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
