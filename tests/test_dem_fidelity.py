@@ -25,10 +25,21 @@ def test_rungs_change_only_what_they_say(tables):
             assert s.bed.contact.stiffness_factor == r.stiffness_factor
             assert s.bed.depth_L == r.bed_depth_L and s.bed.seed == r.seed
             assert s.window == r.window
-            assert s.duration_t_tilde == fidelity.STUDY_DURATION_T_TILDE
+            assert s.duration_t_tilde == r.duration_t_tilde <= fidelity.STUDY_DURATION_T_TILDE
+            assert s.bed.stiffened_from == r.stiffened_from
             # the physics of the test is the quick tier's
             assert (s.M, s.omega, s.bed.g, s.bed.L) == (q.M, q.omega, q.bed.g, q.bed.L)
             assert s.hub_height_L == q.hub_height_L and s.start_x_L == q.start_x_L
+
+
+def test_paper_rung_has_the_papers_contacts_on_the_references_beds_stiffened(tables):
+    paper, ref = fidelity.rung(fidelity.PAPER), fidelity.rung(fidelity.REFERENCE)
+    assert paper.stiffness_factor == 1.0 and paper.dt_factor == ref.dt_factor
+    assert paper.stiffened_from == ref.stiffness_factor
+    for mode in paper.modes:
+        for size, spec in fidelity.rung_specs(tables, mode, paper).items():
+            soft = fidelity.rung_specs(tables, mode, ref)[size].bed
+            assert spec.bed.parent == soft  # the very bed the reference runs on, then stiffened
 
 
 def test_rung_names_are_unique_and_reference_is_a_rung():
@@ -99,10 +110,11 @@ def test_overlap_scales_between_the_tests_of_a_pair(tables):
                                                 rel=1e-12)
     assert b["bar_static"] / s["bar_static"] == pytest.approx(
         pair.big.M * pair.big.g / (pair.small.M * pair.small.g), rel=1e-12)
-    soft = dataclasses.replace(specs["small"].bed.contact, stiffness_factor=0.001)
+    f = specs["small"].bed.contact.stiffness_factor
+    soft = dataclasses.replace(specs["small"].bed.contact, stiffness_factor=0.5 * f)
     s2 = overlap.estimates(dataclasses.replace(specs["small"],
                                                bed=dataclasses.replace(specs["small"].bed, contact=soft)))
-    assert s2["bar_static"] / s["bar_static"] == pytest.approx(2.0, rel=1e-12)  # 0.002 / 0.001
+    assert s2["bar_static"] / s["bar_static"] == pytest.approx(2.0, rel=1e-12)  # f / (f / 2)
     assert s2["impact"] / s["impact"] == pytest.approx(math.sqrt(2.0), rel=1e-12)
 
 

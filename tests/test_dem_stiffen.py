@@ -36,7 +36,7 @@ def test_stages_double_up_to_the_target_and_follow_the_step_rule(tables):
     bed = _stiff(tiers.run_specs(tables, "walking", "smoke")["small"].bed, 0.1, 1.0)
     fs = [s["stiffness_factor"] for s in bed.stages()]
     assert fs == pytest.approx([0.2, 0.4, 0.8, 1.0])
-    assert all(b / a <= STIFFEN_STAGE_FACTOR * (1 + 1e-12) for a, b in zip([0.1] + fs, fs))
+    assert all(b / a <= STIFFEN_STAGE_FACTOR * (1 + 1e-12) for a, b in zip([0.1] + fs[:-1], fs, strict=True))
     for s in bed.stages():
         c = dataclasses.replace(bed.contact, stiffness_factor=s["stiffness_factor"])
         assert s["dt"] == c.dt and s["dt"] <= c.dt_limit

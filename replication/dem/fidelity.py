@@ -15,7 +15,8 @@ relative to the reference over that window; the run-to-run noise, measured with 
 is the yardstick they are read against.
 
 Reproduce: ``python -m replication.dem.fidelity run`` (every rung, two at a time, reusing
-finished runs), then ``python -m replication figure fidelity``.
+finished runs; ``--rungs NAME ...`` for some), then ``python -m replication figure fidelity``;
+``python -m replication.dem.fidelity assemble`` writes the dataset from the finished runs alone.
 """
 from __future__ import annotations
 
@@ -50,6 +51,11 @@ class Rung:
     bed_depth_L, bed_length_L : float  [-], settled bed size in units of L
     window : BedWindow or None
     seed : int
+    stiffened_from : float or None  [-], the bed settled at this softer f and was stiffened
+        (``stiffen_bed.py``): stiff beds do not settle from a fill within any affordable budget
+    duration_t_tilde : float  [-], the run's length (a dear rung may cover the first part of
+        the study window only; its errors are then over that part)
+    modes : tuple of str, the modes it runs
     """
 
     name: str
@@ -60,19 +66,26 @@ class Rung:
     bed_length_L: float = 3.0
     window: BedWindow | None = WINDOW
     seed: int = 1
+    stiffened_from: float | None = None
+    duration_t_tilde: float = STUDY_DURATION_T_TILDE
+    modes: tuple = STUDY_MODES
 
 
-#: The stiffest rung run so far: the reference of every error.  A rung at the paper's contacts
-#: (f = 1) needs a bed settled at f = 1, which ``build_bed.py`` does not reach within its step
-#: budget (measured: the fall still moves grains at 0.04 m/s after 3.3e5 steps, 0.15 s); it
-#: waits for a bed stiffened from a soft settled one.
+#: The reference of every error: the stiffest rung that covers the whole study window.  The
+#: paper's contacts (rung ``PAPER``, f = 1) cost sqrt(10) times its steps, so they run over the
+#: first ``PAPER_DURATION_T_TILDE`` only, on the reference's beds stiffened to f = 1 (a bed
+#: does not settle from a fill at f = 1 within ``build_bed.py``'s budget: measured, the fall
+#: still moves grains at 0.04 m/s after 3.3e5 steps); their row is the reference's own error.
 REFERENCE = "f=0.1"
+PAPER = "f=1 (paper)"
+PAPER_DURATION_T_TILDE = 1.0
 
 LADDER = (
+    Rung(PAPER, "stiffness", 1.0, stiffened_from=0.1, duration_t_tilde=PAPER_DURATION_T_TILDE),
     Rung("f=0.1", "stiffness", 0.1),
     Rung("f=0.02", "stiffness", 0.02),
     Rung("f=0.006", "stiffness", 0.006),
-    Rung("f=0.002 (quick)", "stiffness", 0.002),
+    Rung("f=0.002", "stiffness", 0.002),
     Rung("f=0.02 seed 2", "seed", 0.02, seed=2),
     Rung("f=0.002 seed 2", "seed", 0.002, seed=2),
     Rung("f=0.002 depth 1.0 L", "bed", 0.002, bed_depth_L=1.0),
@@ -101,8 +114,9 @@ def rung_specs(tables, mode: str, r: Rung) -> dict:
         contact = dataclasses.replace(spec.bed.contact, stiffness_factor=r.stiffness_factor,
                                       dt_factor=r.dt_factor)
         bed = dataclasses.replace(spec.bed, contact=contact, depth_L=r.bed_depth_L,
-                                  length_L=r.bed_length_L, seed=r.seed)
-        d = STUDY_DURATION_T_TILDE
+                                  length_L=r.bed_length_L, seed=r.seed,
+                                  stiffened_from=r.stiffened_from)
+        d = r.duration_t_tilde
         out[size] = dataclasses.replace(
             spec, bed=bed, window=r.window, duration_t_tilde=d,
             sample_interval_t_tilde=STUDY_SAMPLE_T_TILDE, snapshot_t_tilde=(d,))
@@ -112,7 +126,7 @@ def rung_specs(tables, mode: str, r: Rung) -> dict:
 def ladder_specs(tables, rungs=LADDER, modes=STUDY_MODES):
     """Yield (rung, mode, size, WheelRunSpec) of every run of the study, in ladder order."""
     for r in rungs:
-        for m in modes:
+        for m in (m for m in modes if m in r.modes):
             for size, spec in rung_specs(tables, m, r).items():
                 yield r, m, size, spec
 
@@ -142,13 +156,20 @@ def _main(argv=None) -> int:
     from . import runner
 
     ap = argparse.ArgumentParser(description="run the DEM fidelity ladder (issue 5)")
-    ap.add_argument("command", choices=["run", "plan"])
+    ap.add_argument("command", choices=["run", "plan", "assemble"],
+                    help="plan: list the runs and their cost; run: run (or reuse) them; "
+                         "assemble: write data/dem_fidelity.nc from the finished runs only")
     ap.add_argument("--data-dir", type=Path, default=Path(__file__).resolve().parents[2] / "data")
     ap.add_argument("--rungs", nargs="+", default=None, help="rung names (default: all)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     tables = load_tables()
+    if args.command == "assemble":
+        from replication.runs.dem_fidelity import write_finished
+
+        write_finished(tables, args.data_dir, log=lambda msg: print(msg, flush=True))
+        return 0
     rungs = LADDER if args.rungs is None else tuple(rung(n) for n in args.rungs)
     todo = study_runs(tables, rungs)
     for r, m, s in todo:

@@ -4,7 +4,9 @@ Reads ``dem_fidelity.nc`` (:mod:`replication.runs.dem_fidelity`) and, for the RF
 ``rft_convergence.nc``; draws ``figures/dem_fidelity.png``: per mode, the error of each rung's
 window means and curves against the reference rung, against the run's
 wall time on one core, with the seed-to-seed noise of the cheap rungs as the yardstick.
-The reference is the stiffest rung run so far (``replication.dem.fidelity.REFERENCE``).
+The reference is the stiffest rung over the whole window (``replication.dem.fidelity.REFERENCE``);
+the paper's contacts (``fidelity.PAPER``) cover its first part, and their row is the
+reference's own error there.
 
 Reproduce: ``python -m replication figure fidelity``.
 """
@@ -98,7 +100,7 @@ def _verdict(rows) -> str:
     worst = {}
     cost = {}
     for r in rows:
-        if r["group"] != "stiffness" or r["rung"] == fidelity.REFERENCE:
+        if r["group"] != "stiffness" or r["rung"] in (fidelity.REFERENCE, fidelity.PAPER):
             continue
         e = max(abs(r[q]["mean_rel"]) for q in ("P_tilde", "V_tilde"))
         worst[r["rung"]] = max(worst.get(r["rung"], 0.0), e)
@@ -114,21 +116,44 @@ def _verdict(rows) -> str:
     return head + f"No cheaper rung is within the {100 * TARGET:g} % target."
 
 
+def _quick_choice(tables) -> str:
+    """Which rung the quick tier runs, per mode (its stiffness and bed, seed 1, default window)."""
+    from replication.dem import tiers
+
+    parts = []
+    for mode in fidelity.STUDY_MODES:
+        t = tiers.tier_of(tables, "quick", mode)
+        same = [r.name for r in fidelity.LADDER
+                if (r.stiffness_factor, r.bed_depth_L, r.bed_length_L, r.seed, r.window,
+                    r.stiffened_from) == (t.stiffness_factor, t.bed_depth_L, t.bed_length_L, 1,
+                                          fidelity.WINDOW, None)]
+        parts.append(f"{mode} runs as rung `{same[0]}`" if same else
+                     f"{mode} (f = {t.stiffness_factor:g}, bed depth {t.bed_depth_L:g} L) as no rung")
+    return ("The `quick` tier (paper_tables.yaml, modelling.dem_tiers.quick, with its reasons) "
+            "takes its choices from this table: " + "; ".join(parts) + ".")
+
+
 def _markdown(ds, rows, noise, tables) -> list[str]:
     d = ds.attrs["study_duration_t_tilde"]
+    paper = fidelity.rung(fidelity.PAPER)
     lines = [
         f"Dataset `data/dem_fidelity.nc`; reproduce: `python -m replication.dem.fidelity run` "
         f"(the runs, two at a time), then `{COMMAND}`. Every rung is the `quick` tier's scene "
         f"(bed 3.0 x 0.7 L, moving window 1 L behind / 1.5 L ahead, dt_factor 0.025, seed 1) "
         f"with one choice changed, run over t~ in [0, {float(d):g}] from the same initial state "
         "(the drop and first dig-in; stiff rungs cost too much for longer here). "
-        f"Reference: rung `{ds.attrs['reference_rung']}`, the stiffest run so far (the paper's "
-        "f = 1 awaits a bed settled at that stiffness, see `replication.dem.fidelity`). Errors over the whole "
-        "window: `mean/rms` = (<X> - <X>_ref) / RMS(X_ref), `mean rel` = (<X> - <X>_ref) / "
+        f"Reference: rung `{ds.attrs['reference_rung']}`, the stiffest rung over the whole window. "
+        f"The paper's contacts (rung `{fidelity.PAPER}`, f = 1, on the reference's beds stiffened "
+        f"from f = {paper.stiffened_from:g} by `yade_scripts/stiffen_bed.py`) run over t~ in "
+        f"[0, {paper.duration_t_tilde:g}] only (their steps are sqrt(10) times the reference's); "
+        "their row is the reference's own error over that part. Errors over the whole "
+        "window (a shorter rung: over its own length): `mean/rms` = (<X> - <X>_ref) / RMS(X_ref), "
+        "`mean rel` = (<X> - <X>_ref) / "
         "|<X>_ref|, `curve` = RMS(X - X_ref) / RMS(X_ref) (see `replication.dem.fidelity_error`). "
         "Wall time: one run on one core, two runs side by side on this 2-core machine.",
         "",
-        f"Runs missing (their bed did not settle by `build_bed.py`'s criterion): "
+        f"Runs missing (not run yet, or their bed did not settle by `build_bed.py`'s criterion: "
+        f"the quick tier's seed-1 0.7 L small bed at f = 0.002): "
         f"{ds.attrs.get('missing_runs', 'none')}.",
         "",
         "| rung | mode | size | grains | particle-steps | wall [min] | P~ mean/rms | P~ mean rel "
@@ -142,7 +167,7 @@ def _markdown(ds, rows, noise, tables) -> list[str]:
             f"{r['particle_steps']:.3g} | {r['wall_s'] / 60:.1f} | {p['mean_over_rms']:+.3f} | "
             f"{p['mean_rel']:+.3f} | {p['curve_rms']:.3f} | {v['mean_over_rms']:+.3f} | "
             f"{v['mean_rel']:+.3f} | {v['curve_rms']:.3f} |")
-    lines += ["", _verdict(rows)]
+    lines += ["", _verdict(rows), "", _quick_choice(tables)]
     lines += ["", "Run-to-run noise (seed 2 against seed 1 at the same stiffness, same measures; "
               "the dashed lines of the figure show the larger of the two stiffnesses' values):", "",
               "| f | mode | size | P~ mean/rms | P~ curve | V~ mean/rms | V~ curve |",

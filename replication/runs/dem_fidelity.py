@@ -31,10 +31,12 @@ def dataset_path(data_dir: Path) -> Path:
 
 def study_spec(tables) -> dict:
     """The dataset's spec: every run's spec and the scene code that runs them."""
-    runs = {f"{r.name}|{m}|{s}": spec.to_json()
-            for r, m, s, spec in fidelity.ladder_specs(tables)}
+    runs, files = {}, set()
+    for r, m, s, spec in fidelity.ladder_specs(tables):
+        runs[f"{r.name}|{m}|{s}"] = spec.to_json()
+        files.update(runner.SCENE_CODE[spec.scene_kind])
     return {"kind": "dem_fidelity", "runs": runs,
-            "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE["runs"]))}
+            "code": code_fingerprint(*(runner.SCRIPTS / f for f in sorted(files)))}
 
 
 def assemble(tables, result_paths: dict) -> xr.Dataset:
@@ -56,6 +58,8 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
                 "omega")}
     for i, r in enumerate(fidelity.LADDER):
         for j, m in enumerate(modes):
+            if m not in r.modes:
+                continue
             specs = fidelity.rung_specs(tables, m, r)
             for k, s in enumerate(SIZES):
                 if (r.name, m, s) not in res:
@@ -103,6 +107,12 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
         "window_ahead_L": ("rung", [np.nan if r.window is None else r.window.ahead_L
                                     for r in lad], {"units": "1", "long_name": "NaN: fixed bed"}),
         "seed": ("rung", [r.seed for r in lad], {"units": "1"}),
+        "stiffened_from": ("rung", [np.nan if r.stiffened_from is None else r.stiffened_from
+                                    for r in lad],
+                           {"units": "1", "long_name": "f the bed settled at before it was "
+                                                       "stiffened (NaN: settled at its own f)"}),
+        "duration_t_tilde": ("rung", [r.duration_t_tilde for r in lad],
+                             {"units": "1", "long_name": "run length in t sqrt(g/L)"}),
     }
     ds = xr.Dataset(data, coords=coords)
     missing = sorted("|".join(k) for k, p in result_paths.items() if p is None)
@@ -114,7 +124,7 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
 
 
 def _result_paths(tables, data_dir: Path) -> dict:
-    return {(r.name, m, s): runner.cache_dir(data_dir, "runs", spec.to_json()) / "result.npz"
+    return {(r.name, m, s): runner.cache_dir(data_dir, spec.scene_kind, spec.to_json()) / "result.npz"
             for r, m, s, spec in fidelity.ladder_specs(tables)}
 
 
@@ -131,12 +141,20 @@ def produce(ctx) -> list[Path]:
                        force=ctx.force, log=ctx.log, progress=ctx.progress)
     except runner.SceneFailed as exc:  # keep what finished; the dataset names what did not
         ctx.log(f"some fidelity runs did not finish; assembling the others: {exc}")
+    return [write_finished(ctx.tables, ctx.data_dir, log=ctx.log)]
+
+
+def write_finished(tables, data_dir: Path, log=print) -> Path:
+    """Write ``data/dem_fidelity.nc`` from the runs that have finished, naming the others in
+    its ``missing_runs`` (``python -m replication.dem.fidelity assemble``: no run is started)."""
+    path = dataset_path(data_dir)
+    spec = study_spec(tables)
     paths = {k: (p if runner.result_problem(p) is None else None)
-             for k, p in _result_paths(ctx.tables, ctx.data_dir).items()}
-    ds = assemble(ctx.tables, paths)
+             for k, p in _result_paths(tables, data_dir).items()}
+    ds = assemble(tables, paths)
     wall = float(np.nansum(ds["run_wall_time"].values))
     write_dataset(ds, path, title="DEM bar wheel: error against run time (fidelity ladder)",
-                  source=yade_version(find_yade(log=ctx.log)) + " via yade_scripts/bar_wheel.py",
+                  source=yade_version(find_yade(log=log)) + " via yade_scripts/bar_wheel.py",
                   spec=spec, wall_time_s=wall)
-    ctx.log(f"computed {path}")
-    return [path]
+    log(f"computed {path}")
+    return path
