@@ -178,6 +178,9 @@ modelling:
     paper:
       description: "the paper's stiffness and damping exactly; cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0
+      # a bed does not settle from a fill at f = 1 within any affordable budget; it settles at
+      # f = 0.1 and is then stiffened to f = 1 (yade_scripts/stiffen_bed.py)
+      settle_stiffness_factor: 0.1
       dt_factor: 0.025
       bed_length_L: 6.0
       bed_depth_L: 2.0

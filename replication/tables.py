@@ -263,6 +263,9 @@ class DemTier:
     modes : mapping of str to mapping of str to float
         Per-mode replacements of the numbers above (``DEM_MODE_CHOICES``), e.g. a stiffer
         contact for the mode whose overlap needs it; empty when every mode shares them.
+    settle_stiffness_factor : float or None
+        Beds settle at this softer factor and are then stiffened to ``stiffness_factor``
+        (``yade_scripts/stiffen_bed.py``); ``None``: they settle at ``stiffness_factor``.
     """
 
     name: str
@@ -275,6 +278,7 @@ class DemTier:
     sample_interval_t_tilde: float
     seeds: tuple[int, ...]
     modes: Mapping[str, Mapping[str, float]] = dataclasses.field(default_factory=dict)
+    settle_stiffness_factor: float | None = None
 
     def for_mode(self, mode: str | None) -> DemTier:
         """The tier's numbers for ``mode`` (its ``modes`` entry applied; ``None``: the base)."""
@@ -571,7 +575,7 @@ def _dem_tier(node: Any, name: str) -> DemTier:
     path = f"modelling.dem_tiers.{name}"
     fields = ("description", "stiffness_factor", "dt_factor", "bed_length_L", "bed_depth_L",
               "duration_t_tilde", "sample_interval_t_tilde", "seeds")
-    _mapping(node, path, fields, ("modes",))
+    _mapping(node, path, fields, ("modes", "settle_stiffness_factor"))
     seeds = _sequence(node["seeds"], f"{path}.seeds", None, "integer seeds")
     tier = DemTier(
         name=name,
@@ -586,7 +590,17 @@ def _dem_tier(node: Any, name: str) -> DemTier:
         ),
         seeds=tuple(_integer(s, f"{path}.seeds[{i}]", minimum=0) for i, s in enumerate(seeds)),
         modes=_dem_tier_modes(node.get("modes", {}), f"{path}.modes"),
+        settle_stiffness_factor=(None if node.get("settle_stiffness_factor") is None else _number(
+            node["settle_stiffness_factor"], f"{path}.settle_stiffness_factor",
+            "(k used / k paper)")),
     )
+    if tier.settle_stiffness_factor is not None and not (
+            tier.settle_stiffness_factor < tier.stiffness_factor):
+        raise TablesError(
+            f"{path}.settle_stiffness_factor: must be below stiffness_factor "
+            f"({tier.stiffness_factor}), got {tier.settle_stiffness_factor}; drop it to settle "
+            "beds at their own stiffness"
+        )
     if tier.sample_interval_t_tilde > tier.duration_t_tilde:
         raise TablesError(
             f"{path}.sample_interval_t_tilde: must not exceed duration_t_tilde "

@@ -68,6 +68,17 @@ def test_hash_is_stable_and_sensitive(tables):
     assert c.bed.hash == d.bed.hash != a.bed.hash
 
 
+def test_paper_tier_runs_the_papers_contacts_on_stiffened_beds(tables):
+    t = tables.modelling.dem_tiers["paper"]
+    for mode in tiers.MODES:
+        for run in tiers.run_specs(tables, mode, "paper").values():
+            assert run.bed.contact.stiffness_factor == 1.0
+            assert run.bed.stiffened_from == t.settle_stiffness_factor < 1.0
+            assert run.bed.parent.contact.stiffness_factor == t.settle_stiffness_factor
+    for tier in ("smoke", "quick"):  # these settle at their own contacts
+        assert tiers.run_specs(tables, "walking", tier)["small"].bed.stiffened_from is None
+
+
 def test_tier_choices_per_mode_replace_only_what_they_name(tables):
     quick = tables.modelling.dem_tiers["quick"]
     for mode in tiers.MODES:

@@ -142,6 +142,8 @@ MALFORMED = [
      "modelling.dem_tiers.quick.modes.trudging.seed: unknown key"),
     (lambda d: _set(d, ["modelling", "dem_tiers", "quick", "modes", "trudging", "stiffness_factor"], -0.02),
      "modelling.dem_tiers.quick.modes.trudging.stiffness_factor: must be > 0"),
+    (lambda d: _set(d, ["modelling", "dem_tiers", "paper", "settle_stiffness_factor"], 1.0),
+     "modelling.dem_tiers.paper.settle_stiffness_factor: must be below stiffness_factor"),
     (lambda d: _delete(d, ["modelling", "rft_xi"]), "modelling.rft_xi: missing"),
     (lambda d: _set(d, ["claims"], [1, 2]), "claims: must be a mapping"),
 ]
