@@ -78,8 +78,10 @@ def _draw_xi(ds, path):
 
 
 def _xi_markdown(ds):
-    lines = [f"Tier `{ds.attrs['tier']}` (the contact law, stiffness and time step of the DEM "
-             f"bar-wheel runs of that tier). Plate: L = {ds.attrs['plate_length_m'] * 1e3:g} mm "
+    lines = [f"Tier `{ds.attrs['tier']}`: the contact law and time-step rule of the DEM "
+             f"bar-wheel runs; the stiffness factor of each run is in the table (pinned per tier "
+             f"in `replication.runs.xi_calibration.STIFFNESS_FACTOR`: a kinematic plate "
+             f"stick-slips at stiffer contacts). Plate: L = {ds.attrs['plate_length_m'] * 1e3:g} mm "
              f"of 0.8 mm spheres, D = {ds.attrs['plate_width_m'] * 1e3:g} mm; xi = least-squares "
              f"slope through the origin (RFT's sigma = xi depth) of F_z/(L D) against depth over "
              f"{ds.attrs['fit_range_L']} L "
