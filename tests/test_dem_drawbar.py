@@ -8,14 +8,12 @@ with the scene).  With no pull the drawbar scene must be the plain bar-wheel sce
 """
 import dataclasses
 import json
-import os
 import shutil
 import signal
-import subprocess
-import time
 
 import numpy as np
 import pytest
+from yade_kill import kill_after_first_checkpoint
 
 from replication.dem import runner, tiers
 from replication.dem.specs import SpecError
@@ -95,20 +93,8 @@ def test_pull_decelerates_a_wheel_in_free_flight_also_after_a_resume(tables, tmp
     run = _free_flight_run(tables, ratio=0.5, duration=1.2)
     scene = runner.wheel_scene(run, tmp_path, checkpoint_wall_s=2.0)
     runner.execute(runner.bed_scene(run.bed, tmp_path), log=lambda m: None)
-    scene.prepare()
     folder = scene.folder
-    with open(folder / "first_attempt.txt", "w") as out:
-        proc = subprocess.Popen(scene.command(runner.find_yade()), cwd=folder, stdout=out,
-                                stderr=subprocess.STDOUT, start_new_session=True)
-        try:
-            while not ((folder / "checkpoint.npz").exists()
-                       and (folder / "checkpoint.yade.gz").exists()):
-                if proc.poll() is not None:
-                    pytest.fail(f"the run ended (exit {proc.returncode}) before a checkpoint")
-                time.sleep(0.2)
-            os.killpg(proc.pid, signal.SIGKILL)
-        finally:
-            proc.wait()
+    assert kill_after_first_checkpoint(scene) == -signal.SIGKILL
     result = runner.execute(scene, log=lambda m: None)
     starts = [json.loads(line) for line in (folder / "log.jsonl").read_text().splitlines()
               if '"start"' in line]

@@ -11,14 +11,12 @@ exact.  A run killed with SIGKILL after a checkpoint resumes from it; see
 import dataclasses
 import io
 import json
-import os
 import shutil
 import signal
-import subprocess
-import time
 
 import numpy as np
 import pytest
+from yade_kill import kill_after_first_checkpoint
 
 from replication.dem import runner, tiers
 from replication.executor import make_executor, map_runs
@@ -188,22 +186,8 @@ def test_killed_run_resumes_from_its_checkpoint(tables, tmp_path):
     reference = runner.execute(ref_scene, log=lambda m: None)
 
     scene = runner.wheel_scene(run, kill_dir, checkpoint_wall_s=2.0)
-    scene.prepare()
     folder = scene.folder
-    with open(folder / "first_attempt.txt", "w") as out:
-        proc = subprocess.Popen(scene.command(runner.find_yade()), cwd=folder, stdout=out,
-                                stderr=subprocess.STDOUT, start_new_session=True)
-        try:
-            while not ((folder / "checkpoint.npz").exists()
-                       and (folder / "checkpoint.yade.gz").exists()):
-                if proc.poll() is not None:
-                    pytest.fail(f"the run ended (exit {proc.returncode}) before a checkpoint; "
-                                "lengthen duration_t_tilde")
-                time.sleep(0.2)
-            os.killpg(proc.pid, signal.SIGKILL)
-        finally:
-            proc.wait()
-    assert proc.returncode == -signal.SIGKILL
+    assert kill_after_first_checkpoint(scene) == -signal.SIGKILL
     assert not scene.result_path.exists()
 
     messages = []
