@@ -118,3 +118,23 @@ def test_drawbar_scene_without_pull_is_the_bar_wheel_scene(tables, tmp_path):
     assert sorted(a) == sorted(b)
     for k in a:
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def test_committed_pulled_pairs_carry_their_pull(tables):
+    """Each committed pulled pair holds F_d = F~ M g in both tests, and is the current spec's."""
+    from pathlib import Path
+
+    from replication.datasets import is_current, read_dataset
+    from replication.runs import dem_drawbar, dem_pairs
+
+    data = Path(__file__).resolve().parents[1] / "data"
+    pairs = dem_drawbar.pulled_pairs(tables, "quick")
+    for ratio in dem_drawbar.PULLS:
+        path = dem_pairs.dataset_path(data, dem_drawbar.MODE, "quick", ratio)
+        if not path.is_file():
+            pytest.skip(f"{path.name} not produced (python -m replication figure drawbar_dem)")
+        assert is_current(path, tiers.pair_spec(pairs[ratio])), path.name
+        ds = read_dataset(path)
+        assert ds.attrs["drawbar_ratio"] == pytest.approx(ratio, rel=1e-12)
+        expected = ratio * ds["M"].values * ds["g"].values
+        np.testing.assert_allclose(ds["drawbar_force"].values, expected, rtol=1e-12)
