@@ -172,9 +172,9 @@ modelling:
         # diameter (big) against 3 % (small) and the big <P~> is 8-14 % low on every variant;
         # f = 0.02 brings it within the noise (overlap 2.1 %).
         trudging: {stiffness_factor: 0.02, bed_depth_L: 0.7}
-        # skipping (not in the study): the bar's tip impact overlaps 25 % (big) against 11 %
-        # (small) at f = 0.002; f = 0.02 gives 8 % / 3.5 % at 3.2x the steps.
-        skipping: {stiffness_factor: 0.02, bed_depth_L: 0.7}
+        # skipping is not in the study and keeps the base numbers: its bar's tip impact overlaps
+        # 25 % (big) against 11 % (small) of a grain diameter at f = 0.002; f = 0.02 would give
+        # 8 % / 3.5 % at 3.2x the steps, beyond this tier's budget together with trudging's.
     paper:
       description: "the paper's stiffness and damping exactly; cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0

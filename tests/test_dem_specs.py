@@ -61,11 +61,11 @@ def test_hash_is_stable_and_sensitive(tables):
     c = tiers.run_specs(tables, "trudging", "quick")["small"]
     assert a.hash == b.hash != c.hash
     # modes with the same g, L and tier numbers share a bed: every mode at the smoke tier, and
-    # trudging and skipping at the quick tier (which gives them a stiffer contact than walking)
+    # walking and skipping at the quick tier (which gives trudging a stiffer contact)
     smoke = {m: tiers.run_specs(tables, m, "smoke")["small"].bed.hash for m in tiers.MODES}
     assert len(set(smoke.values())) == 1
     d = tiers.run_specs(tables, "skipping", "quick")["small"]
-    assert c.bed.hash == d.bed.hash != a.bed.hash
+    assert a.bed.hash == d.bed.hash != c.bed.hash
 
 
 def test_paper_tier_runs_the_papers_contacts_on_stiffened_beds(tables):
