@@ -10,10 +10,11 @@ pair is Fig. 7's ``dem_trudging_<tier>.nc``).
 
 The pulls: RFT with the calibrated xi (``python -m replication figure rft_dem``) has the small
 trudging bar's <V~> fall from 0.032 at F~ = 0 to 0.024 at 0.2 and 0.010 at 0.5, stalling near
-0.6; ``PULLS`` = 0.1 and 0.3 sit well inside that range.
+0.6; the pulls studied sit well inside that range.  ``PULLS`` holds those whose runs have
+been made; ``PLANNED_PULLS`` the next (its runs checkpoint and resume like every DEM run).
 
-Reproduce: ``python -m replication figure drawbar_dem --tier quick``.  Cost: four trudging runs
-of the tier (quick: about 25 min each on a free core, two at a time).
+Reproduce: ``python -m replication figure drawbar_dem --tier quick``.  Cost: two trudging runs
+of the tier per pull (quick: about 25 min each on a free core, two at a time).
 """
 from __future__ import annotations
 
@@ -25,7 +26,9 @@ from replication.runs import dem_pairs
 
 MODE = "trudging"
 #: F_d / (M g) of the pulled pairs [-].
-PULLS = (0.1, 0.3)
+PULLS = (0.1,)
+#: F_d / (M g) of the pulls to add [-] (not run yet: ``produce`` does not start them).
+PLANNED_PULLS = (0.3,)
 
 
 def pulled_pairs(tables, tier: str) -> dict:
