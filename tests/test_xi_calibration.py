@@ -82,10 +82,11 @@ def _committed():
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured at the quick tier (stiffness 0.001): xi(39.2)/xi(9.8) = 3.37 +- 0.16 (2 seeds) "
-    "+- 0.24 (deeper-bed shift of the ratio), 16 % below Eq. 7's 4; the half-speed and "
-    "stiffness checks do not remove it (see figures/REPORT.md, issue 6). Strict: remove this "
-    "marker when a recomputed dataset agrees."))
+    "measured at the quick tier (stiffness 0.001, 1.2 L beds, 3 seeds): xi(39.2)/xi(9.8) = "
+    "3.26 +- 0.12 against Eq. 7's 4, and xi(1.62)/xi(9.8) = 0.203 +- 0.008 (2 seeds) against "
+    "0.165: xi grows about as g^0.86; doubling the stiffness raises xi at 39.2 by 16 %, a deeper "
+    "bed lowers it by 9 % (see figures/REPORT.md, issue 6). Strict: remove this marker when a "
+    "recomputed dataset agrees."))
 def test_committed_xi_scales_with_gravity_within_its_uncertainty():
     """Eq. 7: xi(g) / xi(9.8) = g / 9.8 within SIGMAS standard errors of the seed means plus
     the largest shift of the ratio measured by a check run at both gravities."""
