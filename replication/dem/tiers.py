@@ -17,8 +17,9 @@ common to every tier, each with its reason:
 Measured cost on this machine (one YADE thread per run, damping fix every 5 steps, see
 ``python -m replication bench``): 1.2e6 to 1.6e6 particle-steps/s per run with two runs side by
 side on two otherwise idle cores, 0.2e6 to 0.45e6 when five to seven processes share them.
-The quick tier's six runs took 45 min of wall time (2026-12-13, machine shared for the first
-35 min): walking 19.6 / 22.7 min (small / big), trudging 12.9 / 11.8, skipping 5.6 / 7.1.
+The quick tier's six runs (per-mode choices of ``paper_tables.yaml``) cost 118 core-min at
+1.2e6 particle-steps/s; measured 2026-12-13 with up to eight processes on the two cores, per
+run (small / big): walking 23.1 / 26.8 min, trudging 65.7 / 78.9, skipping 33.9 / 40.2.
 """
 from __future__ import annotations
 
