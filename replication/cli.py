@@ -123,20 +123,31 @@ def _cmd_figures(args, *, produce: bool) -> int:
     try:
         ctx = _context(args, force=getattr(args, "force", False), executor=executor)
         which = list(STEPS) if getattr(args, "which", "all") == "all" else [args.which]
-        sections, missing = [tables_section(ctx)], []
-        for key in which:
-            step = STEPS[key]
+        sections, missing, failed = [tables_section(ctx)], [], set()
+
+        def attempt(key, action):
             try:
-                if produce:
-                    for path in step.run_produce(ctx):
-                        ctx.log(f"dataset {path}")
-                sections.append(step.run_plot(ctx))
+                return action(STEPS[key])
             except StepMissing as exc:
                 missing.append(str(exc))
                 ctx.log(str(exc))
             except DatasetError as exc:
                 missing.append(f"figure {key}: {exc}")
                 ctx.log(f"figure {key}: {exc}")
+            failed.add(key)
+            return None
+
+        # every dataset first, then every figure: a figure may read another step's dataset
+        # (Figs. 6-8 draw the RFT cross-check's curves)
+        if produce:
+            for key in which:
+                for path in attempt(key, lambda step: step.run_produce(ctx)) or ():
+                    ctx.log(f"dataset {path}")
+        for key in which:
+            if key not in failed:
+                section = attempt(key, lambda step: step.run_plot(ctx))
+                if section is not None:
+                    sections.append(section)
         if len(which) > 1 or not produce:
             ctx.log(f"wrote {write_report(ctx, sections, missing)}")
     finally:
