@@ -41,17 +41,22 @@ SCRIPTS = Path(__file__).resolve().parents[2] / "yade_scripts"
 
 #: The scripts each kind of scene runs (its own script, what it imports, and what built its
 #: input bed): their fingerprint is part of the scene's cache key.
+_BED_CODE = {"beds": ("contact_law.py", "build_bed.py"),
+             "stiff_beds": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py")}
+_RUN_CODE = {"runs": ("bar_wheel.py",), "drawbar_runs": ("bar_wheel.py", "drawbar_wheel.py")}
 SCENE_CODE = {
-    "beds": ("contact_law.py", "build_bed.py"),
-    "runs": ("contact_law.py", "build_bed.py", "bar_wheel.py"),
-    "drawbar_runs": ("contact_law.py", "build_bed.py", "bar_wheel.py", "drawbar_wheel.py"),
-    "stiff_beds": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py"),
-    "stiff_runs": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py",
-                   "bar_wheel.py"),
-    "stiff_drawbar_runs": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py",
-                           "bar_wheel.py", "drawbar_wheel.py"),
+    **_BED_CODE,
+    # a run on a bed of kind "beds" is of kind "runs"; on "stiff_beds", of kind "stiff_runs"
+    **{(bed[: -len("beds")]) + run: _BED_CODE[bed] + files
+       for bed in _BED_CODE for run, files in _RUN_CODE.items()},
     "xi": ("contact_law.py", "build_bed.py", "scene_io.py", "xi_calibration.py"),
 }
+
+
+def code_of(specs) -> str:
+    """Fingerprint of the scripts a set of ``WheelRunSpec`` runs use (their kinds' union)."""
+    files = sorted({f for r in specs for f in SCENE_CODE[r.scene_kind]})
+    return code_fingerprint(*(SCRIPTS / f for f in files))
 
 
 def keyed_spec(kind: str, spec: dict) -> dict:

@@ -173,20 +173,25 @@ class BedSpec:
             raise SpecError(f"bed.stiffened_from: {f0!r}; give the softer stiffness factor the "
                             f"bed settled at, 0 < f_0 < {self.contact.stiffness_factor}")
 
-    def to_json(self) -> dict:
+    def fields_json(self) -> dict:
+        """Its hashed fields (``stiffened_from`` only when set, so other beds keep their hash)."""
         d = asdict(self)
         if self.stiffened_from is None:
             del d["stiffened_from"]
-        d["kind"] = "dem_bed"
         return d
+
+    def to_json(self) -> dict:
+        return {**self.fields_json(), "kind": "dem_bed"}
+
+    def settled_at(self, stiffness_factor: float) -> BedSpec:
+        """The same bed with contacts of ``stiffness_factor``, settled at them."""
+        return replace(self, contact=replace(self.contact, stiffness_factor=stiffness_factor),
+                       stiffened_from=None)
 
     @property
     def parent(self) -> BedSpec | None:
         """The soft bed a stiffened bed starts from (``None`` for a bed settled as it is)."""
-        if self.stiffened_from is None:
-            return None
-        return replace(self, contact=replace(self.contact, stiffness_factor=self.stiffened_from),
-                       stiffened_from=None)
+        return None if self.stiffened_from is None else self.settled_at(self.stiffened_from)
 
     @property
     def builder(self) -> str:
@@ -204,8 +209,7 @@ class BedSpec:
         f, target, out = self.stiffened_from, self.contact.stiffness_factor, []
         while f < target:
             f = min(f * STIFFEN_STAGE_FACTOR, target)
-            bed = replace(self, contact=replace(self.contact, stiffness_factor=f),
-                          stiffened_from=None)
+            bed = self.settled_at(f)
             out.append({"stiffness_factor": f, "dt": bed.contact.dt, "settle_dt": bed.settle_dt})
         return out
 
@@ -362,8 +366,7 @@ class WheelRunSpec:
         d = asdict(self)
         if not self.drawbar_force:
             del d["drawbar_force"]
-        if self.bed.stiffened_from is None:
-            del d["bed"]["stiffened_from"]
+        d["bed"] = self.bed.fields_json()
         d["snapshot_t_tilde"] = list(self.snapshot_t_tilde)
         d["kind"] = "dem_bar_wheel"
         return d

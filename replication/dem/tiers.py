@@ -25,9 +25,7 @@ from __future__ import annotations
 
 import math
 
-from replication.datasets import code_fingerprint
-
-from .runner import SCENE_CODE, SCRIPTS
+from .runner import code_of
 from .specs import BedSpec, BedWindow, ContactSpec, EngineOptions, WheelRunSpec
 
 HUB_HEIGHT_L = 0.05
@@ -100,9 +98,8 @@ def pair_spec(runs: dict) -> dict:
     kind) makes a changed scene invalidate the dataset, as it keys the raw runs under
     ``data/cache/dem/runs``; a script the runs do not use (the xi plate's) does not.
     """
-    files = sorted({f for r in runs.values() for f in SCENE_CODE[r.scene_kind]})
     return {"kind": "dem_pair", "runs": {s: r.to_json() for s, r in runs.items()},
-            "code": code_fingerprint(*(SCRIPTS / f for f in files))}
+            "code": code_of(runs.values())}
 
 
 def cost_estimate(run: WheelRunSpec, particle_steps_per_s: float = 1.2e6) -> dict:

@@ -20,8 +20,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from replication.datasets import is_current
-from replication.dem import runner, tiers
+from replication.dem import tiers
 from replication.runs import dem_pairs
 
 MODE = "trudging"
@@ -39,18 +38,4 @@ def pulled_pairs(tables, tier: str) -> dict:
 def produce(ctx) -> list[Path]:
     """Run (or reuse) the pulled pairs at ``ctx.tier`` through ``ctx.executor``; return their
     dataset paths (one per pull, in ``PULLS`` order)."""
-    pairs = pulled_pairs(ctx.tables, ctx.tier)
-    paths = {r: dem_pairs.dataset_path(ctx.data_dir, MODE, ctx.tier, r) for r in PULLS}
-    todo = [r for r in PULLS if ctx.force or not is_current(paths[r], tiers.pair_spec(pairs[r]))]
-    for r in PULLS:
-        if r not in todo:
-            ctx.log(f"reused {paths[r]}")
-    if todo:  # all runs of every pull in one sweep, so both workers stay busy
-        runs = [pairs[r][s] for r in todo for s in tiers.SIZES]
-        results = runner.run_all(runs, ctx.data_dir, executor=ctx.executor, force=ctx.force,
-                                 log=ctx.log, progress=ctx.progress)
-        for i, r in enumerate(todo):
-            dem_pairs.write_pair(ctx.data_dir, MODE, ctx.tier, pairs[r],
-                                 {"small": results[2 * i], "big": results[2 * i + 1]},
-                                 log=ctx.log)
-    return [paths[r] for r in PULLS]
+    return dem_pairs.produce(ctx, MODE, drawbar_ratios=PULLS)

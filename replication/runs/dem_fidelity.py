@@ -3,7 +3,7 @@
 ``produce(ctx)`` runs (or reuses) every rung of ``replication.dem.fidelity.LADDER`` for walking
 and trudging, both sizes, and writes their series along dimensions ``rung``, ``mode``, ``size``
 and ``sample``, with each run's wall time, grains and steps (the cost axis of the error-against-
-run-time figure).  The runs are long (the ``paper`` rung costs about 16 min of one core per run
+run-time figure).  The runs are long (the ``f=1 (paper)`` rung costs about 11 min of one core per run
 here); launch them in the background with ``python -m replication.dem.fidelity run`` and this
 step then only assembles.
 
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from replication.datasets import code_fingerprint, is_current, write_dataset
+from replication.datasets import is_current, write_dataset
 from replication.dem import fidelity, runner
 from replication.dem.assemble import dimensionless_series, load_result
 from replication.dem.yade_env import find_yade, yade_version
@@ -31,12 +31,10 @@ def dataset_path(data_dir: Path) -> Path:
 
 def study_spec(tables) -> dict:
     """The dataset's spec: every run's spec and the scene code that runs them."""
-    runs, files = {}, set()
-    for r, m, s, spec in fidelity.ladder_specs(tables):
-        runs[f"{r.name}|{m}|{s}"] = spec.to_json()
-        files.update(runner.SCENE_CODE[spec.scene_kind])
-    return {"kind": "dem_fidelity", "runs": runs,
-            "code": code_fingerprint(*(runner.SCRIPTS / f for f in sorted(files)))}
+    ladder = list(fidelity.ladder_specs(tables))
+    return {"kind": "dem_fidelity",
+            "runs": {f"{r.name}|{m}|{s}": spec.to_json() for r, m, s, spec in ladder},
+            "code": runner.code_of(spec for *_, spec in ladder)}
 
 
 def assemble(tables, result_paths: dict) -> xr.Dataset:

@@ -40,15 +40,25 @@ def write_pair(data_dir, mode, tier, runs, results, log=print) -> Path:
     return path
 
 
-def produce(ctx, mode: str, drawbar_ratio: float = 0.0) -> list[Path]:
-    """Run (or reuse) both tests of ``mode`` at ``ctx.tier``, pulled back by
-    ``drawbar_ratio`` M g [N] (Eq. 9; default none); return ``[dataset path]``."""
-    runs = tiers.run_specs(ctx.tables, mode, ctx.tier, drawbar_ratio=drawbar_ratio)
-    path = dataset_path(ctx.data_dir, mode, ctx.tier, drawbar_ratio)
-    if not ctx.force and is_current(path, tiers.pair_spec(runs)):
-        ctx.log(f"reused {path}")
-        return [path]
-    paths = runner.run_all([runs["small"], runs["big"]], ctx.data_dir, executor=ctx.executor,
-                           force=ctx.force, log=ctx.log, progress=ctx.progress)
-    return [write_pair(ctx.data_dir, mode, ctx.tier, runs,
-                       {"small": paths[0], "big": paths[1]}, log=ctx.log)]
+def produce(ctx, mode: str, drawbar_ratios=(0.0,)) -> list[Path]:
+    """Run (or reuse) both tests of ``mode`` at ``ctx.tier`` for each pull of
+    ``drawbar_ratios`` (F_d / (M g), Eq. 9; default: no pull); return the dataset paths.
+
+    The runs of every pair not yet current go in one sweep, so the workers stay busy.
+    """
+    pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, drawbar_ratio=r)
+             for r in drawbar_ratios}
+    paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r) for r in drawbar_ratios}
+    todo = [r for r in drawbar_ratios
+            if ctx.force or not is_current(paths[r], tiers.pair_spec(pairs[r]))]
+    for r in drawbar_ratios:
+        if r not in todo:
+            ctx.log(f"reused {paths[r]}")
+    if todo:
+        runs = [pairs[r][s] for r in todo for s in tiers.SIZES]
+        results = runner.run_all(runs, ctx.data_dir, executor=ctx.executor, force=ctx.force,
+                                 log=ctx.log, progress=ctx.progress)
+        for i, r in enumerate(todo):
+            write_pair(ctx.data_dir, mode, ctx.tier, pairs[r],
+                       {"small": results[2 * i], "big": results[2 * i + 1]}, log=ctx.log)
+    return [paths[r] for r in drawbar_ratios]
