@@ -79,3 +79,42 @@ def test_stiffened_smoke_bed_is_at_rest_with_the_new_contacts(tables, tmp_path):
         expected = previous * f_prev / stage["stiffness_factor"]
         assert stage["mean_overlap_m"] == pytest.approx(expected, rel=OVERLAP_RTOL)
         previous, f_prev = stage["mean_overlap_m"], stage["stiffness_factor"]
+
+
+#: Moves grain 0 of a saved bed below its floor (a grain that escaped), inside YADE.
+_DROP_GRAIN = """
+import sys
+from yade import O, utils
+O.load(sys.argv[1])
+g = [b for b in O.bodies if b is not None and isinstance(b.shape, utils.Sphere) and b.dynamic][0]
+g.state.pos = (g.state.pos[0], 0.0, float(sys.argv[3]))
+O.save(sys.argv[2])
+"""
+
+
+def test_a_grain_below_the_floor_is_erased_and_counted(tables, tmp_path):
+    import subprocess
+
+    from replication.dem.yade_env import find_yade
+
+    if shutil.which("yade") is None:
+        pytest.skip("yade not installed (apt-get install yade)")
+    bed = _stiff(tiers.run_specs(tables, "walking", "smoke")["small"].bed)
+    soft = runner.build_bed(bed.parent, tmp_path, log=lambda m: None)
+    n_soft = json.loads((soft.parent / "bed.json").read_text())["n_grains"]
+    dropped = tmp_path / "dropped.yade.gz"
+    script = tmp_path / "drop.py"
+    script.write_text(_DROP_GRAIN)
+    floor = -bed.depth_L * bed.L  # [m]
+    subprocess.run([find_yade(log=lambda m: None), "-n", "-x", str(script), str(soft),
+                    str(dropped), str(floor - 0.1 * bed.L)], check=True, capture_output=True)
+    inp = tmp_path / "input.json"
+    inp.write_text(json.dumps(bed.yade_input(parent_file=str(dropped))))
+    out = tmp_path / "out"
+    subprocess.run([find_yade(log=lambda m: None), "-n", "-j1", "-x",
+                    str(runner.SCRIPTS / "stiffen_bed.py"), str(inp), str(out)],
+                   check=True, capture_output=True)
+    info = json.loads((out / "bed.json").read_text())
+    assert info["escaped_grains"] == 1
+    assert info["n_grains"] == n_soft - 1
+    assert info["settled"] is True

@@ -10,7 +10,7 @@ shrinks every overlap by f_0 / f (the weight it carries does not change).
 
 SPEC.json (SI units): ``bed_file`` (the soft bed's ``bed.yade.gz``), ``material`` (density, k_n,
 k_t, gamma_n, mu, r_min, r_max: the paper's values), ``stages``: a list of {``stiffness_factor``,
-``dt``, ``settle_dt``} ending at the target f, ``g``, ``L``, ``length_L``,
+``dt``, ``settle_dt``} ending at the target f, ``g``, ``L``, ``length_L``, ``depth_L``,
 ``settle_speed_factor``, ``n_size_classes``, ``max_settle_steps``.
 
 Each stage sets the contact law of its f on the scene: the materials' placeholder dashpots and
@@ -20,7 +20,11 @@ once (it is k_n times the overlap), so the bed is over-pressed by the stage's fa
 and relaxes.  The relaxation runs with NewtonIntegrator damping 0.5 at the stage's settling step
 until ``build_bed.settle``'s criterion holds.  Then, at the final f and the run's step, the bed
 must pass the same criterion undamped (no grain is removed here: a packed bed that does not come
-to rest is reported as not settled).  Output as ``build_bed.py``'s: ``OUT_DIR/bed.yade.gz`` and
+to rest is reported as not settled).  A grain that leaves the box (through the floor or a side
+wall, or launched above it by the over-press) is erased and counted, every ``ESCAPE_PERIOD``
+steps: the 0.2 -> 0.4 stage of a 39.2 m/s^2 bed once sent one grain below the floor, where it
+fell for ever and kept the bed from ever meeting the criterion; more than one grain and more
+than ``MAX_ESCAPED_FRACTION`` of them escaping marks the bed not settled.  Output as ``build_bed.py``'s: ``OUT_DIR/bed.yade.gz`` and
 ``OUT_DIR/bed.json`` (with ``stages``: per stage its f, steps, the mean overlap of grain-grain
 contacts and the k_n seen on the contacts), written to temporary names, then renamed; exit 3 if
 the bed did not settle.
@@ -37,6 +41,35 @@ import contact_law  # noqa: E402
 import numpy as np  # noqa: E402
 from scene_io import log  # noqa: E402
 from yade import O, utils  # noqa: E402
+from yade.wrapper import PyRunner  # noqa: E402
+
+#: Steps between checks for escaped grains.
+ESCAPE_PERIOD = 1000
+#: Largest fraction of the grains that may escape in a settled bed [-] (one grain always may).
+MAX_ESCAPED_FRACTION = 0.002
+#: Height above the floor beyond which a grain has been launched out of the bed [bed depths].
+ESCAPE_HEIGHT_DEPTHS = 3.0
+
+
+class Escapes:
+    """Erase and count grains outside the box: x < 0, x > length, below the floor, or higher
+    than ``ESCAPE_HEIGHT_DEPTHS`` bed depths above it (called by a PyRunner)."""
+
+    def __init__(self, length, depth):
+        self.length, self.floor = length, -depth
+        self.top = self.floor + ESCAPE_HEIGHT_DEPTHS * depth
+        self.count = 0
+
+    def __call__(self):
+        ids, pos, _, rad, _ = build_bed.grain_state()
+        x, z = pos[:, 0], pos[:, 2]
+        bad = (x < 0.0) | (x > self.length) | (z < self.floor - rad) | (z > self.top)
+        for i in ids[bad]:
+            O.bodies.erase(int(i))
+        if bad.any():
+            self.count += int(bad.sum())
+            log({"event": "escaped", "iter": O.iter, "count": int(bad.sum()),
+                 "total": self.count})
 
 
 def contact_stats():
@@ -88,19 +121,25 @@ def main(spec_path, out_dir):
         raise SystemExit(f"{spec_path}: stages is empty; give at least the target stiffness")
     O.load(spec["bed_file"])
     overlap0, *_ = contact_stats()
+    n_start = len(build_bed.grain_state()[0])
+    import __main__
+
+    escapes = Escapes(spec["length_L"] * spec["L"], spec["depth_L"] * spec["L"])
+    __main__.ESCAPES = escapes
     records = []
     for st in stages:
         law = contact_law.scaled_law(spec["material"], st["stiffness_factor"])
         set_law(law, spec)
-        fixer = contact_law.install(law, gravity=spec["g"], dt=st["settle_dt"],
-                                    newton_damping=0.5, fixer_period=1)
+        fixer = contact_law.install(
+            law, gravity=spec["g"], dt=st["settle_dt"], newton_damping=0.5, fixer_period=1,
+            runners_after=[PyRunner(command="ESCAPES()", iterPeriod=ESCAPE_PERIOD)])
         fixer()  # the exact dashpot on every existing contact before the first step
         newton = [e for e in O.engines if e.label == "newton"][0]
         s = build_bed.settle(spec, fixer, newton, 0.5, int(spec["max_settle_steps"]), log)
         overlap, kn_min, kn_max, n_contacts = contact_stats()
         records.append({"stiffness_factor": st["stiffness_factor"], "settle": s,
                         "mean_overlap_m": overlap, "kn_min": kn_min, "kn_max": kn_max,
-                        "contacts": n_contacts})
+                        "contacts": n_contacts, "escaped_so_far": escapes.count})
         log({"event": "stage", **records[-1]})
     final = stages[-1]
     O.dt = final["dt"]
@@ -109,7 +148,8 @@ def main(spec_path, out_dir):
     length = spec["length_L"] * spec["L"]
     x_edges = np.linspace(0.0, length, int(length / (4 * spec["material"]["r_max"])) + 1)
     settled = not any(r["settle"].get("not_settled") for r in records) \
-        and not s_final.get("not_settled")
+        and not s_final.get("not_settled") \
+        and escapes.count <= max(1.0, MAX_ESCAPED_FRACTION * n_start)
     info = {
         "spec": spec,
         "n_grains": int(len(ids)),
@@ -120,6 +160,8 @@ def main(spec_path, out_dir):
         "max_abs_omega_x_z_rad_s": build_bed.max_abs_spin_xz(ids),
         "max_speed_m_s": float(np.sqrt((vel**2).sum(axis=1)).max()),
         "mean_overlap_soft_m": overlap0,
+        "escaped_grains": escapes.count,
+        "max_escaped_fraction": MAX_ESCAPED_FRACTION,
         "stages": records,
         "settle_final_undamped": s_final,
         "criterion": dict(zip(("v_tol", "ke_tol"), build_bed.criterion(spec), strict=True)),

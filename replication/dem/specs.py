@@ -225,7 +225,8 @@ class BedSpec:
                 raise SpecError("bed.stiffened_from: a stiffened bed needs its soft bed's file")
             return {"bed_file": parent_file, "material": c.material_json(),
                     "stages": self.stages(), "g": self.g, "L": self.L,
-                    "length_L": self.length_L, "settle_speed_factor": self.settle_speed_factor,
+                    "length_L": self.length_L, "depth_L": self.depth_L,
+                    "settle_speed_factor": self.settle_speed_factor,
                     "n_size_classes": self.engine.n_size_classes,
                     "max_settle_steps": self.max_settle_steps}
         return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
