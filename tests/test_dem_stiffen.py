@@ -116,5 +116,7 @@ def test_a_grain_below_the_floor_is_erased_and_counted(tables, tmp_path):
                    check=True, capture_output=True)
     info = json.loads((out / "bed.json").read_text())
     assert info["escaped_grains"] == 1
-    assert info["n_grains"] == n_soft - 1
+    movers = sum(st["settle"]["movers_removed"] for st in info["stages"]) \
+        + info["settle_final_undamped"]["movers_removed"]
+    assert info["n_grains"] == n_soft - 1 - movers - info["fast_rattlers_erased"]
     assert info["settled"] is True

@@ -19,12 +19,16 @@ dashpot m_eff gamma_n (re-fixed by ``contact_law.DampingFixer``); the normal for
 once (it is k_n times the overlap), so the bed is over-pressed by the stage's factor (about 2)
 and relaxes.  The relaxation runs with NewtonIntegrator damping 0.5 at the stage's settling step
 until ``build_bed.settle``'s criterion holds.  Then, at the final f and the run's step, the bed
-must pass the same criterion undamped (no grain is removed here: a packed bed that does not come
-to rest is reported as not settled).  A grain that leaves the box (through the floor or a side
-wall, or launched above it by the over-press) is erased and counted, every ``ESCAPE_PERIOD``
-steps: the 0.2 -> 0.4 stage of a 39.2 m/s^2 bed once sent one grain below the floor, where it
-fell for ever and kept the bed from ever meeting the criterion; more than one grain and more
-than ``MAX_ESCAPED_FRACTION`` of them escaping marks the bed not settled.  Output as ``build_bed.py``'s: ``OUT_DIR/bed.yade.gz`` and
+must pass the same criterion undamped.  Every ``ESCAPE_PERIOD`` steps (``Escapes``), a grain
+that left the box (through the floor or a side wall, or launched far above it) is erased and
+counted, and so is a persistent fast rattler, a grain faster than the settling threshold with
+at most one contact at ``RATTLER_CHECKS`` checks in a row: in the 0.2 -> 0.4 stage of a
+39.2 m/s^2 bed a rattler with a single contact rolled on its neighbour and sped up steadily
+(0.045 m/s and 162 rad/s after 1.4e4 steps, still growing), which no damping brings to rest.  A
+rattler carries no load, so its cage stands without it; erasing every slow-to-settle grain
+instead (``build_bed.settle``'s ``remove_movers``) opened holes in the loaded packing and set off
+a cascade of falling grains.  More than one grain and more than ``MAX_ESCAPED_FRACTION`` of them
+erased marks the bed not settled.  Output as ``build_bed.py``'s: ``OUT_DIR/bed.yade.gz`` and
 ``OUT_DIR/bed.json`` (with ``stages``: per stage its f, steps, the mean overlap of grain-grain
 contacts and the k_n seen on the contacts), written to temporary names, then renamed; exit 3 if
 the bed did not settle.
@@ -45,31 +49,57 @@ from yade.wrapper import PyRunner  # noqa: E402
 
 #: Steps between checks for escaped grains.
 ESCAPE_PERIOD = 1000
-#: Largest fraction of the grains that may escape in a settled bed [-] (one grain always may).
-MAX_ESCAPED_FRACTION = 0.002
+#: Largest fraction of the grains that may be erased (escaped or persistent fast rattlers) in a
+#: settled bed [-] (one grain always may): 1 %, the bound of ``build_bed.settle``'s movers.
+MAX_ESCAPED_FRACTION = 0.01
 #: Height above the floor beyond which a grain has been launched out of the bed [bed depths].
 ESCAPE_HEIGHT_DEPTHS = 3.0
 
 
-class Escapes:
-    """Erase and count grains outside the box: x < 0, x > length, below the floor, or higher
-    than ``ESCAPE_HEIGHT_DEPTHS`` bed depths above it (called by a PyRunner)."""
+#: Checks in a row a rattler must be found fast to be erased: 10 x ``ESCAPE_PERIOD`` steps,
+#: far longer than a grain bouncing on the relaxing surface stays fast (measured: erasing fast
+#: one-contact grains at once took 17 surface grains from a 2,581-grain bed in 3e4 steps).
+RATTLER_CHECKS = 10
 
-    def __init__(self, length, depth):
-        self.length, self.floor = length, -depth
+
+class Escapes:
+    """Erase and count grains outside the box (x < 0, x > length, below the floor, or higher
+    than ``ESCAPE_HEIGHT_DEPTHS`` bed depths above it) and persistent fast rattlers (speed
+    above ``v_tol`` [m/s] with at most one contact at ``RATTLER_CHECKS`` checks in a row);
+    called by a PyRunner."""
+
+    def __init__(self, length, depth, v_tol):
+        self.length, self.floor, self.v_tol = length, -depth, v_tol
         self.top = self.floor + ESCAPE_HEIGHT_DEPTHS * depth
-        self.count = 0
+        self.escaped = 0
+        self.rattlers = 0
+        self.fast_checks = {}  # grain id -> checks in a row found a fast rattler
+
+    @property
+    def count(self):
+        """Grains erased so far."""
+        return self.escaped + self.rattlers
 
     def __call__(self):
-        ids, pos, _, rad, _ = build_bed.grain_state()
+        ids, pos, vel, rad, _ = build_bed.grain_state()
         x, z = pos[:, 0], pos[:, 2]
-        bad = (x < 0.0) | (x > self.length) | (z < self.floor - rad) | (z > self.top)
-        for i in ids[bad]:
+        out = (x < 0.0) | (x > self.length) | (z < self.floor - rad) | (z > self.top)
+        fast = np.sqrt((vel**2).sum(axis=1)) > self.v_tol
+        rattler = np.zeros_like(fast)
+        seen = {}
+        for k in np.where(fast & ~out)[0]:
+            gid = int(ids[k])
+            if sum(1 for i in O.interactions.withBody(gid) if i.isReal) <= 1:
+                seen[gid] = self.fast_checks.get(gid, 0) + 1
+                rattler[k] = seen[gid] >= RATTLER_CHECKS
+        self.fast_checks = seen
+        for i in ids[out | rattler]:
             O.bodies.erase(int(i))
-        if bad.any():
-            self.count += int(bad.sum())
-            log({"event": "escaped", "iter": O.iter, "count": int(bad.sum()),
-                 "total": self.count})
+        if out.any() or rattler.any():
+            self.escaped += int(out.sum())
+            self.rattlers += int(rattler.sum())
+            log({"event": "erased", "iter": O.iter, "escaped": int(out.sum()),
+                 "rattlers": int(rattler.sum()), "total": self.count})
 
 
 def contact_stats():
@@ -124,7 +154,8 @@ def main(spec_path, out_dir):
     n_start = len(build_bed.grain_state()[0])
     import __main__
 
-    escapes = Escapes(spec["length_L"] * spec["L"], spec["depth_L"] * spec["L"])
+    escapes = Escapes(spec["length_L"] * spec["L"], spec["depth_L"] * spec["L"],
+                      build_bed.criterion(spec)[0])
     __main__.ESCAPES = escapes
     records = []
     for st in stages:
@@ -160,7 +191,8 @@ def main(spec_path, out_dir):
         "max_abs_omega_x_z_rad_s": build_bed.max_abs_spin_xz(ids),
         "max_speed_m_s": float(np.sqrt((vel**2).sum(axis=1)).max()),
         "mean_overlap_soft_m": overlap0,
-        "escaped_grains": escapes.count,
+        "escaped_grains": escapes.escaped,
+        "fast_rattlers_erased": escapes.rattlers,
         "max_escaped_fraction": MAX_ESCAPED_FRACTION,
         "stages": records,
         "settle_final_undamped": s_final,
