@@ -25,9 +25,9 @@ from replication.runs import dem_pairs
 
 MODE = "trudging"
 #: F_d / (M g) of the pulled pairs [-].
-PULLS = (0.1,)
+PULLS = (0.1, 0.3)
 #: F_d / (M g) of the pulls to add [-] (not run yet: ``produce`` does not start them).
-PLANNED_PULLS = (0.3,)
+PLANNED_PULLS = ()
 
 
 def pulled_pairs(tables, tier: str) -> dict:
