@@ -39,7 +39,8 @@ def main(argv=None) -> int:
     ap.add_argument("--checkpoint", type=float, default=300.0, help="wall seconds")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--seed", type=int, default=None,
-                    help="bed seed other than the tier's (a noise estimate); runs only, no dataset")
+                    help="bed seed other than the tier's (a replicate for the run-to-run noise): "
+                         "datasets dem_<mode>_seed<n>_<tier>.nc")
     ap.add_argument("--assemble-only", action="store_true",
                     help="run nothing; write the datasets of the modes whose two runs are done")
     args = ap.parse_args(argv)
@@ -61,7 +62,7 @@ def main(argv=None) -> int:
             res = {s: runner.cache_dir(args.data_dir, "runs", specs[m][s].to_json()) / "result.npz"
                    for s in tiers.SIZES}
             if all(runner.result_problem(p) is None for p in res.values()):
-                write_pair(args.data_dir, m, args.tier, specs[m], res, log=log)
+                write_pair(args.data_dir, m, args.tier, specs[m], res, log=log, seed=args.seed)
             else:
                 log(f"{m}: not all runs finished ({', '.join(str(p) for p in res.values())})")
         return 0
@@ -76,16 +77,13 @@ def main(argv=None) -> int:
                                progress=not args.no_progress, checkpoint_wall_s=args.checkpoint)
     finally:
         executor.shutdown()
-    if args.seed is not None:
-        for r, p in zip(order, paths, strict=True):
-            log(f"{r.mode} {r.size} seed {args.seed}: {p}")
-        return 0
     for i, m in enumerate(args.modes):
-        if is_current(dataset_path(args.data_dir, m, args.tier), tiers.pair_spec(specs[m])):
-            log(f"reused {dataset_path(args.data_dir, m, args.tier)}")
+        path = dataset_path(args.data_dir, m, args.tier, seed=args.seed)
+        if is_current(path, tiers.pair_spec(specs[m])):
+            log(f"reused {path}")
             continue
         write_pair(args.data_dir, m, args.tier, specs[m],
-                   {"small": paths[2 * i], "big": paths[2 * i + 1]}, log=log)
+                   {"small": paths[2 * i], "big": paths[2 * i + 1]}, log=log, seed=args.seed)
     return 0
 
 

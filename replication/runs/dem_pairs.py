@@ -21,18 +21,23 @@ from replication.dem.assemble import assemble
 from replication.dem.yade_env import find_yade, yade_version
 
 
-def dataset_path(data_dir: Path, mode: str, tier: str, drawbar_ratio: float = 0.0) -> Path:
-    """``dem_<mode>_<tier>.nc``, or ``dem_<mode>_pull<F_d/(M g)>_<tier>.nc`` for a pulled pair."""
+def dataset_path(data_dir: Path, mode: str, tier: str, drawbar_ratio: float = 0.0,
+                 seed: int | None = None) -> Path:
+    """``dem_<mode>_<tier>.nc``; ``dem_<mode>_pull<F_d/(M g)>_<tier>.nc`` for a pulled pair;
+    ``..._seed<n>_<tier>.nc`` for a bed seed other than the tier's (``seed`` not None)."""
     pull = f"_pull{drawbar_ratio:g}" if drawbar_ratio else ""
-    return Path(data_dir) / f"dem_{mode}{pull}_{tier}.nc"
+    other = f"_seed{seed}" if seed is not None else ""
+    return Path(data_dir) / f"dem_{mode}{pull}{other}_{tier}.nc"
 
 
-def write_pair(data_dir, mode, tier, runs, results, log=print) -> Path:
-    """Assemble one mode's dataset from finished run results and write it."""
+def write_pair(data_dir, mode, tier, runs, results, log=print, seed: int | None = None) -> Path:
+    """Assemble one mode's dataset from finished run results and write it (``seed``: the
+    replicate's bed seed, None for the tier's own)."""
     ds, wall = assemble(mode, tier, runs, results)
     ratio = runs["small"].drawbar_ratio
-    path = dataset_path(data_dir, mode, tier, ratio)
+    path = dataset_path(data_dir, mode, tier, ratio, seed)
     pulled = f", pulled back by F_d = {ratio:g} M g" if ratio else ""
+    pulled += f", bed seed {seed}" if seed is not None else ""
     write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){pulled}, tier {tier}",
                   source=yade_version(find_yade(log=log)) + f" via yade_scripts/{runs['small'].script}",
                   spec=tiers.pair_spec(runs), wall_time_s=wall)
@@ -40,15 +45,17 @@ def write_pair(data_dir, mode, tier, runs, results, log=print) -> Path:
     return path
 
 
-def produce(ctx, mode: str, drawbar_ratios=(0.0,)) -> list[Path]:
+def produce(ctx, mode: str, drawbar_ratios=(0.0,), seed: int | None = None) -> list[Path]:
     """Run (or reuse) both tests of ``mode`` at ``ctx.tier`` for each pull of
     ``drawbar_ratios`` (F_d / (M g), Eq. 9; default: no pull); return the dataset paths.
 
-    The runs of every pair not yet current go in one sweep, so the workers stay busy.
+    ``seed``: a bed seed other than the tier's (a replicate for the run-to-run noise; its
+    datasets carry ``_seed<n>``).  The runs of every pair not yet current go in one sweep, so
+    the workers stay busy.
     """
-    pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, drawbar_ratio=r)
+    pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, seed=seed, drawbar_ratio=r)
              for r in drawbar_ratios}
-    paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r) for r in drawbar_ratios}
+    paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r, seed) for r in drawbar_ratios}
     todo = [r for r in drawbar_ratios
             if ctx.force or not is_current(paths[r], tiers.pair_spec(pairs[r]))]
     for r in drawbar_ratios:
@@ -60,5 +67,6 @@ def produce(ctx, mode: str, drawbar_ratios=(0.0,)) -> list[Path]:
                                  log=ctx.log, progress=ctx.progress)
         for i, r in enumerate(todo):
             write_pair(ctx.data_dir, mode, ctx.tier, pairs[r],
-                       {"small": results[2 * i], "big": results[2 * i + 1]}, log=ctx.log)
+                       {"small": results[2 * i], "big": results[2 * i + 1]}, log=ctx.log,
+                       seed=seed)
     return [paths[r] for r in drawbar_ratios]

@@ -1,0 +1,124 @@
+"""Run-to-run noise of the DEM pairs: the tier's pair against its replicates on other beds.
+
+Reads ``data/dem_<mode>_<tier>.nc`` (Figs. 6-7) and ``dem_<mode>_seed<n>_<tier>.nc`` (made by
+:mod:`replication.runs.dem_seeds`); runs nothing.  Per mode and seed: the steady means and the
+big/small ratios of ``replication.dem.agreement``; over the seeds: the mean ratio, its sample
+standard deviation and standard error, and how much each test's own mean moves between beds.
+"""
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from replication.context import Section  # noqa: E402
+from replication.datasets import DatasetError, read_dataset  # noqa: E402
+from replication.dem import tiers  # noqa: E402
+from replication.dem.agreement import agreement  # noqa: E402
+from replication.figures.dem_pair_figure import COLOURS  # noqa: E402
+from replication.runs import dem_pairs, dem_seeds  # noqa: E402
+
+TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
+QUANTITIES = ("P_tilde", "V_tilde")
+LINESTYLES = ("-", "--", ":")
+
+
+def seed_spread(values) -> dict:
+    """Mean, sample standard deviation (ddof 1) and standard error of the mean of ``values``
+    (``nan`` spread for a single value)."""
+    x = np.asarray(values, float)
+    sd = float(x.std(ddof=1)) if len(x) > 1 else math.nan
+    return {"mean": float(x.mean()), "sd": sd, "sem": sd / math.sqrt(len(x)), "n": len(x)}
+
+
+def _datasets(ctx, mode) -> tuple[dict, list[str]]:
+    """({seed: dataset} with the tier's own seed first, [what is missing])."""
+    own = tiers.tier_of(ctx.tables, ctx.tier, mode).seeds[0]
+    paths = {own: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier)}
+    paths.update({s: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, seed=s)
+                  for s in dem_seeds.REPLICATE_SEEDS})
+    out, missing = {}, []
+    for seed, path in paths.items():
+        try:
+            out[seed] = read_dataset(path)
+        except DatasetError as err:
+            missing.append(f"{mode} seed {seed}: {err}")
+    return out, missing
+
+
+def _draw(sets: dict, agr: dict, path) -> None:
+    modes = list(sets)
+    fig, axes = plt.subplots(2, len(modes), figsize=(5.5 * len(modes), 6.0), squeeze=False,
+                             constrained_layout=True)
+    for col, mode in enumerate(modes):
+        for row, name in enumerate(QUANTITIES):
+            ax = axes[row, col]
+            for (seed, ds), ls in zip(sets[mode].items(), LINESTYLES, strict=False):
+                for size in ("small", "big"):
+                    ax.plot(ds["t_tilde"].sel(size=size).values, ds[name].sel(size=size).values,
+                            color=COLOURS[size], ls=ls, lw=0.7, label=f"{size}, seed {seed}")
+                ax.axvline(agr[mode][seed]["window"][0], color="0.6", ls=ls, lw=0.7)
+            ax.set_xlabel(r"$\tilde t$")
+            ax.set_ylabel(r"$\tilde P$" if name == "P_tilde" else r"$\tilde V$")
+            ax.set_title(f"{mode}: " + ", ".join(
+                f"seed {s} big/small {a[name]['ratio']:.3f}" for s, a in agr[mode].items()),
+                fontsize=9)
+            if row == 0:
+                ax.legend(fontsize=7, ncol=2)
+    fig.suptitle("DEM pairs on beds of two seeds (steady windows start at the grey lines)",
+                 fontsize=10)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def plot(ctx) -> Section:
+    """Draw ``figures/dem_seeds.png`` and return its report section."""
+    command = f"python -m replication figure dem_seeds --tier {ctx.tier}"
+    sets, agr, missing = {}, {}, []
+    for mode in dem_seeds.MODES:
+        got, miss = _datasets(ctx, mode)
+        missing += miss
+        if len(got) > 1:
+            sets[mode] = got
+            agr[mode] = {s: agreement(ds) for s, ds in got.items()}
+    if not sets:
+        return Section(TITLE, "Not available: " + "; ".join(missing)
+                       + f". Produce them with `{command}`.", ())
+    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+    path = ctx.fig_dir / "dem_seeds.png"
+    _draw(sets, agr, path)
+    md = [f"Each pair of Figs. 6-7 again on beds of another seed, everything else equal "
+          f"(`replication.runs.dem_seeds`, tier `{ctx.tier}`); datasets "
+          f"`dem_<mode>_seed<n>_{ctx.tier}.nc`. Reproduce: `{command}`. Means over each run's "
+          "steady window (`replication.dem.agreement`).", ""]
+    if missing:
+        md += ["Missing: " + "; ".join(missing) + ".", ""]
+    if dem_seeds.PLANNED_MODES:
+        md += ["Planned, not run to the end yet: " + ", ".join(dem_seeds.PLANNED_MODES)
+               + " (`replication.runs.dem_seeds.PLANNED_MODES`).", ""]
+    md += ["| mode | seed | window [t~] | <P~>_s | <P~>_b | P~ big/small | <V~>_s | <V~>_b | "
+           "V~ big/small |", "|---|---|---|---|---|---|---|---|---|"]
+    for mode, by_seed in agr.items():
+        for seed, a in by_seed.items():
+            P, V = a["P_tilde"], a["V_tilde"]
+            md.append(f"| {mode} | {seed} | {a['window'][0]:.1f}-{a['window'][1]:.1f} | "
+                      f"{P['small']:.4g} | {P['big']:.4g} | {P['ratio']:.4f} | {V['small']:.4g} | "
+                      f"{V['big']:.4g} | {V['ratio']:.4f} |")
+    md += ["", "Over the seeds: the ratio's mean +- sample s.d. (its standard error), and each "
+           "test's steady mean, its s.d. over the seeds relative to its mean:", "",
+           "| mode | quantity | big/small mean +- s.d. | s.e. | small: s.d./mean | "
+           "big: s.d./mean |", "|---|---|---|---|---|---|"]
+    for mode, by_seed in agr.items():
+        for name in QUANTITIES:
+            r = seed_spread([a[name]["ratio"] for a in by_seed.values()])
+            rel = {}
+            for size in ("small", "big"):
+                m = seed_spread([a[name][size] for a in by_seed.values()])
+                rel[size] = m["sd"] / abs(m["mean"]) if m["mean"] else math.nan
+            md.append(f"| {mode} | {name} | {r['mean']:.3f} +- {r['sd']:.3f} | {r['sem']:.3f} | "
+                      f"{rel['small']:.3f} | {rel['big']:.3f} |")
+    return Section(TITLE, "\n".join(md), (path,))

@@ -1,0 +1,49 @@
+"""Issue 4: the run-to-run noise of the DEM pairs, from replicates on beds of another seed.
+
+Expected values: the sample statistics of a known set (analysis), and the replicate's spec
+being the tier's pair spec with the bed seed alone changed (the replicate's definition).
+"""
+import math
+from pathlib import Path
+
+import pytest
+
+from replication.datasets import is_current, read_dataset, spec_of
+from replication.dem import tiers
+from replication.figures.dem_seeds import seed_spread
+from replication.runs import dem_pairs, dem_seeds
+from replication.tables import load_tables
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+def test_seed_spread_of_two_values():
+    s = seed_spread([1.0, 1.2])
+    assert s["mean"] == pytest.approx(1.1, rel=1e-12)
+    assert s["sd"] == pytest.approx(0.2 / math.sqrt(2.0), rel=1e-12)  # |a - b| / sqrt(2)
+    assert s["sem"] == pytest.approx(0.1, rel=1e-12)  # |a - b| / 2
+    assert math.isnan(seed_spread([3.0])["sd"])
+
+
+def test_replicate_dataset_name_carries_its_seed():
+    assert dem_pairs.dataset_path(DATA, "walking", "quick", seed=2).name == "dem_walking_seed2_quick.nc"
+    assert dem_pairs.dataset_path(DATA, "walking", "quick").name == "dem_walking_quick.nc"
+
+
+@pytest.mark.parametrize("mode", dem_seeds.MODES)
+def test_committed_replicate_differs_from_its_pair_only_by_the_bed_seed(mode):
+    tables = load_tables()
+    for seed in dem_seeds.REPLICATE_SEEDS:
+        path = dem_pairs.dataset_path(DATA, mode, "quick", seed=seed)
+        if not path.is_file():
+            pytest.skip(f"{path.name} not produced (python -m replication figure dem_seeds)")
+        runs = tiers.run_specs(tables, mode, "quick", seed=seed)
+        assert is_current(path, tiers.pair_spec(runs)), path.name
+        own = tiers.pair_spec(tiers.run_specs(tables, mode, "quick"))
+        got = spec_of(read_dataset(path))
+        for size in tiers.SIZES:
+            a, b = dict(own["runs"][size]), dict(got["runs"][size])
+            bed_a, bed_b = dict(a.pop("bed")), dict(b.pop("bed"))
+            assert a == b
+            assert bed_b.pop("seed") == seed and bed_a.pop("seed") != seed
+            assert bed_a == bed_b
