@@ -55,6 +55,23 @@ def test_free_line_keeps_its_slope_and_reports_the_offset():
     assert fit["xi"] > 3.0e5  # through the origin, the offset raises the slope
 
 
+def test_ladder_fit_recovers_the_intercept_of_an_exact_line():
+    # ratio(f) = 4 (1 - 0.2 * 0.001 / f): a first-order overlap bias vanishing at 1/f = 0
+    f = np.array([0.001, 0.002, 0.004])
+    ratio = 4.0 * (1.0 - 0.2 * 0.001 / f)
+    a, a_err, b = xc.ladder_fit(1.0 / f, ratio, np.full(3, 0.1))
+    assert a == pytest.approx(4.0, rel=1e-12)
+    assert b == pytest.approx(-4.0 * 0.2 * 0.001, rel=1e-9)
+    # two points of equal error 0.1 at x1 < x2: intercept error 0.1 sqrt(x1^2 + x2^2) / (x2 - x1)
+    x1, x2 = 250.0, 1000.0
+    _, a_err2, _ = xc.ladder_fit([x1, x2], [3.0, 2.0], [0.1, 0.1])
+    assert a_err2 == pytest.approx(0.1 * math.hypot(x1, x2) / (x2 - x1), rel=1e-9)
+
+
+def test_ladder_fit_refuses_missing_errors():
+    assert all(math.isnan(v) for v in xc.ladder_fit([1.0, 2.0], [3.0, 3.5], [0.1, math.nan]))
+
+
 def test_fit_refuses_too_few_samples():
     with pytest.raises(xc.CalibrationError, match="samples"):
         xc.fit_xi([0.0, 1.0], [0.0, 1.0], 1.0, (0.5, 0.6))
@@ -82,11 +99,11 @@ def _committed():
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured at the quick tier (stiffness 0.001, 1.2 L beds, 3 seeds): xi(39.2)/xi(9.8) = "
+    "measured at the main runs' stiffness (f = 0.001, 1.2 L beds, 3 seeds): xi(39.2)/xi(9.8) = "
     "3.26 +- 0.12 against Eq. 7's 4, and xi(1.62)/xi(9.8) = 0.203 +- 0.008 (2 seeds) against "
-    "0.165: xi grows about as g^0.86; doubling the stiffness raises xi at 39.2 by 16 %, a deeper "
-    "bed lowers it by 9 % (see figures/REPORT.md, issue 6). Strict: remove this marker when a "
-    "recomputed dataset agrees."))
+    "0.165: the soft contacts' overlap (~ g / f) weakens the 4 g bed; the stiffness ladder "
+    "(test below) brings the ratio to 4.22 +- 0.27 at f = 0.004 (figures/REPORT.md, issue 6). "
+    "Strict: remove this marker when the main runs are stiff enough to agree."))
 def test_committed_xi_scales_with_gravity_within_its_uncertainty():
     """Eq. 7: xi(g) / xi(9.8) = g / 9.8 within SIGMAS standard errors of the seed means plus
     the largest shift of the ratio measured by a check run at both gravities."""
@@ -111,3 +128,19 @@ def test_committed_xi_is_positive_linear_and_above_hydrostatic():
         g = float(ds["g"].values[i])
         assert ds["xi"].values[i] > _hydrostatic_xi(g)
         assert ds["linearity"].values[i] < float(ds.attrs["linearity_tolerance"])
+
+
+def test_committed_ladder_ratio_rises_with_stiffness_to_eq7():
+    """Eq. 7 is a statement about rigid grains: on the stiffness ladder the ratio
+    xi(39.2)/xi(9.8) must grow as the contacts stiffen (less overlap, ~ g / f, at 4 g) and, at
+    the stiffest rung, agree with the gravity ratio within SIGMAS of its standard error."""
+    ds = _committed()
+    if "ladder_ratio" not in ds:
+        pytest.skip("the committed dataset has no stiffness ladder")
+    f = ds["ladder_stiffness"].values
+    ratio, err = ds["ladder_ratio"].values, ds["ladder_ratio_err"].values
+    assert len(f) >= 2 and np.all(np.diff(f) > 0)
+    assert np.all(np.isfinite(err)) and np.all(err > 0)
+    assert np.all(np.diff(ratio) > 0), ratio
+    predicted = float(ds["ladder_gravity"].values[1] / ds["ladder_gravity"].values[0])
+    assert abs(ratio[-1] - predicted) <= SIGMAS * err[-1], (ratio[-1], err[-1])

@@ -56,9 +56,10 @@ def has_run(ds, rung, mode, size) -> bool:
     return bool(np.isfinite(ds["P_tilde"].sel(rung=rung, mode=mode, size=size).values).sum() >= 2)
 
 
-def table(ds) -> list[dict]:
-    """One row per (rung, mode, size) present: cost and the errors of P_tilde and V_tilde."""
-    ref = ds.attrs["reference_rung"]
+def table(ds, ref: str | None = None) -> list[dict]:
+    """One row per (rung, mode, size) present: cost and the errors of P_tilde and V_tilde
+    against ``ref`` (default: the dataset's ``reference_rung``) over the shorter run's length."""
+    ref = ds.attrs["reference_rung"] if ref is None else ref
     rows = []
     for rung in ds["rung"].values:
         for mode in ds["mode"].values:

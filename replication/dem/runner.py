@@ -50,6 +50,8 @@ SCENE_CODE = {
     **{(bed[: -len("beds")]) + run: _BED_CODE[bed] + files
        for bed in _BED_CODE for run, files in _RUN_CODE.items()},
     "xi": ("contact_law.py", "build_bed.py", "scene_io.py", "xi_calibration.py"),
+    # a plate on a stiffened bed (the xi stiffness ladder)
+    "stiff_xi": _BED_CODE["stiff_beds"] + ("xi_calibration.py",),
 }
 
 

@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 
 from replication.context import RunContext, Section  # noqa: E402
 from replication.datasets import read_dataset  # noqa: E402
+from replication.runs import dem_drawbar  # noqa: E402
 from replication.runs.drawbar_rft import OUTPUT  # noqa: E402
 
 TOLERANCE = 0.005  # the issue's 0.5 % agreement between twin and base curves
@@ -60,6 +61,9 @@ def plot(ctx: RunContext) -> Section:
         lines.append(f"| {f:.3f} | {p[0]:.5f} | {p[1]:.5f} | {v[0]:.5f} | {v[1]:.5f} |")
     lines += ["", "The RFT model is exactly invariant under the scaling, so this checks that the "
               "implementation carries every unit of g, L, M, D, omega, xi and F_d consistently. "
-              "The DEM half of this check (the trudging pair with two pulls) is not run yet.",
+              "The DEM half of this check (the trudging pair at F~ = "
+              + " and ".join(f"{r:g}" for r in dem_drawbar.PULLS)
+              + ", `replication.runs.dem_drawbar`) is the section \"drawbar-pull scaling in "
+              "DEM\" below.",
               "", "Reproduce: `python -m replication figure drawbar`."]
     return Section("Beyond the paper: drawbar-pull scaling (Eq. 9)", "\n".join(lines), (out,))

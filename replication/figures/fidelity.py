@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from replication.context import Section  # noqa: E402
 from replication.datasets import DatasetError, read_dataset  # noqa: E402
 from replication.dem import fidelity, overlap  # noqa: E402
-from replication.dem.fidelity_error import pair_ratio, seed_noise, table  # noqa: E402
+from replication.dem.fidelity_error import has_run, pair_ratio, seed_noise, table  # noqa: E402
 
 COMMAND = "python -m replication figure fidelity"
 TITLE = "DEM error against run time (issue 5)"
@@ -133,6 +133,28 @@ def _quick_choice(tables) -> str:
             "takes its choices from this table: " + "; ".join(parts) + ".")
 
 
+def _against_paper(ds) -> list[str]:
+    """The stiffness rungs against the paper's contacts over the paper rung's window."""
+    if not any(has_run(ds, fidelity.PAPER, m, s) for m in ds["mode"].values
+               for s in ds["size"].values):
+        return ["", f"Against the paper's contacts: rung `{fidelity.PAPER}` not run yet "
+                f"(`python -m replication.dem.fidelity run --rungs \"{fidelity.PAPER}\"`)."]
+    d = fidelity.rung(fidelity.PAPER).duration_t_tilde
+    rows = [r for r in table(ds, ref=fidelity.PAPER)
+            if r["group"] in ("stiffness", "seed") and r["rung"] != fidelity.PAPER]
+    lines = ["", f"Against the paper's contacts (rung `{fidelity.PAPER}`, the highest fidelity "
+             f"run here), every stiffness rung over t~ in [0, {d:g}] (the drop onto the bed and "
+             "the first contact), same measures:", "",
+             "| rung | mode | size | P~ mean/rms | P~ mean rel | P~ curve | V~ mean/rms | "
+             "V~ mean rel | V~ curve |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        p, v = r["P_tilde"], r["V_tilde"]
+        lines.append(f"| {r['rung']} | {r['mode']} | {r['size']} | {p['mean_over_rms']:+.3f} | "
+                     f"{p['mean_rel']:+.3f} | {p['curve_rms']:.3f} | {v['mean_over_rms']:+.3f} | "
+                     f"{v['mean_rel']:+.3f} | {v['curve_rms']:.3f} |")
+    return lines
+
+
 def _markdown(ds, rows, noise, tables) -> list[str]:
     d = ds.attrs["study_duration_t_tilde"]
     paper = fidelity.rung(fidelity.PAPER)
@@ -168,6 +190,7 @@ def _markdown(ds, rows, noise, tables) -> list[str]:
             f"{p['mean_rel']:+.3f} | {p['curve_rms']:.3f} | {v['mean_over_rms']:+.3f} | "
             f"{v['mean_rel']:+.3f} | {v['curve_rms']:.3f} |")
     lines += ["", _verdict(rows), "", _quick_choice(tables)]
+    lines += _against_paper(ds)
     lines += ["", "Run-to-run noise (seed 2 against seed 1 at the same stiffness, same measures; "
               "the dashed lines of the figure show the larger of the two stiffnesses' values):", "",
               "| f | mode | size | P~ mean/rms | P~ curve | V~ mean/rms | V~ curve |",

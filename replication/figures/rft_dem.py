@@ -38,12 +38,41 @@ def _path(data_dir, stem, tier):
     return Path(data_dir) / (f"{stem}.nc" if tier == "quick" else f"{stem}_{tier}.nc")
 
 
+def _draw_ladder(ds, ax):
+    """xi(39.2)/xi(9.8) against 1/f (the stiffness ladder) with its weighted line to 1/f = 0."""
+    inv_f = 1.0 / ds["ladder_stiffness"].values
+    ratio, err = ds["ladder_ratio"].values, ds["ladder_ratio_err"].values
+    a, a_err = (float(ds.attrs[k]) for k in ("ladder_ratio_stiff_limit",
+                                              "ladder_ratio_stiff_limit_err"))
+    ax.errorbar(inv_f, ratio, yerr=err, fmt="o", color="k", capsize=3,
+                label="seed mean +- 1 sigma")
+    x = np.array([0.0, 1.05 * inv_f.max()])
+    b = float(ds.attrs["ladder_ratio_slope_per_inverse_f"])
+    ax.plot(x, a + b * x, "k:", lw=1, label="weighted line in 1/f")
+    ax.errorbar([0.0], [a], yerr=[a_err], fmt="D", color="tab:green", capsize=3,
+                label=f"1/f -> 0: {a:.2f} +- {a_err:.2f}")
+    ax.axhline(float(ds.attrs["ladder_ratio_predicted"]), color="k", ls="--", lw=1,
+               label="Eq. 7")
+    g_hi, g_lo = ds["ladder_gravity"].values[::-1]
+    ax.set_xlabel("1 / f  (f = k used / k paper)")
+    ax.set_ylabel(rf"$\xi({g_hi:g}) / \xi({g_lo:g})$")
+    ax.set_title("stiffness ladder: the ratio as contacts stiffen", fontsize=9)
+    ax.legend(fontsize=7)
+
+
 def _draw_xi(ds, path):
-    fig, (a0, a1) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    ladder = "ladder_ratio" in ds
+    fig, axes = plt.subplots(1, 3 if ladder else 2, figsize=(16 if ladder else 11, 4.2),
+                             constrained_layout=True)
+    a0, a1 = axes[:2]
+    if ladder:
+        _draw_ladder(ds, axes[2])
     main = ds["case"].values == "main"
     a0.plot(ds["g"].values[main], ds["xi"].values[main], "o", mfc="none", label="seeds")
     for case, marker in (("slow", "v"), ("wide", ">"), ("deep", "^"), ("stiff", "d")):
         sel = ds["case"].values == case
+        if case == "stiff":
+            case = "stiffer contacts"
         if sel.any():
             a0.plot(ds["g"].values[sel], ds["xi"].values[sel], marker, ms=5, alpha=0.7,
                     label=f"check: {case}")
@@ -105,12 +134,18 @@ def _xi_markdown(ds):
                      f"{ds['ratio_to_ref_err'].values[j]:.3f} | {ds['ratio_predicted'].values[j]:.3f} |")
     lines += ["", f"Checks against the main run of the same g and seed. Half speed: "
               f"{ds.attrs['speed_check']}. Wider bed: {ds.attrs['wide_check']}. Deeper bed: "
-              f"{ds.attrs['deep_check']}. Twice the stiffness: "
+              f"{ds.attrs['deep_check']}. Stiffer contacts: "
               f"{ds.attrs.get('stiffness_check', 'not run')}. Linearity tolerance "
               f"{ds.attrs['linearity_tolerance']} (largest bin-mean deviation from a free line, "
               f"relative to the line at the deepest point). Seed scatter pooled over the "
               f"gravities: {float(ds.attrs['seed_relative_sd_pooled']):.3f} of the mean per run. "
-              f"Ratio checks: {ds.attrs.get('ratio_checks', 'none')}."]
+              f"Ratio checks: {ds.attrs.get('ratio_checks', 'none')}.", "",
+              f"Stiffness ladder (`STIFFNESS_LADDER`; right panel): "
+              f"{ds.attrs.get('ladder', 'not run')}. To first order in the overlap (~ m g / k) "
+              "xi(g, f) = xi_inf(g) (1 + c g / f), so the ratio would be linear in 1/f with "
+              "the ratio of rigid grains, the subject of Eq. 7, as its intercept; where the "
+              "measured points curve (their steps grow as 1/f halves) the contacts are not yet "
+              "in that regime and the intercept is a guide, not a limit."]
     return "\n".join(lines)
 
 

@@ -14,9 +14,19 @@ Runs (each on its own settled bed, built by ``yade_scripts/build_bed.py`` throug
 ``replication.dem.tiers``, at the stiffness pinned in ``STIFFNESS_FACTOR``):
 
 - ``main``: every gravity of ``GRAVITIES`` x every seed of ``SEEDS``, bed ``BED_L`` (length,
-  depth in units of the plate length L), speed ``SPEED_FACTOR`` sqrt(g L);
+  depth in units of the plate length L), speed ``SPEED_FACTOR`` sqrt(g L), stiffness
+  ``STIFFNESS_FACTOR``;
 - checks (``CHECKS``), seed 1, against the main run of the same g: ``slow`` (half the speed,
-  same bed), ``wide`` and ``deep`` (a longer / a deeper bed), ``stiff`` (twice the stiffness).
+  same bed), ``wide`` and ``deep`` (a longer / a deeper bed);
+- the stiffness ladder, case ``stiff``: the main run at each factor of ``STIFFNESS_LADDER``, at
+  both DEM gravities and the seeds ``LADDER_SEEDS``, each on the main run's bed stiffened to
+  that factor (``yade_scripts/stiffen_bed.py``: the same packing, so the change of xi is the
+  contacts' alone; a 3.5 x 1.2 L bed settled afresh at f = 0.004 and 39.2 m/s^2 did not come to
+  rest within its budget).  A contact's overlap grows as m g / k, so to first order in it
+  xi(g, f) = xi_inf(g) (1 + c g / f) and the ratio xi(39.2)/xi(9.8) is linear in 1 / f; its
+  intercept (:func:`ladder_fit`) is the ratio of infinitely stiff grains, Eq. 7's subject.
+  Measured (f = 0.001, 0.002, 0.004): the ratio rises 3.27, 3.67, 4.22, by more per halving of
+  1 / f, so it is not yet in the first-order regime and the intercept is a guide, not a limit.
 
 Dataset ``data/xi_calibration.nc`` for the quick tier (``xi_calibration_<tier>.nc`` otherwise):
 dimensions ``run`` and ``sample``; per run its inputs, the force-depth curve, the fitted xi and
@@ -24,9 +34,11 @@ the curve's linearity; per gravity the seed mean, its standard error (seed scatt
 the gravities) and the ratio to g = 9.8 with Eq. 7's prediction; the checks as attributes.
 
 Reproduce: ``python -m replication figure xi --tier quick`` (or ``produce(ctx)``).  Cost on one
-free core (about 1.2e6 particle-steps/s): about 2,000 grains x 5.8e4 steps = 1.5 min for a run at
-g = 9.8, 0.8 min at 39.2, 2.4 min at 1.62; beds about 1.5 min each; the quick set (10 runs,
-10 beds) about 40 min of one core, 3-4 times longer on a shared machine.
+free core (about 1.2e6 particle-steps/s), at f = 0.001: about 2,000 grains x 5.8e4 steps =
+1.5 min for a run at g = 9.8, 0.8 min at 39.2, 2.4 min at 1.62, beds about 1.5 min each; a run
+or bed at stiffness f costs sqrt(f / 0.001) times that (the time step goes as 1 / sqrt(f)).
+The quick set (15 plates, 12 beds at f = 0.001; 8 plates, 7 beds on the ladder) is about
+1.5 h of one core, 2-3 times longer on a shared machine.
 """
 from __future__ import annotations
 
@@ -80,14 +92,19 @@ SLOW_FACTOR = 0.5
 #: At 39.2 a run to the same depth costs half the steps of one at 9.8 (travel time ~ 1/sqrt(g)),
 #: so every check runs there; the speed and depth checks also at 9.8, because the ratio
 #: xi(39.2)/xi(9.8) is the point.
-CHECKS = (("slow", (39.2, 9.8)), ("wide", (39.2,)), ("deep", (39.2, 9.8)), ("stiff", (39.2,)))
-#: Stiffness factor pinned per tier [-] (k used / k paper; damping rescaled by sqrt, time step
-#: from ``replication.dem.specs``): the quick calibration was run at 0.001, the quick DEM tier's
-#: value when it started; the ``stiff`` check repeats one run at ``STIFF_CHECK_FACTOR``
-#: (the quick DEM tier's value since) and measures the difference.  Tiers not listed follow
-#: ``modelling.dem_tiers``.
+CHECKS = (("slow", (39.2, 9.8)), ("wide", (39.2,)), ("deep", (39.2, 9.8)))
+#: Stiffness factor of the main runs, pinned per tier [-] (k used / k paper; damping rescaled
+#: by sqrt, time step from ``replication.dem.specs``).  Tiers not listed follow
+#: ``modelling.dem_tiers``.  0.001 keeps the Moon runs affordable (2.4 min each).
 STIFFNESS_FACTOR = {"quick": 0.001}
-STIFF_CHECK_FACTOR = 0.002
+#: Stiffness ladder [-]: the main run repeated at these factors (case ``stiff``), at
+#: ``DEM_GRAVITIES`` and, per factor, the seeds of ``LADDER_SEEDS``.  Up to 0.004 a kinematic
+#: plate's curve stays linear (a 10-sphere plate at 0.01 stick-slips, see ``SMOKE_STIFFNESS``).
+#: At 0.004 seed 1 only: the seed-2 bed at 9.8 m/s^2, stiffened from 0.002 to 0.004, fell as a
+#: whole at g/2 (every grain fast, v_max rising 0.035 m/s per 1e3 steps of 7.2e-6 s under
+#: damping 0.5), as if its floor had stopped holding it; not traced yet.
+STIFFNESS_LADDER = (0.002, 0.004)
+LADDER_SEEDS = {0.002: (1, 2), 0.004: (1,)}
 #: Linearity tolerance: largest deviation of the mean pressure in ``N_BINS`` equal depth bins
 #: of the fitted range from the fitted line, relative to the fitted pressure at the deepest
 #: point [-].
@@ -118,7 +135,8 @@ def cases(tier: str, gravities=GRAVITIES, seeds=SEEDS, checks: bool = True) -> l
     the expensive low gravity (``MOON_SEEDS`` among ``seeds``).
 
     Checks (``CHECKS``, against the main run of the same g and seed): ``slow`` (half speed,
-    same bed), ``wide``, ``deep`` (larger beds), ``stiff`` (twice the contact stiffness).
+    same bed), ``wide``, ``deep`` (larger beds); with them the stiffness ladder (``stiff``:
+    ``STIFFNESS_LADDER`` x ``DEM_GRAVITIES`` x ``LADDER_SEEDS``).
     """
     order = sorted(gravities, key=lambda g: (g < G_REF, -g))  # 39.2, 9.8, then 1.62
     out = []
@@ -138,9 +156,13 @@ def cases(tier: str, gravities=GRAVITIES, seeds=SEEDS, checks: bool = True) -> l
                     c["bed_L"] = WIDE_BED_L
                 elif case == "deep":
                     c["bed_L"] = DEEP_BED_L
-                elif case == "stiff":
-                    c["stiffness_factor"] = STIFF_CHECK_FACTOR
                 out.append(c)
+        for f in STIFFNESS_LADDER:
+            for g in (g for g in order if g in DEM_GRAVITIES):
+                for s in (s for s in seeds if s in LADDER_SEEDS[f]):
+                    out.append({"case": "stiff", "g": g, "seed": s, "bed_L": BED_L,
+                                "speed_factor": SPEED_FACTOR, "stiffness_factor": f,
+                                "stiffened": True})
     for s in (s for s in seeds if s in MOON_SEEDS):
         for g in order:
             if g < G_REF:
@@ -165,8 +187,9 @@ def bed_of(tables, tier: str, case: dict):
     L = case.get("L", plate_length(tables))
     base = tiers.bed_spec(tables, tier, case["g"], L, case["seed"])
     contact = replace(base.contact, stiffness_factor=stiffness_factor(tables, tier, case))
+    soft = stiffness_factor(tables, tier) if case.get("stiffened") else None
     return replace(base, contact=contact, length_L=float(case["bed_L"][0]),
-                   depth_L=float(case["bed_L"][1]))
+                   depth_L=float(case["bed_L"][1]), stiffened_from=soft)
 
 
 def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
@@ -184,7 +207,8 @@ def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
                       "speed_factor": case["speed_factor"], "max_depth_L": max_depth_L,
                       "x_centre_L": 0.5 * bed.length_L, "start_gap_r": START_GAP_R},
             "sample_depth_L": SAMPLE_DEPTH_L,
-            "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE["xi"]))}
+            "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE[
+                "xi" if bed.stiffened_from is None else "stiff_xi"]))}
 
 
 def yade_input(spec: dict, bed_file: Path, dt: float) -> dict:
@@ -204,8 +228,9 @@ def yade_input(spec: dict, bed_file: Path, dt: float) -> dict:
 
 
 def case_scenes(tables, tier: str, case: dict, data_dir: Path, *, force=False,
-                max_depth_L=MAX_DEPTH_L) -> tuple[dict, runner.Scene, runner.Scene]:
-    """The spec of one case, the scene that settles its bed and the plate scene that needs it.
+                max_depth_L=MAX_DEPTH_L) -> tuple[dict, list[runner.Scene], runner.Scene]:
+    """The spec of one case, the scenes that make its bed (a stiffened bed's soft parent
+    first) and the plate scene that needs them.
 
     The scenes go through ``replication.dem.runner`` (``execute`` here, ``run_scenes`` on an
     executor), cached by spec and by the fingerprint of ``runner.SCENE_CODE["xi"]``; ``force``
@@ -214,22 +239,25 @@ def case_scenes(tables, tier: str, case: dict, data_dir: Path, *, force=False,
     data_dir = Path(data_dir).resolve()  # YADE runs inside the cache folder
     spec = run_spec(tables, tier, case, max_depth_L)
     bed = bed_of(tables, tier, case)
-    settle = runner.bed_scene(bed, data_dir)
-    plate = runner.Scene(SCRIPT, runner.keyed_spec("xi", spec),
-                         yade_input(spec, settle.result_path, bed.contact.dt),
-                         runner.cache_dir(data_dir, "xi", spec), "result.npz",
-                         name=f"xi {case['case']} g={case['g']:g} seed={case['seed']}",
-                         needs=(settle.folder,), force=force)
-    return spec, settle, plate
+    beds = runner.bed_scenes(bed, data_dir)
+    kind = "xi" if bed.stiffened_from is None else "stiff_xi"
+    f = f" f={bed.contact.stiffness_factor:g}" if case["case"] == "stiff" else ""
+    plate = runner.Scene(SCRIPT, runner.keyed_spec(kind, spec),
+                         yade_input(spec, beds[-1].result_path, bed.contact.dt),
+                         runner.cache_dir(data_dir, kind, spec), "result.npz",
+                         name=f"xi {case['case']} g={case['g']:g} seed={case['seed']}{f}",
+                         needs=(beds[-1].folder,), force=force)
+    return spec, beds, plate
 
 
 def run_case(tables, tier: str, case: dict, data_dir: Path, *, force=False, log=print,
              progress=False, max_depth_L=MAX_DEPTH_L) -> tuple[dict, Path]:
     """Build (or reuse) the case's bed, run (or reuse) the plate, in this process; return
     (spec, result.npz)."""
-    spec, settle, plate = case_scenes(tables, tier, case, data_dir, force=force,
-                                      max_depth_L=max_depth_L)
-    runner.execute(settle, log=log, progress=progress)
+    spec, beds, plate = case_scenes(tables, tier, case, data_dir, force=force,
+                                    max_depth_L=max_depth_L)
+    for bed in beds:
+        runner.execute(bed, log=log, progress=progress)
     return spec, runner.execute(plate, log=log, progress=progress)
 
 
@@ -415,8 +443,10 @@ def build_dataset(tables, tier, specs, results, fit_range_L=FIT_RANGE_L) -> xr.D
         text, rel = _check(ds, case)
         ds.attrs[key] = text
         ds.attrs[key + "_rel"] = rel
-        rels += [abs(r) for r in np.atleast_1d(rel) if math.isfinite(r)]
+        if case != "stiff":  # the ladder measures the stiffness bias itself (below)
+            rels += [abs(r) for r in np.atleast_1d(rel) if math.isfinite(r)]
     ds.attrs["systematic_rel"] = max(rels) if rels else 0.0
+    ds = _with_ladder(ds, rel_sd)
     # systematic shift of the ratio itself: a check run at both gravities gives its own ratio,
     # compared with the ratio of the seed-1 main runs
     def seed1(case):
@@ -440,8 +470,80 @@ def build_dataset(tables, tier, specs, results, fit_range_L=FIT_RANGE_L) -> xr.D
                          f"main runs of the same seed ({r_c / r_m - 1.0:+.4f})")
     ds.attrs["ratio_checks"] = "; ".join(notes) if notes else "none"
     ds.attrs["ratio_systematic_rel"] = max(abs(v) for v in shifts) if shifts else 0.0
-    ds.attrs["systematic_note"] = ("largest |relative change of xi| among the half-speed, "
-                                   "bed-size and stiffness checks")
+    ds.attrs["systematic_note"] = ("largest |relative change of xi| among the half-speed and "
+                                   "bed-size checks")
+    return ds
+
+
+def ladder_fit(inv_f, ratio, err):
+    """Weighted least-squares line ratio = a + b / f; return (a, standard error of a, b).
+
+    ``inv_f`` [-]: 1 / f of each rung; ``ratio``, ``err``: xi(39.2)/xi(9.8) and its 1-sigma.
+    The intercept ``a`` is the ratio extrapolated to infinitely stiff contacts (module
+    docstring: to first order in the overlap, the ratio is linear in 1 / f).  Its error is
+    that of the weighted fit with the given ``err`` (``cov="unscaled"``), not rescaled by the
+    residuals (three rungs leave one degree of freedom).
+    """
+    inv_f, ratio, err = (np.asarray(v, float) for v in (inv_f, ratio, err))
+    if len(inv_f) < 2 or not np.all(np.isfinite(err)) or np.any(err <= 0):
+        return math.nan, math.nan, math.nan
+    coef, cov = np.polyfit(inv_f, ratio, 1, w=1.0 / err, cov="unscaled")
+    return float(coef[1]), float(math.sqrt(cov[1, 1])), float(coef[0])
+
+
+def _with_ladder(ds, rel_sd):
+    """Add the stiffness ladder: per stiffness factor, the seed-mean xi at each DEM gravity over
+    that factor's ``LADDER_SEEDS`` (the main runs at the base factor over the seeds of the
+    first rung, the ``stiff`` runs above it), their ratio with its error from the pooled seed
+    scatter ``rel_sd``, and the ratio extrapolated to 1 / f = 0 (:func:`ladder_fit`)."""
+    case, g, seed, f = (ds[k].values for k in ("case", "g", "seed", "stiffness_factor"))
+    seeds_of = {float(k): v for k, v in LADDER_SEEDS.items()}
+    stiff = case == "stiff"
+    fs = sorted({float(v) for v in f[stiff]})
+    if not fs:
+        ds.attrs["ladder"] = "not run"
+        return ds
+    base = sorted({float(v) for v in f[case == "main"]})
+    seeds_of[base[0]] = seeds_of[fs[0]]
+    on = np.array([(c == "main" and float(ff) == base[0] or c == "stiff")
+                   and int(sd) in seeds_of.get(float(ff), ()) for c, ff, sd in zip(
+                       case, f, seed, strict=True)])
+    fs = base[:1] + fs
+    g_hi = max(DEM_GRAVITIES)
+    xi = np.full((len(fs), 2), np.nan)
+    n = np.zeros((len(fs), 2), int)
+    for i, fi in enumerate(fs):
+        for j, gj in enumerate((G_REF, g_hi)):
+            sel = on & (f == fi) & (g == gj)
+            if sel.any():
+                xi[i, j] = ds["xi"].values[sel].mean()
+                n[i, j] = int(sel.sum())
+    ratio = xi[:, 1] / xi[:, 0]
+    with np.errstate(divide="ignore"):
+        err = ratio * rel_sd * np.sqrt(1.0 / n[:, 0] + 1.0 / n[:, 1])
+    a, a_err, b = ladder_fit(1.0 / np.array(fs), ratio, err)
+    ds = ds.assign_coords(ladder_stiffness=("ladder_stiffness", np.array(fs),
+                                            {"units": "1", "long_name": "k used / k paper"}),
+                          ladder_gravity=("ladder_gravity", np.array([G_REF, g_hi]),
+                                          {"units": "m s-2"}))
+    ds["ladder_xi"] = (("ladder_stiffness", "ladder_gravity"), xi, {
+        "units": "N m-3", "long_name": "mean xi over the ladder's seeds at each stiffness "
+                                       "(main runs at the base, stiff runs above)"})
+    ds["ladder_n_seeds"] = (("ladder_stiffness", "ladder_gravity"), n, {"units": "1"})
+    ds["ladder_ratio"] = ("ladder_stiffness", ratio, {
+        "units": "1", "long_name": f"xi({g_hi:g}) / xi({G_REF:g}) at this stiffness"})
+    ds["ladder_ratio_err"] = ("ladder_stiffness", err, {
+        "units": "1", "long_name": "1-sigma from the pooled seed scatter"})
+    ds.attrs.update({
+        "ladder_ratio_stiff_limit": a, "ladder_ratio_stiff_limit_err": a_err,
+        "ladder_ratio_slope_per_inverse_f": b,
+        "ladder_ratio_predicted": g_hi / G_REF,
+        "ladder": (f"xi({g_hi:g})/xi({G_REF:g}): "
+                   + ", ".join(f"{r:.3f} +- {e:.3f} at f = {fi:g} (seeds "
+                               f"{', '.join(map(str, seeds_of[fi]))})"
+                               for fi, r, e in zip(fs, ratio, err, strict=True))
+                   + f"; weighted line in 1/f extrapolated to 1/f = 0: {a:.3f} +- {a_err:.3f} "
+                   f"(Eq. 7: {g_hi / G_REF:g})")})
     return ds
 
 
@@ -468,7 +570,8 @@ def _check(ds, case):
         pf, pf0 = pmean(i), pmean(ref[0])
         rel = (x - x0) / x0
         rels.append(rel)
-        texts.append(f"g = {float(ds['g'].values[i]):g}, seed {int(ds['seed'].values[i])}: xi "
+        texts.append(f"g = {float(ds['g'].values[i]):g}, seed {int(ds['seed'].values[i])}, "
+                     f"f = {float(ds['stiffness_factor'].values[i]):g}: xi "
                      f"{x:.5g} vs {x0:.5g} N m-3 (relative change {rel:+.4f}); mean F_z over "
                      f"the fitted range changes by {(pf - pf0) / pf0:+.4f}")
     return "; ".join(texts), (np.array(rels) if rels else math.nan)
@@ -505,12 +608,14 @@ def produce(ctx, workers: int | None = None) -> list[Path]:
         t0 = time.time()
         scenes = [case_scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force)
                   for c in case_list]
-        # beds first in the list: a bed shared by several plates (the slow check's) runs once
-        results = runner.run_scenes([s[1] for s in scenes] + [s[2] for s in scenes],
+        # beds first, each once (a bed is shared by the slow check and by the ladder's
+        # stiffened beds), soft parents before the beds stiffened from them
+        beds = list({b.folder: b for s in scenes for b in s[1]}.values())
+        results = runner.run_scenes(beds + [s[2] for s in scenes],
                                     executor=ctx.executor, workers=workers, log=ctx.log,
                                     progress=ctx.progress)
         ds = build_dataset(ctx.tables, ctx.tier, [s[0] for s in scenes],
-                           results[len(scenes):])
+                           results[len(beds):])
         ds.attrs["total_wall_time_s"] = time.time() - t0
         return (ds, f"RFT xi of the DEM grains from vertical plate penetration, tier {ctx.tier}",
                 yade_version(find_yade(log=ctx.log)) + " via yade_scripts/xi_calibration.py")
