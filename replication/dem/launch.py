@@ -59,7 +59,7 @@ def main(argv=None) -> int:
 
     if args.assemble_only:
         for m in args.modes:
-            res = {s: runner.cache_dir(args.data_dir, "runs", specs[m][s].to_json()) / "result.npz"
+            res = {s: runner.wheel_scene(specs[m][s], args.data_dir).result_path
                    for s in tiers.SIZES}
             if all(runner.result_problem(p) is None for p in res.values()):
                 write_pair(args.data_dir, m, args.tier, specs[m], res, log=log, seed=args.seed)

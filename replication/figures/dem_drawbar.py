@@ -96,10 +96,6 @@ def plot(ctx) -> Section:
     ]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]
-    if dem_drawbar.PLANNED_PULLS:
-        md += ["Planned, not run yet: F~ = "
-               + ", ".join(f"{r:g}" for r in dem_drawbar.PLANNED_PULLS)
-               + " (`replication.runs.dem_drawbar.PLANNED_PULLS`).", ""]
     md += ["| F~ | <P~>_s | <P~>_b | P~ big/small | P~ smoothed RMS diff | <V~>_s | <V~>_b | "
            "V~ big/small | V~ smoothed RMS diff | run wall [min] (s / b) |",
            "|---|---|---|---|---|---|---|---|---|---|"]

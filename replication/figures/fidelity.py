@@ -148,11 +148,14 @@ def _against_paper(ds) -> list[str]:
              "| rung | mode | size | P~ mean/rms | P~ mean rel | P~ curve | V~ mean/rms | "
              "V~ mean rel | V~ curve |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        p, v = r["P_tilde"], r["V_tilde"]
-        lines.append(f"| {r['rung']} | {r['mode']} | {r['size']} | {p['mean_over_rms']:+.3f} | "
-                     f"{p['mean_rel']:+.3f} | {p['curve_rms']:.3f} | {v['mean_over_rms']:+.3f} | "
-                     f"{v['mean_rel']:+.3f} | {v['curve_rms']:.3f} |")
+        lines.append(f"| {r['rung']} | {r['mode']} | {r['size']} | {_error_cells(r)} |")
     return lines
+
+
+def _error_cells(row) -> str:
+    """The six error cells of a table row: mean/rms, mean rel and curve of P~, then of V~."""
+    return " | ".join(f"{row[q]['mean_over_rms']:+.3f} | {row[q]['mean_rel']:+.3f} | "
+                      f"{row[q]['curve_rms']:.3f}" for q in ("P_tilde", "V_tilde"))
 
 
 def _markdown(ds, rows, noise, tables) -> list[str]:
@@ -183,12 +186,9 @@ def _markdown(ds, rows, noise, tables) -> list[str]:
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        p, v = r["P_tilde"], r["V_tilde"]
         lines.append(
             f"| {r['rung']} | {r['mode']} | {r['size']} | {r['grains']:.0f} | "
-            f"{r['particle_steps']:.3g} | {r['wall_s'] / 60:.1f} | {p['mean_over_rms']:+.3f} | "
-            f"{p['mean_rel']:+.3f} | {p['curve_rms']:.3f} | {v['mean_over_rms']:+.3f} | "
-            f"{v['mean_rel']:+.3f} | {v['curve_rms']:.3f} |")
+            f"{r['particle_steps']:.3g} | {r['wall_s'] / 60:.1f} | {_error_cells(r)} |")
     lines += ["", _verdict(rows), "", _quick_choice(tables)]
     lines += _against_paper(ds)
     lines += ["", "Run-to-run noise (seed 2 against seed 1 at the same stiffness, same measures; "

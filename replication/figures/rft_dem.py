@@ -69,13 +69,12 @@ def _draw_xi(ds, path):
         _draw_ladder(ds, axes[2])
     main = ds["case"].values == "main"
     a0.plot(ds["g"].values[main], ds["xi"].values[main], "o", mfc="none", label="seeds")
-    for case, marker in (("slow", "v"), ("wide", ">"), ("deep", "^"), ("stiff", "d")):
+    for case, marker, label in (("slow", "v", "slow"), ("wide", ">", "wide"), ("deep", "^", "deep"),
+                                ("stiff", "d", "stiffer contacts")):
         sel = ds["case"].values == case
-        if case == "stiff":
-            case = "stiffer contacts"
         if sel.any():
             a0.plot(ds["g"].values[sel], ds["xi"].values[sel], marker, ms=5, alpha=0.7,
-                    label=f"check: {case}")
+                    label=f"check: {label}")
     a0.errorbar(ds["gravity"].values, ds["xi_mean"].values, yerr=ds["xi_sem_pooled"].values, fmt="s",
                 color="k", capsize=3, label="seed mean +- s.e.")
     g_ref = float(ds.attrs["reference_gravity_m_s2"])

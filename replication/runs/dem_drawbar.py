@@ -10,8 +10,7 @@ pair is Fig. 7's ``dem_trudging_<tier>.nc``).
 
 The pulls: RFT with the calibrated xi (``python -m replication figure rft_dem``) has the small
 trudging bar's <V~> fall from 0.032 at F~ = 0 to 0.024 at 0.2 and 0.010 at 0.5, stalling near
-0.6; the pulls studied sit well inside that range.  ``PULLS`` holds those whose runs have
-been made; ``PLANNED_PULLS`` the next (its runs checkpoint and resume like every DEM run).
+0.6; ``PULLS`` = 0.1 and 0.3 sit well inside that range.
 
 Reproduce: ``python -m replication figure drawbar_dem --tier quick``.  Cost: two trudging runs
 of the tier per pull (quick: about 25 min each on a free core, two at a time).
@@ -26,8 +25,6 @@ from replication.runs import dem_pairs
 MODE = "trudging"
 #: F_d / (M g) of the pulled pairs [-].
 PULLS = (0.1, 0.3)
-#: F_d / (M g) of the pulls to add [-] (not run yet: ``produce`` does not start them).
-PLANNED_PULLS = ()
 
 
 def pulled_pairs(tables, tier: str) -> dict:
