@@ -41,12 +41,21 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=None,
                     help="bed seed other than the tier's (a replicate for the run-to-run noise): "
                          "datasets dem_<mode>_seed<n>_<tier>.nc")
+    ap.add_argument("--stiffness", type=float, default=None,
+                    help="stiffness factor k / k_paper other than the tier's, for both tests "
+                         "and their beds: datasets dem_<mode>_f<k>_<tier>.nc")
     ap.add_argument("--assemble-only", action="store_true",
                     help="run nothing; write the datasets of the modes whose two runs are done")
     args = ap.parse_args(argv)
     args.data_dir = args.data_dir.resolve()  # workers run in their own folders: absolute paths
     tables = load_tables()
-    specs = {m: tiers.run_specs(tables, m, args.tier, seed=args.seed) for m in args.modes}
+    try:
+        specs = {m: tiers.run_specs(tables, m, args.tier, seed=args.seed,
+                                    stiffness_factor=args.stiffness) for m in args.modes}
+    except ValueError as exc:
+        print(f"error: --stiffness: {exc}", file=sys.stderr)
+        return 2
+    variant = {"seed": args.seed, "stiffness_factor": args.stiffness}
     order = [specs[m][s] for m in args.modes for s in tiers.SIZES]
     for r in order:
         est = tiers.cost_estimate(r)
@@ -62,7 +71,7 @@ def main(argv=None) -> int:
             res = {s: runner.wheel_scene(specs[m][s], args.data_dir).result_path
                    for s in tiers.SIZES}
             if all(runner.result_problem(p) is None for p in res.values()):
-                write_pair(args.data_dir, m, args.tier, specs[m], res, log=log, seed=args.seed)
+                write_pair(args.data_dir, m, args.tier, specs[m], res, log=log, **variant)
             else:
                 log(f"{m}: not all runs finished ({', '.join(str(p) for p in res.values())})")
         return 0
@@ -78,12 +87,12 @@ def main(argv=None) -> int:
     finally:
         executor.shutdown()
     for i, m in enumerate(args.modes):
-        path = dataset_path(args.data_dir, m, args.tier, seed=args.seed)
+        path = dataset_path(args.data_dir, m, args.tier, **variant)
         if is_current(path, tiers.pair_spec(specs[m])):
             log(f"reused {path}")
             continue
         write_pair(args.data_dir, m, args.tier, specs[m],
-                   {"small": paths[2 * i], "big": paths[2 * i + 1]}, log=log, seed=args.seed)
+                   {"small": paths[2 * i], "big": paths[2 * i + 1]}, log=log, **variant)
     return 0
 
 

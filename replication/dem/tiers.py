@@ -23,6 +23,7 @@ run (small / big): walking 23.1 / 26.8 min, trudging 65.7 / 78.9, skipping 33.9 
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from .runner import code_of
@@ -63,15 +64,21 @@ def bed_spec(tables, tier: str, g: float, L: float, seed: int, mode: str | None 
 
 
 def run_specs(tables, mode: str, tier: str, seed: int | None = None,
-              drawbar_ratio: float = 0.0) -> dict:
+              drawbar_ratio: float = 0.0, stiffness_factor: float | None = None) -> dict:
     """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of one mode at one tier.
 
     ``drawbar_ratio`` is F_d / (M g) [-], the same for both sizes (Eq. 9): each run gets a
-    constant backward pull ``drawbar_ratio * M * g`` [N] on its hub.
+    constant backward pull ``drawbar_ratio * M * g`` [N] on its hub.  ``stiffness_factor``
+    (k used / k paper [-]) replaces the tier's for both tests and their beds, everything else
+    as the tier (the time step follows the tier's ``dt_factor`` rule); None keeps the tier's.
     """
     if not (math.isfinite(drawbar_ratio) and drawbar_ratio >= 0.0):
         raise ValueError(f"drawbar_ratio: {drawbar_ratio!r}; give F_d / (M g) as a finite "
                          "number >= 0")
+    if stiffness_factor is not None and not (math.isfinite(stiffness_factor)
+                                             and stiffness_factor > 0.0):
+        raise ValueError(f"stiffness_factor: {stiffness_factor!r}; give k used / k paper as a "
+                         "finite number > 0 (1 = the paper's contacts), or None for the tier's")
     if mode not in MODES:
         raise ValueError(f"mode: {mode!r} is not one of {list(MODES)}")
     t = tier_of(tables, tier, mode)
@@ -81,8 +88,12 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None,
     out = {}
     for size in SIZES:
         inp = getattr(pair, size)
+        bed = bed_spec(tables, tier, inp.g, inp.L, seed, mode)
+        if stiffness_factor is not None:
+            bed = dataclasses.replace(bed, contact=dataclasses.replace(
+                bed.contact, stiffness_factor=float(stiffness_factor)))
         out[size] = WheelRunSpec(
-            mode=mode, size=size, bed=bed_spec(tables, tier, inp.g, inp.L, seed, mode),
+            mode=mode, size=size, bed=bed,
             M=inp.M, omega=inp.omega, sphere_diameter=tables.dem.material.wheel_sphere_diameter,
             duration_t_tilde=d, sample_interval_t_tilde=t.sample_interval_t_tilde,
             snapshot_t_tilde=(0.25 * d, 0.5 * d, 0.75 * d, d),

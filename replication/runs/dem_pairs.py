@@ -22,22 +22,28 @@ from replication.dem.yade_env import find_yade, yade_version
 
 
 def dataset_path(data_dir: Path, mode: str, tier: str, drawbar_ratio: float = 0.0,
-                 seed: int | None = None) -> Path:
+                 seed: int | None = None, stiffness_factor: float | None = None) -> Path:
     """``dem_<mode>_<tier>.nc``; ``dem_<mode>_pull<F_d/(M g)>_<tier>.nc`` for a pulled pair;
-    ``..._seed<n>_<tier>.nc`` for a bed seed other than the tier's (``seed`` not None)."""
+    ``..._seed<n>_<tier>.nc`` for a bed seed other than the tier's (``seed`` not None);
+    ``..._f<k factor>_<tier>.nc`` for a stiffness other than the tier's."""
     pull = f"_pull{drawbar_ratio:g}" if drawbar_ratio else ""
     other = f"_seed{seed}" if seed is not None else ""
+    other += f"_f{stiffness_factor:g}" if stiffness_factor is not None else ""
     return Path(data_dir) / f"dem_{mode}{pull}{other}_{tier}.nc"
 
 
-def write_pair(data_dir, mode, tier, runs, results, log=print, seed: int | None = None) -> Path:
+def write_pair(data_dir, mode, tier, runs, results, log=print, seed: int | None = None,
+               stiffness_factor: float | None = None) -> Path:
     """Assemble one mode's dataset from finished run results and write it (``seed``: the
-    replicate's bed seed, None for the tier's own)."""
+    replicate's bed seed, None for the tier's own; ``stiffness_factor``: None for the
+    tier's)."""
     ds, wall = assemble(mode, tier, runs, results)
     ratio = runs["small"].drawbar_ratio
-    path = dataset_path(data_dir, mode, tier, ratio, seed)
+    path = dataset_path(data_dir, mode, tier, ratio, seed, stiffness_factor)
     pulled = f", pulled back by F_d = {ratio:g} M g" if ratio else ""
     pulled += f", bed seed {seed}" if seed is not None else ""
+    pulled += (f", stiffness factor {stiffness_factor:g}" if stiffness_factor is not None
+               else "")
     write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){pulled}, tier {tier}",
                   source=yade_version(find_yade(log=log)) + f" via yade_scripts/{runs['small'].script}",
                   spec=tiers.pair_spec(runs), wall_time_s=wall)
