@@ -11,6 +11,11 @@ When a mean is small against the curve's own spread (the walking bar's power cha
 within a half turn), the ratio of means is ill-conditioned; the difference of the means over the
 RMS of the small curve is reported beside it.
 
+Where the curves part (``phase_means``): the steady window cut into equal parts of the half
+turn (folded over its half turns), with the means of P_tilde, V_tilde and the hub height z/L
+of each test per part; the difference of the P_tilde means over the small curve's steady RMS
+says which part of the cycle carries the steady means' difference.
+
 Time-resolved discrepancy: the big test's curve is interpolated onto the small test's samples
 inside the window; reported are the RMS of the difference over the RMS of the small curve and
 the same for curves smoothed over one half turn (a running mean), which removes the impulsive
@@ -76,6 +81,36 @@ def agreement(ds) -> dict:
                      "mean_diff_over_rms": (mb - ms) / rms_s if rms_s > 0 else float("nan"),
                      "rms_rel": rms_rel, "smoothed_rms_rel": sm_rel}
     return out
+
+
+def phase_means(ds, parts: int = 6) -> list[dict]:
+    """Means of P_tilde, V_tilde and z/L per size in each ``parts``-th of the half turn, over
+    the steady window (its k half turns folded onto one).
+
+    Each row: ``phase`` (j / parts, the block's start as a fraction of the half turn), ``start``
+    and ``end`` [t_tilde] of its first block, and per quantity ``q`` in P_tilde, V_tilde,
+    z_over_L and size ``s``, ``"<q>_<s>"``; ``dP_over_rms`` is (<P~>_b - <P~>_s) / RMS_s with
+    RMS_s the small P~'s RMS over the window, so that the rows average to
+    ``agreement(ds)["P_tilde"]["mean_diff_over_rms"]`` (to the unevenness of the sampling).
+    """
+    if not (isinstance(parts, int) and parts >= 1):
+        raise ValueError(f"parts: {parts!r}; give a whole number of blocks per half turn >= 1")
+    start, end, k, T_half = steady_window(ds)
+    ts, ps = _series(ds, "P_tilde", "small")
+    rms_s = float(np.sqrt(np.mean(ps[(ts > start) & (ts <= end)] ** 2)))
+    width = T_half / parts
+    rows = []
+    for j in range(parts):
+        row = {"phase": j / parts, "start": start + j * width, "end": start + (j + 1) * width}
+        for name in ("P_tilde", "V_tilde", "z_over_L"):
+            for size in ("small", "big"):
+                t, y = _series(ds, name, size)
+                phase = np.floor((t - start) / width).astype(int) % parts
+                sel = (t > start) & (t <= end) & (phase == j)
+                row[f"{name}_{size}"] = float(y[sel].mean()) if sel.any() else float("nan")
+        row["dP_over_rms"] = (row["P_tilde_big"] - row["P_tilde_small"]) / rms_s
+        rows.append(row)
+    return rows
 
 
 def slope_through_origin(small, big) -> float:

@@ -18,7 +18,7 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 
 from replication.context import Section  # noqa: E402
 from replication.datasets import DatasetError, read_dataset  # noqa: E402
-from replication.dem.agreement import agreement  # noqa: E402
+from replication.dem.agreement import agreement, phase_means  # noqa: E402
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
@@ -142,9 +142,26 @@ def section(ctx, mode: str, fig_label: str) -> Section:
         f"{int(ds['removed_grains'].sel(size='small'))} / {int(ds['removed_grains'].sel(size='big'))}; "
         f"run wall time {float(ds['run_wall_time'].sel(size='small')) / 60:.1f} / "
         f"{float(ds['run_wall_time'].sel(size='big')) / 60:.1f} min.", "",
-        _overlap_line(ctx, mode),
+        _overlap_line(ctx, mode), "",
+        *_phase_table(ds, agr),
     ]
     return Section(title, "\n".join(md), (path,))
+
+
+def _phase_table(ds, agr) -> list[str]:
+    """Report lines: where in the half turn the two curves part (``agreement.phase_means``)."""
+    parts = 6
+    md = [f"Where the curves part: means over sixths of the half turn in the steady window "
+          f"({agr['half_turns']} half turn(s) folded onto one; "
+          "`replication.dem.agreement.phase_means`); t~ is the part's first occurrence, z/L "
+          "the hub's height over the initial surface in units of L.", "",
+          "| t~ | <P~>_s | <P~>_b | (<P~>_b - <P~>_s) / RMS_s | <V~>_s | <V~>_b | z/L s | z/L b |",
+          "|---|---|---|---|---|---|---|---|"]
+    for r in phase_means(ds, parts):
+        md.append(f"| {r['start']:.2f}-{r['end']:.2f} | {r['P_tilde_small']:.4f} | "
+                  f"{r['P_tilde_big']:.4f} | {r['dP_over_rms']:+.2f} | {r['V_tilde_small']:.4f} | "
+                  f"{r['V_tilde_big']:.4f} | {r['z_over_L_small']:.3f} | {r['z_over_L_big']:.3f} |")
+    return md
 
 
 def _overlap_line(ctx, mode: str) -> str:
