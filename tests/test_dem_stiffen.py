@@ -70,6 +70,10 @@ def test_stiffened_smoke_bed_is_at_rest_with_the_new_contacts(tables, tmp_path):
     assert info["max_speed_m_s"] < info["criterion"]["v_tol"]
     assert info["max_abs_y_m"] == 0.0 and info["max_abs_vy_m_s"] == 0.0
     assert info["max_abs_omega_x_z_rad_s"] == 0.0
+    # a bed at rest loses no grain to stiffer contacts, and the collider misses no overlap
+    assert info["escaped_grains"] == 0
+    assert info["missed_contacts_final"] == 0
+    assert [st["missed_contacts"] for st in info["stages"]] == [0] * len(info["stages"])
     previous = info["mean_overlap_soft_m"]
     f_prev = F0
     for stage in info["stages"]:
@@ -118,5 +122,43 @@ def test_a_grain_below_the_floor_is_erased_and_counted(tables, tmp_path):
     assert info["escaped_grains"] == 1
     movers = sum(st["settle"]["movers_removed"] for st in info["stages"]) \
         + info["settle_final_undamped"]["movers_removed"]
-    assert info["n_grains"] == n_soft - 1 - movers - info["fast_rattlers_erased"]
+    assert info["n_grains"] == n_soft - 1 - movers
     assert info["settled"] is True
+
+
+#: Inside YADE: counts the missed contacts of a settled bed; makes one of its contacts potential
+#: (``erase`` keeps a pair whose bounds overlap as a potential interaction: the one-step lag of a
+#: new contact, not a miss); then adds a small grain inside a bed grain without a step, so that no
+#: interaction exists for the pair: that one is a miss.
+_MISS_ONE = """
+import sys
+sys.path.insert(0, sys.argv[2])
+from yade import O, utils
+import stiffen_bed
+O.load(sys.argv[1])
+before = stiffen_bed.missed_contacts()
+i = [i for i in O.interactions if i.isReal and isinstance(O.bodies[i.id1].shape, utils.Sphere)
+     and isinstance(O.bodies[i.id2].shape, utils.Sphere)][0]
+O.interactions.erase(i.id1, i.id2)
+potential = stiffen_bed.missed_contacts()
+host = O.bodies[i.id1]
+O.bodies.append(utils.sphere(host.state.pos, 0.1 * host.shape.radius))
+print("MISSED", before, potential, stiffen_bed.missed_contacts())
+"""
+
+
+def test_missed_contacts_finds_an_overlap_without_a_contact(tables, tmp_path):
+    import subprocess
+
+    from replication.dem.yade_env import find_yade
+
+    if shutil.which("yade") is None:
+        pytest.skip("yade not installed (apt-get install yade)")
+    bed = tiers.run_specs(tables, "walking", "smoke")["small"].bed
+    soft = runner.build_bed(bed, tmp_path, log=lambda m: None)
+    script = tmp_path / "miss.py"
+    script.write_text(_MISS_ONE)
+    out = subprocess.run([find_yade(log=lambda m: None), "-n", "-x", str(script), str(soft),
+                          str(runner.SCRIPTS)], check=True, capture_output=True, text=True).stdout
+    line = [ln for ln in out.splitlines() if ln.startswith("MISSED")][0]
+    assert line.split()[1:] == ["0", "0", "1"]

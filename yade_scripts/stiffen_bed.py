@@ -21,17 +21,30 @@ and relaxes.  The relaxation runs with NewtonIntegrator damping 0.5 at the stage
 until ``build_bed.settle``'s criterion holds.  Then, at the final f and the run's step, the bed
 must pass the same criterion undamped.  Every ``ESCAPE_PERIOD`` steps (``Escapes``), a grain
 that left the box (through the floor or a side wall, or launched far above it) is erased and
-counted, and so is a persistent fast rattler, a grain faster than the settling threshold with
-at most one contact at ``RATTLER_CHECKS`` checks in a row: in the 0.2 -> 0.4 stage of a
-39.2 m/s^2 bed a rattler with a single contact rolled on its neighbour and sped up steadily
-(0.045 m/s and 162 rad/s after 1.4e4 steps, still growing), which no damping brings to rest.  A
-rattler carries no load, so its cage stands without it; erasing every slow-to-settle grain
-instead (``build_bed.settle``'s ``remove_movers``) opened holes in the loaded packing and set off
-a cascade of falling grains.  More than one grain and more than ``MAX_ESCAPED_FRACTION`` of them
-erased marks the bed not settled.  Output as ``build_bed.py``'s: ``OUT_DIR/bed.yade.gz`` and
-``OUT_DIR/bed.json`` (with ``stages``: per stage its f, steps, the mean overlap of grain-grain
-contacts and the k_n seen on the contacts), written to temporary names, then renamed; exit 3 if
-the bed did not settle.
+counted; more than one grain and more than ``MAX_ESCAPED_FRACTION`` of them erased marks the bed
+not settled.
+
+The engines are installed once, for the first stage; later stages retune them in place
+(``retune``).  Installing a new engine list in the running scene for each stage (the first
+version of this script) broke contact detection: in the 0.002 -> 0.004 stage of the seed-2
+9.8 m/s^2 xi bed, 252 grains had no interaction at all 3,500 steps in and fell through their
+neighbours and the floor (the bed "fell as a whole at g/2"), while the same stage with the
+engines retuned in place, or after a save and reload of the scene, lost none (putting the old
+collider into the new list did not help).  Every stage ends with ``missed_contacts``: two grains
+that overlap with no interaction between them; a sound scene has none.
+
+No grain is erased for being slow to settle.  An earlier rule erased one-contact grains still
+fast after 10 checks, for a rattler that "rolled on its neighbour and sped up" in a second stage
+of the per-stage engine list above, i.e. most likely a grain whose contacts were lost.  With the
+engines kept, that rule did harm: in the 0.2 -> 0.4 stage of the 9.8 m/s^2 fidelity bed it
+erased 45 grains, each erasure letting more fall, and the bed had not settled after 1.6e5 steps;
+without it the same stage settles in 3.5e4 steps with nothing erased (the fast grains are
+rattlers falling through their cages, up to 0.04 m/s, and come to rest).
+
+Output as ``build_bed.py``'s: ``OUT_DIR/bed.yade.gz`` and ``OUT_DIR/bed.json`` (with ``stages``:
+per stage its f, steps, the mean overlap of grain-grain contacts, the k_n seen on the contacts
+and the missed contacts), written to temporary names, then renamed; exit 3 if the bed did not
+settle.
 """
 import json
 import os
@@ -43,63 +56,38 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # the script 
 import build_bed  # noqa: E402
 import contact_law  # noqa: E402
 import numpy as np  # noqa: E402
-from scene_io import log  # noqa: E402
+from scene_io import grains, log  # noqa: E402
 from yade import O, utils  # noqa: E402
-from yade.wrapper import PyRunner  # noqa: E402
+from yade.wrapper import InteractionLoop, MatchMaker, PyRunner  # noqa: E402
 
 #: Steps between checks for escaped grains.
 ESCAPE_PERIOD = 1000
-#: Largest fraction of the grains that may be erased (escaped or persistent fast rattlers) in a
-#: settled bed [-] (one grain always may): 1 %, the bound of ``build_bed.settle``'s movers.
+#: Largest fraction of the grains that may escape a settled bed [-] (one grain always may):
+#: 1 %, the bound of ``build_bed.settle``'s movers.
 MAX_ESCAPED_FRACTION = 0.01
 #: Height above the floor beyond which a grain has been launched out of the bed [bed depths].
 ESCAPE_HEIGHT_DEPTHS = 3.0
 
 
-#: Checks in a row a rattler must be found fast to be erased: 10 x ``ESCAPE_PERIOD`` steps,
-#: far longer than a grain bouncing on the relaxing surface stays fast (measured: erasing fast
-#: one-contact grains at once took 17 surface grains from a 2,581-grain bed in 3e4 steps).
-RATTLER_CHECKS = 10
-
-
 class Escapes:
     """Erase and count grains outside the box (x < 0, x > length, below the floor, or higher
-    than ``ESCAPE_HEIGHT_DEPTHS`` bed depths above it) and persistent fast rattlers (speed
-    above ``v_tol`` [m/s] with at most one contact at ``RATTLER_CHECKS`` checks in a row);
-    called by a PyRunner."""
+    than ``ESCAPE_HEIGHT_DEPTHS`` bed depths above it); called by a PyRunner."""
 
-    def __init__(self, length, depth, v_tol):
-        self.length, self.floor, self.v_tol = length, -depth, v_tol
+    def __init__(self, length, depth):
+        self.length, self.floor = length, -depth
         self.top = self.floor + ESCAPE_HEIGHT_DEPTHS * depth
-        self.escaped = 0
-        self.rattlers = 0
-        self.fast_checks = {}  # grain id -> checks in a row found a fast rattler
-
-    @property
-    def count(self):
-        """Grains erased so far."""
-        return self.escaped + self.rattlers
+        self.count = 0
 
     def __call__(self):
-        ids, pos, vel, rad, _ = build_bed.grain_state()
+        ids, pos, _, rad, _ = build_bed.grain_state()
         x, z = pos[:, 0], pos[:, 2]
         out = (x < 0.0) | (x > self.length) | (z < self.floor - rad) | (z > self.top)
-        fast = np.sqrt((vel**2).sum(axis=1)) > self.v_tol
-        rattler = np.zeros_like(fast)
-        seen = {}
-        for k in np.where(fast & ~out)[0]:
-            gid = int(ids[k])
-            if sum(1 for i in O.interactions.withBody(gid) if i.isReal) <= 1:
-                seen[gid] = self.fast_checks.get(gid, 0) + 1
-                rattler[k] = seen[gid] >= RATTLER_CHECKS
-        self.fast_checks = seen
-        for i in ids[out | rattler]:
+        for i in ids[out]:
             O.bodies.erase(int(i))
-        if out.any() or rattler.any():
-            self.escaped += int(out.sum())
-            self.rattlers += int(rattler.sum())
+        if out.any():
+            self.count += int(out.sum())
             log({"event": "erased", "iter": O.iter, "escaped": int(out.sum()),
-                 "rattlers": int(rattler.sum()), "total": self.count})
+                 "total": self.count})
 
 
 def contact_stats():
@@ -142,6 +130,39 @@ def set_law(law, spec):
         i.phys.cn_crit = 0.0  # not yet fixed: the fixer sets cn = m_eff gamma_n of this law
 
 
+def retune(law, fixer):
+    """Put ``law`` on the installed engines in place: the Ip2 functor's k_n and k_t / k_n (new
+    contacts) and the fixer's gamma_n (``set_law`` has the materials and existing contacts)."""
+    loop = [e for e in O.engines if isinstance(e, InteractionLoop)][0]
+    ip2 = loop.physDispatcher.functors[0]
+    ip2.kn = MatchMaker(algo="val", val=law["k_n"])
+    ip2.kRatio = MatchMaker(algo="val", val=law["k_t"] / law["k_n"])
+    fixer.gamma_n = float(law["gamma_n"])
+
+
+def missed_contacts():
+    """Pairs of grains that overlap (from their positions) with no interaction between them.
+
+    A sound scene has none: the collider registers every pair whose bounds overlap.  (A pair
+    that came into contact in the last step's position update is already an interaction, not
+    yet a real one: the contact law sees it at the next step.)  Sweep along x over the grains
+    sorted by x, each against those within two radii ahead.
+    """
+    ids, x, z, r = grains()
+    order = np.argsort(x)
+    ids, x, z, r = ids[order], x[order], z[order], r[order]
+    reach = 2.0 * r.max()
+    ends = np.searchsorted(x, x + reach, side="right")
+    missed = 0
+    for k in range(len(ids)):
+        j = np.arange(k + 1, ends[k])
+        gap = np.hypot(x[j] - x[k], z[j] - z[k]) - r[j] - r[k]
+        for m in j[gap < 0.0]:
+            if not O.interactions.has(int(ids[k]), int(ids[m])):
+                missed += 1
+    return missed
+
+
 def main(spec_path, out_dir):
     t0 = time.time()
     with open(spec_path) as fh:
@@ -154,23 +175,29 @@ def main(spec_path, out_dir):
     n_start = len(build_bed.grain_state()[0])
     import __main__
 
-    escapes = Escapes(spec["length_L"] * spec["L"], spec["depth_L"] * spec["L"],
-                      build_bed.criterion(spec)[0])
+    escapes = Escapes(spec["length_L"] * spec["L"], spec["depth_L"] * spec["L"])
     __main__.ESCAPES = escapes
     records = []
+    fixer = None
     for st in stages:
         law = contact_law.scaled_law(spec["material"], st["stiffness_factor"])
         set_law(law, spec)
-        fixer = contact_law.install(
-            law, gravity=spec["g"], dt=st["settle_dt"], newton_damping=0.5, fixer_period=1,
-            runners_after=[PyRunner(command="ESCAPES()", iterPeriod=ESCAPE_PERIOD)])
+        if fixer is None:
+            fixer = contact_law.install(
+                law, gravity=spec["g"], dt=st["settle_dt"], newton_damping=0.5, fixer_period=1,
+                runners_after=[PyRunner(command="ESCAPES()", iterPeriod=ESCAPE_PERIOD)])
+            newton = [e for e in O.engines if e.label == "newton"][0]
+        else:
+            retune(law, fixer)
+            O.dt = st["settle_dt"]
+        fixer.refresh_masses()  # grains erased in the last stage
         fixer()  # the exact dashpot on every existing contact before the first step
-        newton = [e for e in O.engines if e.label == "newton"][0]
         s = build_bed.settle(spec, fixer, newton, 0.5, int(spec["max_settle_steps"]), log)
         overlap, kn_min, kn_max, n_contacts = contact_stats()
         records.append({"stiffness_factor": st["stiffness_factor"], "settle": s,
                         "mean_overlap_m": overlap, "kn_min": kn_min, "kn_max": kn_max,
-                        "contacts": n_contacts, "escaped_so_far": escapes.count})
+                        "contacts": n_contacts, "escaped_so_far": escapes.count,
+                        "missed_contacts": missed_contacts()})
         log({"event": "stage", **records[-1]})
     final = stages[-1]
     O.dt = final["dt"]
@@ -178,8 +205,9 @@ def main(spec_path, out_dir):
     ids, pos, vel, rad, _ = build_bed.grain_state()
     length = spec["length_L"] * spec["L"]
     x_edges = np.linspace(0.0, length, int(length / (4 * spec["material"]["r_max"])) + 1)
-    settled = not any(r["settle"].get("not_settled") for r in records) \
-        and not s_final.get("not_settled") \
+    missed_final = missed_contacts()
+    settled = not any(r["settle"].get("not_settled") or r["missed_contacts"] for r in records) \
+        and not s_final.get("not_settled") and missed_final == 0 \
         and escapes.count <= max(1.0, MAX_ESCAPED_FRACTION * n_start)
     info = {
         "spec": spec,
@@ -191,11 +219,11 @@ def main(spec_path, out_dir):
         "max_abs_omega_x_z_rad_s": build_bed.max_abs_spin_xz(ids),
         "max_speed_m_s": float(np.sqrt((vel**2).sum(axis=1)).max()),
         "mean_overlap_soft_m": overlap0,
-        "escaped_grains": escapes.escaped,
-        "fast_rattlers_erased": escapes.rattlers,
+        "escaped_grains": escapes.count,
         "max_escaped_fraction": MAX_ESCAPED_FRACTION,
         "stages": records,
         "settle_final_undamped": s_final,
+        "missed_contacts_final": missed_final,
         "criterion": dict(zip(("v_tol", "ke_tol"), build_bed.criterion(spec), strict=True)),
         "settled": settled,
         "wall_time_s": time.time() - t0,

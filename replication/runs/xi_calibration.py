@@ -25,8 +25,10 @@ Runs (each on its own settled bed, built by ``yade_scripts/build_bed.py`` throug
   rest within its budget).  A contact's overlap grows as m g / k, so to first order in it
   xi(g, f) = xi_inf(g) (1 + c g / f) and the ratio xi(39.2)/xi(9.8) is linear in 1 / f; its
   intercept (:func:`ladder_fit`) is the ratio of infinitely stiff grains, Eq. 7's subject.
-  Measured (f = 0.001, 0.002, 0.004): the ratio rises 3.27, 3.67, 4.22, by more per halving of
-  1 / f, so it is not yet in the first-order regime and the intercept is a guide, not a limit.
+  Measured (f = 0.001, 0.002, 0.004; seeds 1 and 2): the ratio rises 3.27, 3.67, 4.47 +- 0.42,
+  by more per halving of 1 / f, so it is not yet in the first-order regime and the intercept is
+  a guide, not a limit; at 0.004 the two seeds give 3.92 and 5.11 (the rung's own seed scatter,
+  9 %, sets its error).
 
 Dataset ``data/xi_calibration.nc`` for the quick tier (``xi_calibration_<tier>.nc`` otherwise):
 dimensions ``run`` and ``sample``; per run its inputs, the force-depth curve, the fitted xi and
@@ -100,11 +102,10 @@ STIFFNESS_FACTOR = {"quick": 0.001}
 #: Stiffness ladder [-]: the main run repeated at these factors (case ``stiff``), at
 #: ``DEM_GRAVITIES`` and, per factor, the seeds of ``LADDER_SEEDS``.  Up to 0.004 a kinematic
 #: plate's curve stays linear (a 10-sphere plate at 0.01 stick-slips, see ``SMOKE_STIFFNESS``).
-#: At 0.004 seed 1 only: the seed-2 bed at 9.8 m/s^2, stiffened from 0.002 to 0.004, fell as a
-#: whole at g/2 (every grain fast, v_max rising 0.035 m/s per 1e3 steps of 7.2e-6 s under
-#: damping 0.5), as if its floor had stopped holding it; not traced yet.
+#: Both seeds at both factors (the seed-2 bed at 9.8 m/s^2 that once fell through its floor in
+#: the 0.002 -> 0.004 stage was a stiffener fault, mended: ``yade_scripts/stiffen_bed.py``).
 STIFFNESS_LADDER = (0.002, 0.004)
-LADDER_SEEDS = {0.002: (1, 2), 0.004: (1,)}
+LADDER_SEEDS = {0.002: (1, 2), 0.004: (1, 2)}
 #: Linearity tolerance: largest deviation of the mean pressure in ``N_BINS`` equal depth bins
 #: of the fitted range from the fitted line, relative to the fitted pressure at the deepest
 #: point [-].
@@ -494,8 +495,9 @@ def ladder_fit(inv_f, ratio, err):
 def _with_ladder(ds, rel_sd):
     """Add the stiffness ladder: per stiffness factor, the seed-mean xi at each DEM gravity over
     that factor's ``LADDER_SEEDS`` (the main runs at the base factor over the seeds of the
-    first rung, the ``stiff`` runs above it), their ratio with its error from the pooled seed
-    scatter ``rel_sd``, and the ratio extrapolated to 1 / f = 0 (:func:`ladder_fit`)."""
+    first rung, the ``stiff`` runs above it), their ratio with its error from the seed
+    scatter (the larger of the rung's own, pooled over its gravities, and the main runs'
+    ``rel_sd``), and the ratio extrapolated to 1 / f = 0 (:func:`ladder_fit`)."""
     case, g, seed, f = (ds[k].values for k in ("case", "g", "seed", "stiffness_factor"))
     seeds_of = {float(k): v for k, v in LADDER_SEEDS.items()}
     stiff = case == "stiff"
@@ -519,8 +521,18 @@ def _with_ladder(ds, rel_sd):
                 xi[i, j] = ds["xi"].values[sel].mean()
                 n[i, j] = int(sel.sum())
     ratio = xi[:, 1] / xi[:, 0]
+    # each rung's own seed scatter, pooled over its gravities; at the stiff rungs it exceeds
+    # the main runs' (measured at f = 0.004: 6-7 % against their 3-4 %), so the larger is used
+    own_sd = np.full(len(fs), np.nan)
+    for i, fi in enumerate(fs):
+        dev = [x / x.mean() - 1.0 for x in (ds["xi"].values[on & (f == fi) & (g == gj)]
+                                           for gj in (G_REF, g_hi)) if len(x) > 1]
+        dof = sum(len(d) - 1 for d in dev)
+        if dof > 0:
+            own_sd[i] = math.sqrt(float(sum(np.square(d).sum() for d in dev)) / dof)
+    sd = np.fmax(own_sd, rel_sd)
     with np.errstate(divide="ignore"):
-        err = ratio * rel_sd * np.sqrt(1.0 / n[:, 0] + 1.0 / n[:, 1])
+        err = ratio * sd * np.sqrt(1.0 / n[:, 0] + 1.0 / n[:, 1])
     a, a_err, b = ladder_fit(1.0 / np.array(fs), ratio, err)
     ds = ds.assign_coords(ladder_stiffness=("ladder_stiffness", np.array(fs),
                                             {"units": "1", "long_name": "k used / k paper"}),
@@ -532,8 +544,12 @@ def _with_ladder(ds, rel_sd):
     ds["ladder_n_seeds"] = (("ladder_stiffness", "ladder_gravity"), n, {"units": "1"})
     ds["ladder_ratio"] = ("ladder_stiffness", ratio, {
         "units": "1", "long_name": f"xi({g_hi:g}) / xi({G_REF:g}) at this stiffness"})
+    ds["ladder_seed_relative_sd"] = ("ladder_stiffness", own_sd, {
+        "units": "1", "long_name": "seed-to-seed sd of xi over its mean at this stiffness, "
+                                   "pooled over the two gravities (nan with one seed)"})
     ds["ladder_ratio_err"] = ("ladder_stiffness", err, {
-        "units": "1", "long_name": "1-sigma from the pooled seed scatter"})
+        "units": "1", "long_name": "1-sigma from the seed scatter: the larger of this "
+                                   "stiffness's own and the main runs' pooled one"})
     ds.attrs.update({
         "ladder_ratio_stiff_limit": a, "ladder_ratio_stiff_limit_err": a_err,
         "ladder_ratio_slope_per_inverse_f": b,
