@@ -3,9 +3,9 @@
 The cheap cases (``replication.dem.extremes.CHEAP``) run here at the smoke tier's numerics
 over 0.5 units of sqrt(L/g) on a 4 x 0.3 L fixed bed (a few minutes in all, the Moon bed's
 settling the longest); ``python -m replication figure extremes`` runs them for longer into a
-dataset, checked in ``test_committed_extremes``.  The stiff case (f = 10) waits for a bed
-settled at that stiffness (``replication.dem.extremes.DATASET_CASES``); here only its step
-rule is checked.
+dataset, checked in ``test_committed_extremes``.  The stiff case (f = 10) runs on a bed
+stiffened from the soft one, in the dataset only (tens of stages and steps too small for the
+suite); here its step rule and its bed are checked.
 """
 import dataclasses
 import json
@@ -73,6 +73,11 @@ def test_stiff_case_step_follows_the_rule():
     m = tables.dem.material
     m_min = m.density * 4.0 / 3.0 * math.pi * m.r_min**3
     assert stiff.dt == pytest.approx(stiff.dt_factor * math.sqrt(m_min / (10.0 * m.k_n)), rel=1e-12)
+    # its bed: the soft bed of the cheap cases, stiffened (a fill does not settle at f = 10)
+    bed = extremes.case_spec(tables, "stiff_x10").bed
+    soft = extremes.case_spec(tables, "moon_twin").bed.contact.stiffness_factor
+    assert (bed.stiffened_from, bed.scene_kind) == (soft, "stiff_beds")
+    assert [st["stiffness_factor"] for st in bed.stages()][-1] == 10.0
 
 
 def test_escaped_grains_are_removed_and_counted(data_dir):

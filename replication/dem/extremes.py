@@ -3,7 +3,8 @@
 Cases, each a short run of the bar wheel on a fixed bed (no moving window, so the grains at the
 end are the grains at the start less those removed):
 
-- ``stiff_x10``: the small walking test at 10 times the paper's stiffness (f = 10);
+- ``stiff_x10``: the small walking test at 10 times the paper's stiffness (f = 10), on the
+  soft bed of the numerics tier stiffened to f = 10;
 - ``moon_twin``: the scaled twin of the small walking test at Moon gravity, 1.62 m/s^2, with
   the same grains and bar (q = 1.62 / 9.8, r = s = 1: omega' = sqrt(q) omega,
   ``replication.scaling.scaled_twin``);
@@ -44,10 +45,13 @@ MOON_G = 1.62  # [m/s^2]
 CASES = ("stiff_x10", "moon_twin", "heavy_trudging", "fast_skipping")
 #: Cases cheap enough for the test suite.
 CHEAP = ("moon_twin", "heavy_trudging", "fast_skipping")
-#: Cases in ``data/dem_extremes.nc``.  ``stiff_x10`` waits for a bed settled at f = 10:
-#: ``build_bed.py`` does not settle one within its budget (measured: grains still at 0.018 m/s
-#: after 1.1e6 steps, 0.16 s; the same at f = 1), so it needs a bed stiffened from a soft one.
-DATASET_CASES = CHEAP
+#: Cases in ``data/dem_extremes.nc``: all.  ``build_bed.py`` does not settle a bed at f = 10
+#: within its budget (measured: grains still at 0.018 m/s after 1.1e6 steps, 0.16 s; the same at
+#: f = 1), so ``stiff_x10`` runs on the numerics tier's soft bed stiffened to f = 10
+#: (``yade_scripts/stiffen_bed.py``, x2 per stage).
+DATASET_CASES = CASES
+#: Stiffness factor of the stiff case [-] (k used / k paper).
+STIFF_FACTOR = 10.0
 
 
 def case_spec(tables, case: str, duration_t_tilde: float = 0.5,
@@ -71,8 +75,9 @@ def case_spec(tables, case: str, duration_t_tilde: float = 0.5,
     bed = dataclasses.replace(spec.bed, length_L=BED_LENGTH_L, depth_L=BED_DEPTH_L)
     M, omega = spec.M, spec.omega
     if case == "stiff_x10":
-        bed = dataclasses.replace(bed, contact=dataclasses.replace(bed.contact,
-                                                                    stiffness_factor=10.0))
+        bed = dataclasses.replace(
+            bed, contact=dataclasses.replace(bed.contact, stiffness_factor=STIFF_FACTOR),
+            stiffened_from=bed.contact.stiffness_factor)
     elif case == "moon_twin":
         twin = scaled_twin(g=bed.g, L=bed.L, M=M, D=spec.sphere_diameter, omega=omega,
                            q=MOON_G / bed.g, r=1.0, s=1.0)

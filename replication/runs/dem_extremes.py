@@ -4,8 +4,8 @@ Runs every case of ``replication.dem.extremes.DATASET_CASES`` for ``DURATION_T_T
 (two at a time, reusing finished runs) and records, per case, how the run ended, whether every
 series stayed finite, the energy check, the removed grains, the step and the cost.
 
-Reproduce: ``python -m replication figure extremes`` (a few minutes of one core; the stiff case
-is not in it yet, see ``replication.dem.extremes.DATASET_CASES``).
+Reproduce: ``python -m replication figure extremes`` (a few minutes of one core for the cheap
+cases; the stiff case, f = 10, stiffens its bed first).
 """
 from __future__ import annotations
 
@@ -33,8 +33,8 @@ def produce(ctx) -> list[Path]:
     path = Path(ctx.data_dir) / FILENAME
     runs = specs(ctx.tables)
     spec = {"kind": "dem_extremes", "runs": {c: s.to_json() for c, s in runs.items()},
-            "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE["runs"]),
-                                     Path(extremes.__file__))}
+            "code": {"scenes": runner.code_of(runs.values()),
+                     "host": code_fingerprint(Path(extremes.__file__))}}
     if not ctx.force and is_current(path, spec):
         ctx.log(f"reused {path}")
         return [path]
