@@ -140,11 +140,12 @@ def _against_paper(ds) -> list[str]:
         return ["", f"Against the paper's contacts: rung `{fidelity.PAPER}` not run yet "
                 f"(`python -m replication.dem.fidelity run --rungs \"{fidelity.PAPER}\"`)."]
     d = fidelity.rung(fidelity.PAPER).duration_t_tilde
-    rows = [r for r in table(ds, ref=fidelity.PAPER)
-            if r["group"] in ("stiffness", "seed") and r["rung"] != fidelity.PAPER]
+    rows = [r for r in table(ds, ref=fidelity.PAPER) if r["rung"] != fidelity.PAPER]
     lines = ["", f"Against the paper's contacts (rung `{fidelity.PAPER}`, the highest fidelity "
-             f"run here), every stiffness rung over t~ in [0, {d:g}] (the drop onto the bed and "
-             "the first contact), same measures:", "",
+             f"run here), every rung over t~ in [0, {d:g}] (the drop onto the bed and the first "
+             "contact), for the tests whose paper-contact run exists, same measures (a V~ "
+             "mean rel is ill-conditioned where the bar is nearly at rest; read its mean/rms):",
+             "",
              "| rung | mode | size | P~ mean/rms | P~ mean rel | P~ curve | V~ mean/rms | "
              "V~ mean rel | V~ curve |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
