@@ -27,6 +27,13 @@ def tables():
     return load_tables()
 
 
+@pytest.fixture(scope="module")
+def bed_cache(tmp_path_factory):
+    """One data folder for the YADE tests of this module: the smoke tier's soft bed, which
+    each of them starts from, is settled once and then reused by its spec hash."""
+    return tmp_path_factory.mktemp("dem_data")
+
+
 def _stiff(bed, f0=F0, f1=F1):
     return dataclasses.replace(bed, contact=dataclasses.replace(bed.contact, stiffness_factor=f1),
                                stiffened_from=f0)
@@ -60,11 +67,11 @@ def test_stiffened_from_must_be_softer(tables, f0):
         _stiff(bed, f0=f0)
 
 
-def test_stiffened_smoke_bed_is_at_rest_with_the_new_contacts(tables, tmp_path):
+def test_stiffened_smoke_bed_is_at_rest_with_the_new_contacts(tables, bed_cache):
     if shutil.which("yade") is None:
         pytest.skip("yade not installed (apt-get install yade)")
     bed = _stiff(tiers.run_specs(tables, "walking", "smoke")["small"].bed)
-    path = runner.build_bed(bed, tmp_path, log=lambda m: None)
+    path = runner.build_bed(bed, bed_cache, log=lambda m: None)
     info = json.loads((path.parent / "bed.json").read_text())
     assert info["settled"] is True
     assert info["max_speed_m_s"] < info["criterion"]["v_tol"]
@@ -96,7 +103,7 @@ O.save(sys.argv[2])
 """
 
 
-def test_a_grain_below_the_floor_is_erased_and_counted(tables, tmp_path):
+def test_a_grain_below_the_floor_is_erased_and_counted(tables, bed_cache, tmp_path):
     import subprocess
 
     from replication.dem.yade_env import find_yade
@@ -104,7 +111,7 @@ def test_a_grain_below_the_floor_is_erased_and_counted(tables, tmp_path):
     if shutil.which("yade") is None:
         pytest.skip("yade not installed (apt-get install yade)")
     bed = _stiff(tiers.run_specs(tables, "walking", "smoke")["small"].bed)
-    soft = runner.build_bed(bed.parent, tmp_path, log=lambda m: None)
+    soft = runner.build_bed(bed.parent, bed_cache, log=lambda m: None)
     n_soft = json.loads((soft.parent / "bed.json").read_text())["n_grains"]
     dropped = tmp_path / "dropped.yade.gz"
     script = tmp_path / "drop.py"
@@ -147,7 +154,7 @@ print("MISSED", before, potential, stiffen_bed.missed_contacts())
 """
 
 
-def test_missed_contacts_finds_an_overlap_without_a_contact(tables, tmp_path):
+def test_missed_contacts_finds_an_overlap_without_a_contact(tables, bed_cache, tmp_path):
     import subprocess
 
     from replication.dem.yade_env import find_yade
@@ -155,7 +162,7 @@ def test_missed_contacts_finds_an_overlap_without_a_contact(tables, tmp_path):
     if shutil.which("yade") is None:
         pytest.skip("yade not installed (apt-get install yade)")
     bed = tiers.run_specs(tables, "walking", "smoke")["small"].bed
-    soft = runner.build_bed(bed, tmp_path, log=lambda m: None)
+    soft = runner.build_bed(bed, bed_cache, log=lambda m: None)
     script = tmp_path / "miss.py"
     script.write_text(_MISS_ONE)
     out = subprocess.run([find_yade(log=lambda m: None), "-n", "-x", str(script), str(soft),

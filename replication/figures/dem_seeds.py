@@ -97,9 +97,6 @@ def plot(ctx) -> Section:
           "steady window (`replication.dem.agreement`).", ""]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]
-    if dem_seeds.PLANNED_MODES:
-        md += ["Planned, not run to the end yet: " + ", ".join(dem_seeds.PLANNED_MODES)
-               + " (`replication.runs.dem_seeds.PLANNED_MODES`).", ""]
     md += ["| mode | seed | window [t~] | <P~>_s | <P~>_b | P~ big/small | <V~>_s | <V~>_b | "
            "V~ big/small |", "|---|---|---|---|---|---|---|---|---|"]
     for mode, by_seed in agr.items():

@@ -134,7 +134,7 @@ def _quick_choice(tables) -> str:
 
 
 def _against_paper(ds) -> list[str]:
-    """The stiffness rungs against the paper's contacts over the paper rung's window."""
+    """Every rung against the paper's contacts over the paper rung's window."""
     if not any(has_run(ds, fidelity.PAPER, m, s) for m in ds["mode"].values
                for s in ds["size"].values):
         return ["", f"Against the paper's contacts: rung `{fidelity.PAPER}` not run yet "

@@ -20,11 +20,10 @@ from pathlib import Path
 
 from replication.runs import dem_pairs
 
-#: Modes repeated (issue 4's 3 % target names walking and trudging); ``PLANNED_MODES`` are
-#: not run by ``produce`` yet (their runs checkpoint and resume like every DEM run, e.g.
-#: ``python -m replication.dem.launch --tier quick --modes skipping --seed 2``).
+#: Modes repeated (issue 4's 3 % target names walking and trudging); another mode's replicate
+#: runs, checkpointed and resumable like every DEM run, with e.g.
+#: ``python -m replication.dem.launch --tier quick --modes skipping --seed 2``.
 MODES = ("walking", "trudging")
-PLANNED_MODES = ()
 #: Bed seeds of the replicates (the tier's own seed excluded).
 REPLICATE_SEEDS = (2,)
 

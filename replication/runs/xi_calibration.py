@@ -193,6 +193,12 @@ def bed_of(tables, tier: str, case: dict):
                    depth_L=float(case["bed_L"][1]), stiffened_from=soft)
 
 
+def plate_kind(bed) -> str:
+    """Cache kind of a plate run on ``bed`` (``runner.SCENE_CODE``): ``stiff_xi`` on a stiffened
+    bed (its key then fingerprints the stiffener), ``xi`` otherwise."""
+    return "xi" if bed.stiffened_from is None else "stiff_xi"
+
+
 def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
     """The hashed, engine-neutral spec of one plate run (``case["L"]`` overrides the plate
     length, for the smoke check only)."""
@@ -209,7 +215,7 @@ def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
                       "x_centre_L": 0.5 * bed.length_L, "start_gap_r": START_GAP_R},
             "sample_depth_L": SAMPLE_DEPTH_L,
             "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE[
-                "xi" if bed.stiffened_from is None else "stiff_xi"]))}
+                plate_kind(bed)]))}
 
 
 def yade_input(spec: dict, bed_file: Path, dt: float) -> dict:
@@ -241,7 +247,7 @@ def case_scenes(tables, tier: str, case: dict, data_dir: Path, *, force=False,
     spec = run_spec(tables, tier, case, max_depth_L)
     bed = bed_of(tables, tier, case)
     beds = runner.bed_scenes(bed, data_dir)
-    kind = "xi" if bed.stiffened_from is None else "stiff_xi"
+    kind = plate_kind(bed)
     f = f" f={bed.contact.stiffness_factor:g}" if case["case"] == "stiff" else ""
     plate = runner.Scene(SCRIPT, runner.keyed_spec(kind, spec),
                          yade_input(spec, beds[-1].result_path, bed.contact.dt),
@@ -514,22 +520,21 @@ def _with_ladder(ds, rel_sd):
     g_hi = max(DEM_GRAVITIES)
     xi = np.full((len(fs), 2), np.nan)
     n = np.zeros((len(fs), 2), int)
-    for i, fi in enumerate(fs):
-        for j, gj in enumerate((G_REF, g_hi)):
-            sel = on & (f == fi) & (g == gj)
-            if sel.any():
-                xi[i, j] = ds["xi"].values[sel].mean()
-                n[i, j] = int(sel.sum())
-    ratio = xi[:, 1] / xi[:, 0]
-    # each rung's own seed scatter, pooled over its gravities; at the stiff rungs it exceeds
-    # the main runs' (measured at f = 0.004: 6-7 % against their 3-4 %), so the larger is used
+    # each rung's own seed scatter, pooled over its gravities: at the stiff rungs it exceeds
+    # the main runs' (measured at f = 0.004: 0.094 against their 0.044), so the larger is used
     own_sd = np.full(len(fs), np.nan)
     for i, fi in enumerate(fs):
-        dev = [x / x.mean() - 1.0 for x in (ds["xi"].values[on & (f == fi) & (g == gj)]
-                                           for gj in (G_REF, g_hi)) if len(x) > 1]
+        dev = []
+        for j, gj in enumerate((G_REF, g_hi)):
+            x = ds["xi"].values[on & (f == fi) & (g == gj)]
+            if len(x):
+                xi[i, j], n[i, j] = x.mean(), len(x)
+            if len(x) > 1:
+                dev.append(x / x.mean() - 1.0)
         dof = sum(len(d) - 1 for d in dev)
         if dof > 0:
             own_sd[i] = math.sqrt(float(sum(np.square(d).sum() for d in dev)) / dof)
+    ratio = xi[:, 1] / xi[:, 0]
     sd = np.fmax(own_sd, rel_sd)
     with np.errstate(divide="ignore"):
         err = ratio * sd * np.sqrt(1.0 / n[:, 0] + 1.0 / n[:, 1])
