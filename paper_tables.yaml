@@ -168,6 +168,11 @@ modelling:
       sample_interval_t_tilde: 0.05
       seeds: [1]
       modes:
+        # walking: at f = 0.002 the big <P~> is 2.4x the small one's, all of it in the stall phase
+        # (t~ 10-12) where the big bar sinks deeper into its softer bed (overlaps 4-7x the small
+        # test's in grain diameters); the same pair at f = 0.02 gives <P~_b>/<P~_s> = 0.989 and
+        # closes that phase (REPORT.md, DEM walking pair), at 3.2x the steps.
+        walking: {stiffness_factor: 0.02}
         # trudging: at f = 0.002 the heavy bar's weight overlaps its contacts by 21 % of a grain
         # diameter (big) against 3 % (small) and the big <P~> is 8-14 % low on every variant;
         # f = 0.02 brings it within the noise (overlap 2.1 %).

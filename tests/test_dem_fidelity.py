@@ -80,6 +80,19 @@ def test_error_measures_of_a_known_perturbation():
     assert same["mean_rel"] == 0 and same["curve_rms"] == 0
 
 
+def test_error_over_the_first_part_of_the_window():
+    t = np.linspace(0.05, 3.0, 60)
+    ref = np.ones_like(t)
+    other = np.where(t <= 1.0, 1.2, 5.0)  # 20 % high up to t~ = 1, far off after
+    e = fidelity_error.compare(_synthetic(ref, other, t), "other", "ref", "walking", "small",
+                               "P_tilde", t_max=1.0)
+    assert e["mean_rel"] == pytest.approx(0.2, rel=1e-12)
+    assert e["curve_rms"] == pytest.approx(0.2, rel=1e-12)
+    with pytest.raises(ValueError, match="t_max"):
+        fidelity_error.compare(_synthetic(ref, other, t), "other", "ref", "walking", "small",
+                               "P_tilde", t_max=0.06)
+
+
 def test_a_phase_shift_shows_in_the_curve_not_in_the_mean():
     t = np.linspace(0.0, 3.0, 61)[1:]
     ref = np.sin(2 * np.pi * t / 1.5)
@@ -128,7 +141,8 @@ def test_bar_static_overlap_by_hand(tables):
 
 
 def test_settle_budget_grows_with_stiffness_and_weak_gravity(tables):
-    bed = tiers.run_specs(tables, "walking", "quick")["small"].bed
+    # a soft bed (f = 0.002): the budget grows as 1 / settle_dt, i.e. as sqrt(1 / 0.002) = 22
+    bed = tiers.run_specs(tables, "walking", "quick", stiffness_factor=0.002)["small"].bed
     stiff = dataclasses.replace(bed, contact=dataclasses.replace(bed.contact, stiffness_factor=1.0))
     moon = dataclasses.replace(bed, g=1.62)
     assert stiff.max_settle_steps > 10 * bed.max_settle_steps
@@ -151,6 +165,9 @@ def test_committed_fidelity_dataset_matches_the_ladder(tables):
             for size in ds["size"].values:
                 key = f"{rung}|{mode}|{size}"
                 wall = float(ds["run_wall_time"].sel(rung=rung, mode=mode, size=size))
+                if mode not in fidelity.rung(str(rung)).modes:  # not a run of this rung
+                    assert key not in missing and not np.isfinite(wall), key
+                    continue
                 # a run is either in the dataset (with its cost) or named as missing
                 assert (key in missing) == (not np.isfinite(wall)), key
                 assert key in missing or wall > 0

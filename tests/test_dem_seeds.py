@@ -8,8 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from replication.datasets import is_current, read_dataset, spec_of
-from replication.dem import tiers
 from replication.figures.dem_seeds import seed_spread
 from replication.runs import dem_pairs, dem_seeds
 from replication.tables import load_tables
@@ -31,19 +29,10 @@ def test_replicate_dataset_name_carries_its_seed():
 
 
 @pytest.mark.parametrize("mode", dem_seeds.MODES)
-def test_committed_replicate_differs_from_its_pair_only_by_the_bed_seed(mode):
+def test_committed_replicate_differs_from_its_pair_only_by_the_bed_seed(mode, committed_variant_beds):
     tables = load_tables()
     for seed in dem_seeds.REPLICATE_SEEDS:
-        path = dem_pairs.dataset_path(DATA, mode, "quick", seed=seed)
-        if not path.is_file():
-            pytest.skip(f"{path.name} not produced (python -m replication figure dem_seeds)")
-        runs = tiers.run_specs(tables, mode, "quick", seed=seed)
-        assert is_current(path, tiers.pair_spec(runs)), path.name
-        own = tiers.pair_spec(tiers.run_specs(tables, mode, "quick"))
-        got = spec_of(read_dataset(path))
-        for size in tiers.SIZES:
-            a, b = dict(own["runs"][size]), dict(got["runs"][size])
-            bed_a, bed_b = dict(a.pop("bed")), dict(b.pop("bed"))
-            assert a == b
+        beds = committed_variant_beds(tables, mode, "dem_seeds", seed=seed)
+        for bed_a, bed_b in beds.values():
             assert bed_b.pop("seed") == seed and bed_a.pop("seed") != seed
             assert bed_a == bed_b

@@ -60,12 +60,15 @@ def test_hash_is_stable_and_sensitive(tables):
     b = tiers.run_specs(tables, "walking", "quick")["small"]
     c = tiers.run_specs(tables, "trudging", "quick")["small"]
     assert a.hash == b.hash != c.hash
-    # modes with the same g, L and tier numbers share a bed: every mode at the smoke tier, and
-    # walking and skipping at the quick tier (which gives trudging a stiffer contact)
+    # modes with the same g, L and tier numbers share a bed: every mode at the smoke tier; at
+    # the quick tier walking's bed is skipping's once it has skipping's contacts (the tier gives
+    # walking and trudging stiffer ones)
     smoke = {m: tiers.run_specs(tables, m, "smoke")["small"].bed.hash for m in tiers.MODES}
     assert len(set(smoke.values())) == 1
     d = tiers.run_specs(tables, "skipping", "quick")["small"]
-    assert a.bed.hash == d.bed.hash != c.bed.hash
+    f_skip = d.bed.contact.stiffness_factor
+    as_skip = tiers.run_specs(tables, "walking", "quick", stiffness_factor=f_skip)["small"]
+    assert as_skip.bed.hash == d.bed.hash != a.bed.hash != c.bed.hash
 
 
 def test_paper_tier_runs_the_papers_contacts_on_stiffened_beds(tables):

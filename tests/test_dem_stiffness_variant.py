@@ -7,15 +7,18 @@ masses and speeds stay those of the tier.
 """
 import dataclasses
 import math
+from pathlib import Path
 
 import pytest
 
 from replication.dem import launch, tiers
-from replication.runs import dem_pairs
+from replication.runs import dem_pairs, dem_stiffness
 from replication.tables import load_tables
 
-#: The variant of the test: ten times the quick walking tier's f = 0.002 (paper_tables.yaml).
-F_VARIANT = 0.02
+DATA = Path(__file__).resolve().parents[1] / "data"
+#: The variant of the test: the quick walking pair's other stiffness (its former f = 0.002,
+#: a tenth of the tier's f = 0.02 in paper_tables.yaml).
+F_VARIANT = dem_stiffness.VARIANTS["quick"]["walking"][0]
 
 
 @pytest.fixture(scope="module")
@@ -24,6 +27,7 @@ def tables():
 
 
 def test_only_the_contacts_and_the_step_change(tables):
+    assert F_VARIANT != tiers.tier_of(tables, "quick", "walking").stiffness_factor
     base = tiers.run_specs(tables, "walking", "quick")
     stiff = tiers.run_specs(tables, "walking", "quick", stiffness_factor=F_VARIANT)
     for size in tiers.SIZES:
@@ -54,3 +58,14 @@ def test_launch_refuses_a_bad_factor_before_running_anything(tmp_path, capsys):
     assert launch.main(["--tier", "smoke", "--stiffness", "-1", "--data-dir", str(tmp_path)]) == 2
     assert "--stiffness" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("mode", list(dem_stiffness.variants("quick")))
+def test_committed_variant_differs_from_its_pair_only_by_the_contacts(tables, mode,
+                                                                     committed_variant_beds):
+    for f in dem_stiffness.variants("quick")[mode]:
+        beds = committed_variant_beds(tables, mode, "dem_stiffness", stiffness_factor=f)
+        for bed_a, bed_b in beds.values():
+            c_a, c_b = dict(bed_a.pop("contact")), dict(bed_b.pop("contact"))
+            assert c_b.pop("stiffness_factor") == f and c_a.pop("stiffness_factor") != f
+            assert c_a == c_b and bed_a == bed_b

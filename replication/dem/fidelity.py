@@ -89,6 +89,8 @@ LADDER = (
     Rung("f=0.02 seed 2", "seed", 0.02, seed=2),
     Rung("f=0.002 seed 2", "seed", 0.002, seed=2),
     Rung("f=0.002 depth 1.0 L", "bed", 0.002, bed_depth_L=1.0),
+    # the quick tier's walking scene since its f went to 0.02 (paper_tables.yaml)
+    Rung("f=0.02 depth 1.0 L", "bed", 0.02, bed_depth_L=1.0, modes=("walking",)),
     Rung("f=0.002 depth 0.5 L", "bed", 0.002, bed_depth_L=0.5),
     Rung("f=0.002 window 0.5/1.0 L", "window", 0.002,
          window=BedWindow(behind_L=0.5, ahead_L=1.0, segment_L=0.5)),

@@ -30,8 +30,9 @@ def _curves(ds, rung, mode, size, name):
     return t[ok], y[ok]
 
 
-def compare(ds, rung, other, mode, size, name) -> dict:
-    """The error measures of ``rung`` against ``other`` for one curve (see module docstring)."""
+def compare(ds, rung, other, mode, size, name, t_max: float | None = None) -> dict:
+    """The error measures of ``rung`` against ``other`` for one curve (see module docstring),
+    over the shorter run's length, or over t_tilde <= ``t_max`` if given."""
     t, y = _curves(ds, rung, mode, size, name)
     t0, y0 = _curves(ds, other, mode, size, name)
     n = min(len(t), len(t0))
@@ -43,6 +44,12 @@ def compare(ds, rung, other, mode, size, name) -> dict:
         raise ValueError(f"rungs {rung!r} and {other!r} ({mode} {size}) sample at different "
                          "t_tilde; the study needs a common sample interval")
     y, y0 = y[:n], y0[:n]
+    if t_max is not None:
+        keep = t0[:n] <= t_max * (1.0 + 1e-9)
+        if keep.sum() < 2:
+            raise ValueError(f"t_max: {t_max!r} leaves fewer than 2 samples of {rung!r}; give "
+                             "a t_max beyond the second sample")
+        y, y0 = y[keep], y0[keep]
     mean, mean0 = float(y.mean()), float(y0.mean())
     rms0 = float(np.sqrt(np.mean(y0**2)))
     return {"mean": mean, "mean_ref": mean0,
@@ -79,8 +86,9 @@ def table(ds, ref: str | None = None) -> list[dict]:
     return rows
 
 
-def seed_noise(ds, mode, size, stiffness_factor) -> dict | None:
-    """Seed-2 against seed-1 at one stiffness, per quantity; None if the ladder lacks the pair."""
+def seed_noise(ds, mode, size, stiffness_factor, t_max: float | None = None) -> dict | None:
+    """Seed-2 against seed-1 at one stiffness, per quantity (over t_tilde <= ``t_max`` if
+    given); None if the ladder lacks the pair."""
     f = ds["stiffness_factor"].values
     seed = ds["seed"].values
     group = ds["group"].values
@@ -92,7 +100,7 @@ def seed_noise(ds, mode, size, stiffness_factor) -> dict | None:
         return None
     if not (has_run(ds, base[0], mode, size) and has_run(ds, other[0], mode, size)):
         return None
-    return {q: compare(ds, other[0], base[0], mode, size, q) for q in QUANTITIES}
+    return {q: compare(ds, other[0], base[0], mode, size, q, t_max) for q in QUANTITIES}
 
 
 def pair_ratio(ds, rung, mode) -> dict:

@@ -23,6 +23,9 @@ from replication.dem.agreement import agreement, phase_means  # noqa: E402
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
 
+#: Line styles of a pair's variants (``draw_variants``), in order.
+VARIANT_LINESTYLES = ("-", "--", ":")
+
 
 def _snapshot(ax, ds, size, j):
     L = float(ds["L"].sel(size=size))
@@ -199,3 +202,58 @@ def mode_slopes(ctx) -> str:
         out.append(f"{name}: {slope_through_origin(s, b):.4f}")
     return (f"Mode level (least squares through the origin of <X~_b> against <X~_s> across "
             f"{', '.join(rows)}): " + "; ".join(out) + ".")
+
+
+def read_variants(paths: dict, name) -> tuple[dict, list[str]]:
+    """({key: dataset}, [what is missing]) for {key: dataset path}; ``name``: key -> its
+    text in the missing list (e.g. "walking seed 2")."""
+    out, missing = {}, []
+    for key, path in paths.items():
+        try:
+            out[key] = read_dataset(path)
+        except DatasetError as err:
+            missing.append(f"{name(key)}: {err}")
+    return out, missing
+
+
+def variant_sets(by_mode: dict) -> tuple[dict, dict, list[str]]:
+    """(sets, agreements, missing) from {mode: read_variants(...)}: a mode enters the sets
+    only with its pair and at least one variant."""
+    sets, agr, missing = {}, {}, []
+    for mode, (got, miss) in by_mode.items():
+        missing += miss
+        if len(got) > 1:
+            sets[mode] = got
+            agr[mode] = {k: agreement(ds) for k, ds in got.items()}
+    return sets, agr, missing
+
+
+def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
+    """Per mode (columns), P~ and V~ (rows) of a pair and its variants, one line style each.
+
+    ``sets``: {mode: {key: dataset}}, ``agr``: {mode: {key: agreement(dataset)}}, ``label``:
+    key -> its legend text (e.g. "seed 2", "f = 0.02"); the steady windows start at the grey
+    lines.
+    """
+    modes = list(sets)
+    fig, axes = plt.subplots(2, len(modes), figsize=(5.5 * len(modes), 6.0), squeeze=False,
+                             constrained_layout=True)
+    for col, mode in enumerate(modes):
+        for row, name in enumerate(("P_tilde", "V_tilde")):
+            ax = axes[row, col]
+            for (key, ds), ls in zip(sets[mode].items(), VARIANT_LINESTYLES, strict=False):
+                for size in ("small", "big"):
+                    ax.plot(ds["t_tilde"].sel(size=size).values, ds[name].sel(size=size).values,
+                            color=COLOURS[size], ls=ls, lw=0.7, label=f"{size}, {label(key)}")
+                ax.axvline(agr[mode][key]["window"][0], color="0.6", ls=ls, lw=0.7)
+            ax.set_xlabel(r"$\tilde t$")
+            ax.set_ylabel(r"$\tilde P$" if name == "P_tilde" else r"$\tilde V$")
+            ax.set_title(f"{mode}: " + ", ".join(
+                f"{label(k)} big/small {a[name]['ratio']:.3f}" for k, a in agr[mode].items()),
+                fontsize=9)
+            if row == 0:
+                ax.legend(fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=10)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+

@@ -9,22 +9,15 @@ from __future__ import annotations
 
 import math
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from replication.context import Section  # noqa: E402
-from replication.datasets import DatasetError, read_dataset  # noqa: E402
-from replication.dem import tiers  # noqa: E402
-from replication.dem.agreement import agreement  # noqa: E402
-from replication.figures.dem_pair_figure import COLOURS  # noqa: E402
-from replication.runs import dem_pairs, dem_seeds  # noqa: E402
+from replication.context import Section
+from replication.dem import tiers
+from replication.figures.dem_pair_figure import draw_variants, read_variants, variant_sets
+from replication.runs import dem_pairs, dem_seeds
 
 TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
 QUANTITIES = ("P_tilde", "V_tilde")
-LINESTYLES = ("-", "--", ":")
 
 
 def seed_spread(values) -> dict:
@@ -41,56 +34,20 @@ def _datasets(ctx, mode) -> tuple[dict, list[str]]:
     paths = {own: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier)}
     paths.update({s: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, seed=s)
                   for s in dem_seeds.REPLICATE_SEEDS})
-    out, missing = {}, []
-    for seed, path in paths.items():
-        try:
-            out[seed] = read_dataset(path)
-        except DatasetError as err:
-            missing.append(f"{mode} seed {seed}: {err}")
-    return out, missing
-
-
-def _draw(sets: dict, agr: dict, path) -> None:
-    modes = list(sets)
-    fig, axes = plt.subplots(2, len(modes), figsize=(5.5 * len(modes), 6.0), squeeze=False,
-                             constrained_layout=True)
-    for col, mode in enumerate(modes):
-        for row, name in enumerate(QUANTITIES):
-            ax = axes[row, col]
-            for (seed, ds), ls in zip(sets[mode].items(), LINESTYLES, strict=False):
-                for size in ("small", "big"):
-                    ax.plot(ds["t_tilde"].sel(size=size).values, ds[name].sel(size=size).values,
-                            color=COLOURS[size], ls=ls, lw=0.7, label=f"{size}, seed {seed}")
-                ax.axvline(agr[mode][seed]["window"][0], color="0.6", ls=ls, lw=0.7)
-            ax.set_xlabel(r"$\tilde t$")
-            ax.set_ylabel(r"$\tilde P$" if name == "P_tilde" else r"$\tilde V$")
-            ax.set_title(f"{mode}: " + ", ".join(
-                f"seed {s} big/small {a[name]['ratio']:.3f}" for s, a in agr[mode].items()),
-                fontsize=9)
-            if row == 0:
-                ax.legend(fontsize=7, ncol=2)
-    fig.suptitle("DEM pairs on beds of two seeds (steady windows start at the grey lines)",
-                 fontsize=10)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return read_variants(paths, lambda seed: f"{mode} seed {seed}")
 
 
 def plot(ctx) -> Section:
     """Draw ``figures/dem_seeds.png`` and return its report section."""
     command = f"python -m replication figure dem_seeds --tier {ctx.tier}"
-    sets, agr, missing = {}, {}, []
-    for mode in dem_seeds.MODES:
-        got, miss = _datasets(ctx, mode)
-        missing += miss
-        if len(got) > 1:
-            sets[mode] = got
-            agr[mode] = {s: agreement(ds) for s, ds in got.items()}
+    sets, agr, missing = variant_sets({m: _datasets(ctx, m) for m in dem_seeds.MODES})
     if not sets:
         return Section(TITLE, "Not available: " + "; ".join(missing)
                        + f". Produce them with `{command}`.", ())
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / "dem_seeds.png"
-    _draw(sets, agr, path)
+    draw_variants(sets, agr, path, lambda seed: f"seed {seed}",
+                  "DEM pairs on beds of two seeds (steady windows start at the grey lines)")
     md = [f"Each pair of Figs. 6-7 again on beds of another seed, everything else equal "
           f"(`replication.runs.dem_seeds`, tier `{ctx.tier}`); datasets "
           f"`dem_<mode>_seed<n>_{ctx.tier}.nc`. Reproduce: `{command}`. Means over each run's "

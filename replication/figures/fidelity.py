@@ -76,15 +76,16 @@ def _draw(rows, noise, path):
     plt.close(fig)
 
 
-def _noise(ds) -> dict:
-    """{(mode, size, f): seed-2 against seed-1 errors} for every f that has a seed-2 rung."""
+def _noise(ds, t_max: float | None = None) -> dict:
+    """{(mode, size, f): seed-2 against seed-1 errors} for every f that has a seed-2 rung
+    (over t_tilde <= ``t_max`` if given)."""
     out = {}
     fs = sorted({float(f) for f, seed in zip(ds["stiffness_factor"].values, ds["seed"].values,
                                             strict=True) if seed == 2})
     for f in fs:
         for mode in ds["mode"].values:
             for size in ds["size"].values:
-                nz = seed_noise(ds, str(mode), str(size), f)
+                nz = seed_noise(ds, str(mode), str(size), f, t_max)
                 if nz is not None:
                     out[(str(mode), str(size), f)] = nz
     return out
@@ -144,12 +145,22 @@ def _against_paper(ds) -> list[str]:
     lines = ["", f"Against the paper's contacts (rung `{fidelity.PAPER}`, the highest fidelity "
              f"run here), every rung over t~ in [0, {d:g}] (the drop onto the bed and the first "
              "contact), for the tests whose paper-contact run exists, same measures (a V~ "
-             "mean rel is ill-conditioned where the bar is nearly at rest; read its mean/rms):",
+             "mean rel is ill-conditioned where the bar is nearly at rest; read its mean/rms). "
+             "Caveat: some beds, this rung's small one among them, do not stay at rest when run "
+             "undamped (`python -m replication.dem.rest_check`; README, Known problems), so "
+             "this reference is provisional:",
              "",
              "| rung | mode | size | P~ mean/rms | P~ mean rel | P~ curve | V~ mean/rms | "
              "V~ mean rel | V~ curve |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['rung']} | {r['mode']} | {r['size']} | {_error_cells(r)} |")
+    lines += ["", f"The noise of this short window: seed 2 against seed 1 at the same stiffness, "
+              f"over the same t~ in [0, {d:g}], same measures (an error of the order of these "
+              "is not resolved by one run per rung):", "",
+              "| f | mode | size | P~ mean/rms | P~ mean rel | P~ curve | V~ mean/rms | "
+              "V~ mean rel | V~ curve |", "|---|---|---|---|---|---|---|---|---|"]
+    for (mode, size, f), nz in _noise(ds, t_max=d).items():
+        lines.append(f"| {f:g} | {mode} | {size} | {_error_cells(nz)} |")
     return lines
 
 

@@ -51,17 +51,20 @@ def write_pair(data_dir, mode, tier, runs, results, log=print, seed: int | None 
     return path
 
 
-def produce(ctx, mode: str, drawbar_ratios=(0.0,), seed: int | None = None) -> list[Path]:
+def produce(ctx, mode: str, drawbar_ratios=(0.0,), seed: int | None = None,
+            stiffness_factor: float | None = None) -> list[Path]:
     """Run (or reuse) both tests of ``mode`` at ``ctx.tier`` for each pull of
     ``drawbar_ratios`` (F_d / (M g), Eq. 9; default: no pull); return the dataset paths.
 
     ``seed``: a bed seed other than the tier's (a replicate for the run-to-run noise; its
-    datasets carry ``_seed<n>``).  The runs of every pair not yet current go in one sweep, so
+    datasets carry ``_seed<n>``); ``stiffness_factor``: k / k_paper other than the tier's, for
+    both tests and their beds (``_f<k>``).  The runs of every pair not yet current go in one sweep, so
     the workers stay busy.
     """
-    pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, seed=seed, drawbar_ratio=r)
+    pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, seed=seed, drawbar_ratio=r,
+                                stiffness_factor=stiffness_factor) for r in drawbar_ratios}
+    paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r, seed, stiffness_factor)
              for r in drawbar_ratios}
-    paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r, seed) for r in drawbar_ratios}
     todo = [r for r in drawbar_ratios
             if ctx.force or not is_current(paths[r], tiers.pair_spec(pairs[r]))]
     for r in drawbar_ratios:
@@ -74,5 +77,5 @@ def produce(ctx, mode: str, drawbar_ratios=(0.0,), seed: int | None = None) -> l
         for i, r in enumerate(todo):
             write_pair(ctx.data_dir, mode, ctx.tier, pairs[r],
                        {"small": results[2 * i], "big": results[2 * i + 1]}, log=ctx.log,
-                       seed=seed)
+                       seed=seed, stiffness_factor=stiffness_factor)
     return [paths[r] for r in drawbar_ratios]

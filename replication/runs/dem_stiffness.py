@@ -1,0 +1,38 @@
+"""The DEM pairs at a contact stiffness other than the tier's: what the tier's choice of f does.
+
+A DEM pair tests the scaling only if both tests resolve their contacts alike.  At a softened
+stiffness f = k / k_paper the big test, with 4 g on the same grains, overlaps its contacts
+about four times deeper in grain diameters than the small one, so a soft tier can part the two
+curves by itself.  Each mode of ``VARIANTS`` runs again with everything as in its figure except
+f (both tests and their beds), into ``data/dem_<mode>_f<f>_<tier>.nc`` (layout of
+``replication.dem.assemble``); :mod:`replication.figures.dem_stiffness` sets them beside the
+tier's own pair.  This is how the quick tier's walking f was chosen (``paper_tables.yaml``,
+``modelling.dem_tiers.quick.modes``).
+
+Reproduce: ``python -m replication figure dem_stiffness --tier quick``, or the runs alone in the
+background: ``python -m replication.dem.launch --tier quick --modes walking --stiffness 0.002``.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from replication.runs import dem_pairs
+
+#: Per tier and mode, the stiffness factors run besides the tier's own: the quick tier's
+#: walking pair at its former f = 0.002 (the tier now runs it at 0.02).
+VARIANTS = {"quick": {"walking": (0.002,)}}
+
+
+def variants(tier: str) -> dict:
+    """``{mode: (f, ...)}`` of ``tier`` (empty for a tier without variants)."""
+    return VARIANTS.get(tier, {})
+
+
+def produce(ctx) -> list[Path]:
+    """Run (or reuse) every variant pair of ``ctx.tier``; return the dataset paths, in
+    ``VARIANTS`` order."""
+    out = []
+    for mode, factors in variants(ctx.tier).items():
+        for f in factors:
+            out += dem_pairs.produce(ctx, mode, stiffness_factor=f)
+    return out

@@ -1,0 +1,35 @@
+"""Shared test helpers."""
+from pathlib import Path
+
+import pytest
+
+from replication.datasets import is_current, read_dataset, spec_of
+from replication.dem import tiers
+from replication.runs import dem_pairs
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+@pytest.fixture
+def committed_variant_beds():
+    """A function: the committed quick-tier variant pair of ``mode`` (``seed=`` or
+    ``stiffness_factor=``) must be current and equal to the tier's pair outside the bed;
+    returns {size: (the tier's bed spec, the variant's bed spec)} as dicts, or skips if the
+    dataset was not produced (``figure`` names the step that makes it)."""
+
+    def check(tables, mode, figure, **variant):
+        path = dem_pairs.dataset_path(DATA, mode, "quick", **variant)
+        if not path.is_file():
+            pytest.skip(f"{path.name} not produced (python -m replication figure {figure})")
+        assert is_current(path, tiers.pair_spec(tiers.run_specs(tables, mode, "quick", **variant))), \
+            path.name
+        own = tiers.pair_spec(tiers.run_specs(tables, mode, "quick"))
+        got = spec_of(read_dataset(path))
+        out = {}
+        for size in tiers.SIZES:
+            a, b = dict(own["runs"][size]), dict(got["runs"][size])
+            out[size] = (dict(a.pop("bed")), dict(b.pop("bed")))
+            assert a == b
+        return out
+
+    return check

@@ -1,0 +1,66 @@
+"""Run a saved bed undamped for many checks: does it stay at rest?
+
+Usage (inside YADE): ``yade -n -x rest_check.py SPEC.json OUT_DIR``
+
+Why: ``build_bed.settle`` accepts a bed at the first check whose largest grain speed and
+kinetic energy are below the criterion, and the undamped phases of ``build_bed.py`` and
+``stiffen_bed.py`` usually pass at their first check (1000 steps).  A bed that is not in
+equilibrium (a velocity minimum of a ringing bed, or a packing that collapses slowly) can pass
+such a check and then move.  This scene loads the bed in a fresh scene with the contact law of
+its final stiffness, NewtonIntegrator damping 0 and the run's step, and records every check.
+
+SPEC.json (SI units): ``bed_file``, ``material`` (the paper's values), ``stiffness_factor``,
+``dt``, ``g``, ``settle_speed_factor`` (the bed's criterion), ``checks``, ``check_every``
+(steps per check).  Output: ``OUT_DIR/rest.json`` with the criterion's ``v_tol`` and
+``ke_tol`` and per check ``steps``, ``v_max`` [m/s], ``ke_per_grain`` [J], ``n_fast`` (grains
+faster than v_tol) and ``n_above_tenth`` (faster than v_tol / 10); written to a temporary
+name, then renamed.  Progress: one JSON line per check on stdout.
+"""
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # the script dir
+
+import build_bed  # noqa: E402
+import contact_law  # noqa: E402
+import numpy as np  # noqa: E402
+from scene_io import log  # noqa: E402
+from yade import O  # noqa: E402
+
+
+def main(spec_path, out_dir):
+    with open(spec_path) as fh:
+        spec = json.load(fh)
+    for key in ("checks", "check_every"):
+        if not (isinstance(spec.get(key), int) and spec[key] >= 1):
+            raise SystemExit(f"{spec_path}: {key} = {spec.get(key)!r}; give a whole number >= 1")
+    O.load(spec["bed_file"])
+    law = contact_law.scaled_law(spec["material"], spec["stiffness_factor"])
+    fixer = contact_law.install(law, gravity=spec["g"], dt=spec["dt"], newton_damping=0.0,
+                                fixer_period=1)
+    fixer()
+    v_tol, ke_tol = build_bed.criterion(spec)
+    records = []
+    for k in range(spec["checks"]):
+        O.run(spec["check_every"], True)
+        ids, pos, vel, rad, mass = build_bed.grain_state()
+        speed = np.sqrt((vel**2).sum(axis=1))
+        records.append({"steps": (k + 1) * spec["check_every"], "v_max": float(speed.max()),
+                        "ke_per_grain": float(0.5 * (mass * speed**2).sum() / len(mass)),
+                        "n_fast": int((speed > v_tol).sum()),
+                        "n_above_tenth": int((speed > 0.1 * v_tol).sum()),
+                        "max_abs_y_m": float(np.abs(pos[:, 1]).max())})
+        log({"event": "check", **records[-1]})
+    out = {"spec": spec, "v_tol": v_tol, "ke_tol": ke_tol, "n_grains": int(len(ids)),
+           "checks": records}
+    os.makedirs(out_dir, exist_ok=True)
+    tmp = os.path.join(out_dir, "rest.json.tmp")
+    with open(tmp, "w") as fh:
+        json.dump(out, fh, indent=1)
+    os.replace(tmp, os.path.join(out_dir, "rest.json"))
+    log({"event": "done", "checks": len(records)})
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
