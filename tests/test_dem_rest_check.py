@@ -42,6 +42,12 @@ def test_a_soft_bed_is_checked_at_its_own_contacts(tmp_path):
     assert (spec["stiffness_factor"], spec["dt"]) == (0.1, 2.6e-7)
 
 
+@pytest.mark.parametrize("damping", [-0.1, 1.0, float("nan")])
+def test_bad_damping_names_the_field(tmp_path, damping):
+    with pytest.raises(ValueError, match="newton_damping"):
+        rest_check.rest_input(tmp_path, checks=1, newton_damping=damping)
+
+
 @pytest.mark.parametrize("checks", [0, -3, 2.5])
 def test_bad_check_count_names_the_field(tmp_path, checks):
     with pytest.raises(ValueError, match="checks"):

@@ -7,11 +7,12 @@ kinetic energy are below the criterion, and the undamped phases of ``build_bed.p
 ``stiffen_bed.py`` usually pass at their first check (1000 steps).  A bed that is not in
 equilibrium (a velocity minimum of a ringing bed, or a packing that collapses slowly) can pass
 such a check and then move.  This scene loads the bed in a fresh scene with the contact law of
-its final stiffness, NewtonIntegrator damping 0 and the run's step, and records every check.
+its final stiffness, NewtonIntegrator damping 0 (or ``newton_damping``) and the run's step, and
+records every check.
 
 SPEC.json (SI units): ``bed_file``, ``material`` (the paper's values), ``stiffness_factor``,
 ``dt``, ``g``, ``settle_speed_factor`` (the bed's criterion), ``checks``, ``check_every``
-(steps per check).  Output: ``OUT_DIR/rest.json`` with the criterion's ``v_tol`` and
+(steps per check), ``newton_damping`` (0 for the runs' dynamics; the builders settle at 0.5).  Output: ``OUT_DIR/rest.json`` with the criterion's ``v_tol`` and
 ``ke_tol`` and per check ``steps``, ``v_max`` [m/s], ``ke_per_grain`` [J], ``n_fast`` (grains
 faster than v_tol) and ``n_above_tenth`` (faster than v_tol / 10); written to a temporary
 name, then renamed.  Progress: one JSON line per check on stdout.
@@ -37,7 +38,10 @@ def main(spec_path, out_dir):
             raise SystemExit(f"{spec_path}: {key} = {spec.get(key)!r}; give a whole number >= 1")
     O.load(spec["bed_file"])
     law = contact_law.scaled_law(spec["material"], spec["stiffness_factor"])
-    fixer = contact_law.install(law, gravity=spec["g"], dt=spec["dt"], newton_damping=0.0,
+    damping = float(spec.get("newton_damping", 0.0))
+    if not 0.0 <= damping < 1.0:
+        raise SystemExit(f"{spec_path}: newton_damping = {damping!r}; give a value in [0, 1)")
+    fixer = contact_law.install(law, gravity=spec["g"], dt=spec["dt"], newton_damping=damping,
                                 fixer_period=1)
     fixer()
     v_tol, ke_tol = build_bed.criterion(spec)

@@ -12,8 +12,9 @@ check loads the bed with the contact law of its final stiffness and the run's st
 with no numerical damping (as the bar-wheel runs do), and prints per check the largest grain
 speed against the bed's own settling threshold v_tol (``build_bed.criterion``).  The builders
 accept a bed at the first check below the threshold; a bed that then moves was at a velocity
-minimum, not at rest.  Output: ``<bed folder>/rest_check/rest.json``; nothing in the bed
-folder changes otherwise.
+minimum, not at rest.  ``--damping 0.5`` runs it with the builders' settling damping instead.
+Output: ``<bed folder>/rest_check/rest.json`` (``rest_check_damping<d>/`` with damping);
+nothing in the bed folder changes otherwise.
 """
 from __future__ import annotations
 
@@ -30,8 +31,11 @@ from replication.dem.yade_env import find_yade
 CHECK_EVERY = 1000
 
 
-def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY) -> dict:
-    """The scene input that checks the bed in ``bed_folder`` over ``checks`` checks.
+def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY,
+               newton_damping: float = 0.0) -> dict:
+    """The scene input that checks the bed in ``bed_folder`` over ``checks`` checks, with
+    NewtonIntegrator damping ``newton_damping`` (0: the runs' dynamics; 0.5: the builders'
+    settling).
 
     The final stiffness and step are the soft builder's (``stiffness_factor``, ``dt``) or the
     last stiffening stage's.
@@ -39,6 +43,8 @@ def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY) ->
     for name, value in (("checks", checks), ("check_every", check_every)):
         if not (isinstance(value, int) and value >= 1):
             raise ValueError(f"{name}: {value!r}; give a whole number of checks >= 1")
+    if not (isinstance(newton_damping, (int, float)) and 0.0 <= newton_damping < 1.0):
+        raise ValueError(f"newton_damping: {newton_damping!r}; give a value in [0, 1)")
     folder = Path(bed_folder)
     try:
         built = json.loads((folder / "input.json").read_text())
@@ -52,13 +58,15 @@ def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY) ->
     return {"bed_file": str((folder / "bed.yade.gz").resolve()), "material": built["material"],
             "stiffness_factor": final["stiffness_factor"], "dt": final["dt"], "g": built["g"],
             "settle_speed_factor": built["settle_speed_factor"], "checks": checks,
-            "check_every": check_every}
+            "check_every": check_every, "newton_damping": float(newton_damping)}
 
 
-def run(bed_folder: Path, checks: int, exe: str | None = None) -> dict:
+def run(bed_folder: Path, checks: int, exe: str | None = None,
+        newton_damping: float = 0.0) -> dict:
     """Run the check and return ``rest.json``'s content."""
-    spec = rest_input(bed_folder, checks)
-    out = Path(bed_folder) / "rest_check"
+    spec = rest_input(bed_folder, checks, newton_damping=newton_damping)
+    out = Path(bed_folder) / ("rest_check" if newton_damping == 0.0
+                              else f"rest_check_damping{newton_damping:g}")
     out.mkdir(exist_ok=True)
     (out / "input.json").write_text(json.dumps(spec, indent=1))
     script = runner.SCRIPTS / "rest_check.py"
@@ -107,12 +115,14 @@ def main(argv=None) -> int:
     ap.add_argument("--size", default="small")
     ap.add_argument("--data-dir", type=Path, default=Path(__file__).resolve().parents[2] / "data")
     ap.add_argument("--checks", type=int, default=40, help="checks of 1000 steps")
+    ap.add_argument("--damping", type=float, default=0.0,
+                    help="NewtonIntegrator damping (0: as the runs; 0.5: as the builders settle)")
     args = ap.parse_args(argv)
     try:
         folder = args.bed_folder or bed_folder_of(args.data_dir, args.mode, args.size,
                                                   args.tier, args.rung)
         print(f"bed {folder}", flush=True)
-        result = run(folder, args.checks)
+        result = run(folder, args.checks, newton_damping=args.damping)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
