@@ -48,6 +48,16 @@ def test_bad_damping_names_the_field(tmp_path, damping):
         rest_check.rest_input(tmp_path, checks=1, newton_damping=damping)
 
 
+def test_a_smaller_step_scales_the_run_step_only(tmp_path):
+    built = {"material": MATERIAL, "g": 9.8, "settle_speed_factor": 0.01,
+             "stiffness_factor": 0.1, "dt": 2.6e-7, "settle_dt": 1.5e-6}
+    spec = rest_check.rest_input(_folder(tmp_path, built), checks=2, dt_scale=0.5)
+    assert spec["dt"] == pytest.approx(1.3e-7, rel=1e-12)
+    for bad in (0.0, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="dt_scale"):
+            rest_check.rest_input(tmp_path, checks=2, dt_scale=bad)
+
+
 @pytest.mark.parametrize("checks", [0, -3, 2.5])
 def test_bad_check_count_names_the_field(tmp_path, checks):
     with pytest.raises(ValueError, match="checks"):

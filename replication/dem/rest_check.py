@@ -12,8 +12,9 @@ check loads the bed with the contact law of its final stiffness and the run's st
 with no numerical damping (as the bar-wheel runs do), and prints per check the largest grain
 speed against the bed's own settling threshold v_tol (``build_bed.criterion``).  The builders
 accept a bed at the first check below the threshold; a bed that then moves was at a velocity
-minimum, not at rest.  ``--damping 0.5`` runs it with the builders' settling damping instead.
-Output: ``<bed folder>/rest_check/rest.json`` (``rest_check_damping<d>/`` with damping);
+minimum, not at rest.  ``--damping 0.5`` runs it with the builders' settling damping instead; ``--dt-scale 0.5``
+with half the step (motion that is the same at the same times is the model's physics).
+Output: ``<bed folder>/rest_check/rest.json`` (``rest_check_damping<d>_dt<s>/`` otherwise);
 nothing in the bed folder changes otherwise.
 """
 from __future__ import annotations
@@ -32,10 +33,12 @@ CHECK_EVERY = 1000
 
 
 def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY,
-               newton_damping: float = 0.0) -> dict:
+               newton_damping: float = 0.0, dt_scale: float = 1.0) -> dict:
     """The scene input that checks the bed in ``bed_folder`` over ``checks`` checks, with
     NewtonIntegrator damping ``newton_damping`` (0: the runs' dynamics; 0.5: the builders'
-    settling).
+    settling) and the run's step times ``dt_scale`` (a smaller step over the same physical
+    time: ``checks / dt_scale`` checks; motion that does not change with the step is the
+    model's, not the integration's).
 
     The final stiffness and step are the soft builder's (``stiffness_factor``, ``dt``) or the
     last stiffening stage's.
@@ -45,6 +48,9 @@ def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY,
             raise ValueError(f"{name}: {value!r}; give a whole number of checks >= 1")
     if not (isinstance(newton_damping, (int, float)) and 0.0 <= newton_damping < 1.0):
         raise ValueError(f"newton_damping: {newton_damping!r}; give a value in [0, 1)")
+    if not (isinstance(dt_scale, (int, float)) and 0.0 < dt_scale <= 1.0):
+        raise ValueError(f"dt_scale: {dt_scale!r}; give a factor in (0, 1] (the run's step is "
+                         "the stability rule's; a larger one is refused)")
     folder = Path(bed_folder)
     try:
         built = json.loads((folder / "input.json").read_text())
@@ -56,17 +62,20 @@ def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY,
         raise ValueError(f"bed folder: {folder}: bed.yade.gz is {problem}; build the bed first")
     final = built["stages"][-1] if "stages" in built else built
     return {"bed_file": str((folder / "bed.yade.gz").resolve()), "material": built["material"],
-            "stiffness_factor": final["stiffness_factor"], "dt": final["dt"], "g": built["g"],
+            "stiffness_factor": final["stiffness_factor"], "dt": final["dt"] * dt_scale,
+            "g": built["g"],
             "settle_speed_factor": built["settle_speed_factor"], "checks": checks,
             "check_every": check_every, "newton_damping": float(newton_damping)}
 
 
 def run(bed_folder: Path, checks: int, exe: str | None = None,
-        newton_damping: float = 0.0) -> dict:
+        newton_damping: float = 0.0, dt_scale: float = 1.0) -> dict:
     """Run the check and return ``rest.json``'s content."""
-    spec = rest_input(bed_folder, checks, newton_damping=newton_damping)
-    out = Path(bed_folder) / ("rest_check" if newton_damping == 0.0
-                              else f"rest_check_damping{newton_damping:g}")
+    spec = rest_input(bed_folder, checks, newton_damping=newton_damping, dt_scale=dt_scale)
+    name = "rest_check"
+    name += f"_damping{newton_damping:g}" if newton_damping != 0.0 else ""
+    name += f"_dt{dt_scale:g}" if dt_scale != 1.0 else ""
+    out = Path(bed_folder) / name
     out.mkdir(exist_ok=True)
     (out / "input.json").write_text(json.dumps(spec, indent=1))
     script = runner.SCRIPTS / "rest_check.py"
@@ -117,17 +126,20 @@ def main(argv=None) -> int:
     ap.add_argument("--checks", type=int, default=40, help="checks of 1000 steps")
     ap.add_argument("--damping", type=float, default=0.0,
                     help="NewtonIntegrator damping (0: as the runs; 0.5: as the builders settle)")
+    ap.add_argument("--dt-scale", type=float, default=1.0,
+                    help="the run's step times this factor in (0, 1]")
     args = ap.parse_args(argv)
     try:
         folder = args.bed_folder or bed_folder_of(args.data_dir, args.mode, args.size,
                                                   args.tier, args.rung)
         print(f"bed {folder}", flush=True)
-        result = run(folder, args.checks, newton_damping=args.damping)
+        result = run(folder, args.checks, newton_damping=args.damping, dt_scale=args.dt_scale)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    dt = result["spec"]["dt"]
     for r in result["checks"]:
-        print(f"{r['steps']:>8} steps: v_max {r['v_max']:.3e} m/s, {r['n_fast']:>5} grains above "
+        print(f"{r['steps']:>8} steps ({1e3 * r['steps'] * dt:7.3f} ms): v_max {r['v_max']:.3e} m/s, {r['n_fast']:>5} grains above "
               f"v_tol, {r['n_above_tenth']:>5} above v_tol / 10")
     print(summary(result))
     return 0
