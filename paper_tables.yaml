@@ -157,9 +157,11 @@ modelling:
       seeds: [1]
     quick:
       description: "default of `nox -s figures`; all six runs in at most 90 min on 2 cores; chosen from the fidelity study (figures/REPORT.md, issue 5)"
-      # walking: f = 0.002 moves <P~>, <V~> within the seed noise of the f = 0.1 reference
-      # (3 t~, both sizes). The 1.0 L bed: the 0.7 L bed of seed 1 (small) does not settle
-      # by build_bed.py's criterion, and 1.0 L changed the means within the noise.
+      # the base numbers, skipping's (walking and trudging override the stiffness below):
+      # f = 0.002 moved walking's <P~>, <V~> within the seed noise of the f = 0.1 reference
+      # over the ladder's 3 t~, though the whole 16 t~ pair parts there (walking below). The
+      # 1.0 L bed: the 0.7 L bed of seed 1 (small) does not settle by build_bed.py's
+      # criterion, and 1.0 L changed the means within the noise.
       stiffness_factor: 0.002
       dt_factor: 0.025
       bed_length_L: 3.0
@@ -171,7 +173,7 @@ modelling:
         # walking: at f = 0.002 the big <P~> is 2.4x the small one's, all of it in the stall phase
         # (t~ 10-12) where the big bar sinks deeper into its softer bed (overlaps 4-7x the small
         # test's in grain diameters); the same pair at f = 0.02 gives <P~_b>/<P~_s> = 0.989 and
-        # closes that phase (REPORT.md, DEM walking pair), at 3.2x the steps.
+        # closes that phase (REPORT.md, "DEM pairs against contact stiffness"), at 3.2x the steps.
         walking: {stiffness_factor: 0.02}
         # trudging: at f = 0.002 the heavy bar's weight overlaps its contacts by 21 % of a grain
         # diameter (big) against 3 % (small) and the big <P~> is 8-14 % low on every variant;
@@ -179,7 +181,9 @@ modelling:
         trudging: {stiffness_factor: 0.02, bed_depth_L: 0.7}
         # skipping is not in the study and keeps the base numbers: its bar's tip impact overlaps
         # 25 % (big) against 11 % (small) of a grain diameter at f = 0.002; f = 0.02 would give
-        # 8 % / 3.5 % at 3.2x the steps, beyond this tier's budget together with trudging's.
+        # 8 % / 3.5 % at 3.2x the steps: 186 core-min for the six runs at 1.2e6 particle-steps/s
+        # (93 min on two cores, past the budget), 2.2 h of one core at the 1.7e6 of nox -s bench
+        # (66 min); not run yet.
     paper:
       description: "the paper's stiffness and damping exactly; cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0

@@ -45,7 +45,7 @@ def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY,
     """
     for name, value in (("checks", checks), ("check_every", check_every)):
         if not (isinstance(value, int) and value >= 1):
-            raise ValueError(f"{name}: {value!r}; give a whole number of checks >= 1")
+            raise ValueError(f"{name}: {value!r}; give a whole number >= 1")
     if not (isinstance(newton_damping, (int, float)) and 0.0 <= newton_damping < 1.0):
         raise ValueError(f"newton_damping: {newton_damping!r}; give a value in [0, 1)")
     if not (isinstance(dt_scale, (int, float)) and 0.0 < dt_scale <= 1.0):
