@@ -172,9 +172,15 @@ modelling:
       modes:
         # walking: at f = 0.002 the big <P~> is 2.4x the small one's, all of it in the stall phase
         # (t~ 10-12) where the big bar sinks deeper into its softer bed (overlaps 4-7x the small
-        # test's in grain diameters); the same pair at f = 0.02 gives <P~_b>/<P~_s> = 0.989 and
-        # closes that phase (REPORT.md, "DEM pairs against contact stiffness"), at 3.2x the steps.
-        walking: {stiffness_factor: 0.02}
+        # test's in grain diameters); the same pair at f = 0.02 gave <P~_b>/<P~_s> = 0.989 and
+        # closed that phase, at 3.2x the steps, on beds as built (the small one flowing, below);
+        # on beds held at rest it gives 1.80 and 1.30 on seed 2, its stall phase still the widest
+        # (REPORT.md, "DEM pairs against contact stiffness" and "run-to-run noise").
+        # Its beds are held at rest (rest_hold, units of sqrt(2 r_min / g); yade_scripts/rest_bed.py):
+        # the small bed as built, run undamped, collapsed by itself (up to 22 mm/s, 767 of 2098
+        # grains above v_tol within 40,000 steps; README, Known problems). 5 units are 36 ms at
+        # 9.8 m/s^2, past the 23 ms of that check; its first grain passed v_tol after 2.3 ms.
+        walking: {stiffness_factor: 0.02, rest_hold: 5.0}
         # trudging: at f = 0.002 the heavy bar's weight overlaps its contacts by 21 % of a grain
         # diameter (big) against 3 % (small) and the big <P~> is 8-14 % low on every variant;
         # f = 0.02 brings it within the noise (overlap 2.1 %).

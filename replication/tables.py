@@ -49,7 +49,7 @@ DEM_MODES = ("walking", "trudging", "skipping")
 DEM_TIERS = ("smoke", "quick", "paper")
 #: What a tier may choose per mode (``modelling.dem_tiers.<tier>.modes.<mode>``), with units.
 DEM_MODE_CHOICES = {"stiffness_factor": "(k used / k paper)", "bed_depth_L": "L",
-                    "bed_length_L": "L"}
+                    "bed_length_L": "L", "rest_hold": "sqrt(2 r_min / g)"}
 TOP = "<top level>"  # the path of the document itself in error messages
 
 
@@ -266,6 +266,10 @@ class DemTier:
     settle_stiffness_factor : float or None
         Beds settle at this softer factor and are then stiffened to ``stiffness_factor``
         (``yade_scripts/stiffen_bed.py``); ``None``: they settle at ``stiffness_factor``.
+    rest_hold : float or None
+        Time a settled bed must stay at rest undamped, in units of sqrt(2 r_min / g)
+        (``yade_scripts/rest_bed.py``); ``None``: accepted at the builder's first check below
+        the criterion.
     """
 
     name: str
@@ -279,6 +283,7 @@ class DemTier:
     seeds: tuple[int, ...]
     modes: Mapping[str, Mapping[str, float]] = dataclasses.field(default_factory=dict)
     settle_stiffness_factor: float | None = None
+    rest_hold: float | None = None
 
     def for_mode(self, mode: str | None) -> DemTier:
         """The tier's numbers for ``mode`` (its ``modes`` entry applied; ``None``: the base)."""
@@ -575,7 +580,7 @@ def _dem_tier(node: Any, name: str) -> DemTier:
     path = f"modelling.dem_tiers.{name}"
     fields = ("description", "stiffness_factor", "dt_factor", "bed_length_L", "bed_depth_L",
               "duration_t_tilde", "sample_interval_t_tilde", "seeds")
-    _mapping(node, path, fields, ("modes", "settle_stiffness_factor"))
+    _mapping(node, path, fields, ("modes", "settle_stiffness_factor", "rest_hold"))
     seeds = _sequence(node["seeds"], f"{path}.seeds", None, "integer seeds")
     tier = DemTier(
         name=name,
@@ -593,6 +598,8 @@ def _dem_tier(node: Any, name: str) -> DemTier:
         settle_stiffness_factor=(None if node.get("settle_stiffness_factor") is None else _number(
             node["settle_stiffness_factor"], f"{path}.settle_stiffness_factor",
             "(k used / k paper)")),
+        rest_hold=(None if node.get("rest_hold") is None else _number(
+            node["rest_hold"], f"{path}.rest_hold", "sqrt(2 r_min / g)")),
     )
     if tier.settle_stiffness_factor is not None and not (
             tier.settle_stiffness_factor < tier.stiffness_factor):

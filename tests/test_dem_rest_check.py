@@ -81,10 +81,12 @@ def test_smoke_bed_rest_check_records_every_check_and_stays_2d(tmp_path):
     assert "v_tol" in rest_check.summary(result)
 
 
-def test_the_paper_rung_checks_a_stiffened_bed_and_the_quick_tier_a_soft_one(tmp_path):
+def test_the_paper_rung_checks_a_stiffened_bed_and_the_quick_tier_its_own(tmp_path):
     stiff = rest_check.bed_folder_of(tmp_path, "walking", "small", rung="f=1 (paper)")
-    soft = rest_check.bed_folder_of(tmp_path, "walking", "small", tier="quick")
-    assert (stiff.parent.name, soft.parent.name) == ("stiff_beds", "beds")
+    soft = rest_check.bed_folder_of(tmp_path, "trudging", "small", tier="quick")
+    held = rest_check.bed_folder_of(tmp_path, "walking", "small", tier="quick")
+    assert (stiff.parent.name, soft.parent.name, held.parent.name) == (
+        "stiff_beds", "beds", "rest_beds")
     with pytest.raises(ValueError, match="size"):
         rest_check.bed_folder_of(tmp_path, "walking", "middle", tier="quick")
     with pytest.raises(ValueError, match="--tier or --rung"):

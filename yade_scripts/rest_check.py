@@ -8,14 +8,16 @@ kinetic energy are below the criterion, and the undamped phases of ``build_bed.p
 equilibrium (a velocity minimum of a ringing bed, or a packing that collapses slowly) can pass
 such a check and then move.  This scene loads the bed in a fresh scene with the contact law of
 its final stiffness, NewtonIntegrator damping 0 (or ``newton_damping``) and the run's step, and
-records every check.
+records every check.  It is the independent test of ``rest_bed.py``, which holds a bed at
+rest before it is accepted (``BedSpec.rest_hold``).
 
 SPEC.json (SI units): ``bed_file``, ``material`` (the paper's values), ``stiffness_factor``,
 ``dt``, ``g``, ``settle_speed_factor`` (the bed's criterion), ``checks``, ``check_every``
-(steps per check), ``newton_damping`` (0 for the runs' dynamics; the builders settle at 0.5).  Output: ``OUT_DIR/rest.json`` with the criterion's ``v_tol`` and
-``ke_tol`` and per check ``steps``, ``v_max`` [m/s], ``ke_per_grain`` [J], ``n_fast`` (grains
-faster than v_tol) and ``n_above_tenth`` (faster than v_tol / 10); written to a temporary
-name, then renamed.  Progress: one JSON line per check on stdout.
+(steps per check), ``newton_damping`` (0 for the runs' dynamics; the builders settle at
+0.5).  Output: ``OUT_DIR/rest.json`` with the criterion's ``v_tol`` and ``ke_tol`` and per
+check ``steps`` and ``rest_bed.check_state``'s ``v_max`` [m/s], ``ke_per_grain`` [J],
+``n_fast`` (grains faster than v_tol), ``n_above_tenth`` (faster than v_tol / 10) and
+``max_abs_y_m``; written to a temporary name, then renamed.  Progress: one JSON line per check on stdout.
 """
 import json
 import os
@@ -25,7 +27,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # the script 
 
 import build_bed  # noqa: E402
 import contact_law  # noqa: E402
-import numpy as np  # noqa: E402
+import rest_bed  # noqa: E402
 from scene_io import log  # noqa: E402
 from yade import O  # noqa: E402
 
@@ -48,15 +50,11 @@ def main(spec_path, out_dir):
     records = []
     for k in range(spec["checks"]):
         O.run(spec["check_every"], True)
-        ids, pos, vel, rad, mass = build_bed.grain_state()
-        speed = np.sqrt((vel**2).sum(axis=1))
-        records.append({"steps": (k + 1) * spec["check_every"], "v_max": float(speed.max()),
-                        "ke_per_grain": float(0.5 * (mass * speed**2).sum() / len(mass)),
-                        "n_fast": int((speed > v_tol).sum()),
-                        "n_above_tenth": int((speed > 0.1 * v_tol).sum()),
-                        "max_abs_y_m": float(np.abs(pos[:, 1]).max())})
+        state = rest_bed.check_state(v_tol)
+        n_grains = state.pop("n_grains")
+        records.append({"steps": (k + 1) * spec["check_every"], **state})
         log({"event": "check", **records[-1]})
-    out = {"spec": spec, "v_tol": v_tol, "ke_tol": ke_tol, "n_grains": int(len(ids)),
+    out = {"spec": spec, "v_tol": v_tol, "ke_tol": ke_tol, "n_grains": n_grains,
            "checks": records}
     os.makedirs(out_dir, exist_ok=True)
     tmp = os.path.join(out_dir, "rest.json.tmp")

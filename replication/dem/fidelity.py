@@ -53,6 +53,8 @@ class Rung:
     seed : int
     stiffened_from : float or None  [-], the bed settled at this softer f and was stiffened
         (``stiffen_bed.py``): stiff beds do not settle from a fill within any affordable budget
+    rest_hold : float or None  [-], the bed is held at rest for this time in units of
+        sqrt(2 r_min / g) (``rest_bed.py``); ``None`` (every rung so far): as its builder left it
     duration_t_tilde : float  [-], the run's length (a dear rung may cover the first part of
         the study window only; its errors are then over that part)
     modes : tuple of str, the modes it runs
@@ -67,6 +69,7 @@ class Rung:
     window: BedWindow | None = WINDOW
     seed: int = 1
     stiffened_from: float | None = None
+    rest_hold: float | None = None
     duration_t_tilde: float = STUDY_DURATION_T_TILDE
     modes: tuple = STUDY_MODES
 
@@ -89,7 +92,8 @@ LADDER = (
     Rung("f=0.02 seed 2", "seed", 0.02, seed=2),
     Rung("f=0.002 seed 2", "seed", 0.002, seed=2),
     Rung("f=0.002 depth 1.0 L", "bed", 0.002, bed_depth_L=1.0),
-    # the quick tier's walking scene since its f went to 0.02 (paper_tables.yaml)
+    # the quick tier's walking scene since its f went to 0.02 (paper_tables.yaml), on beds
+    # not held at rest (the tier's are)
     Rung("f=0.02 depth 1.0 L", "bed", 0.02, bed_depth_L=1.0, modes=("walking",)),
     Rung("f=0.002 depth 0.5 L", "bed", 0.002, bed_depth_L=0.5),
     Rung("f=0.002 window 0.5/1.0 L", "window", 0.002,
@@ -117,7 +121,7 @@ def rung_specs(tables, mode: str, r: Rung) -> dict:
                                       dt_factor=r.dt_factor)
         bed = dataclasses.replace(spec.bed, contact=contact, depth_L=r.bed_depth_L,
                                   length_L=r.bed_length_L, seed=r.seed,
-                                  stiffened_from=r.stiffened_from)
+                                  stiffened_from=r.stiffened_from, rest_hold=r.rest_hold)
         d = r.duration_t_tilde
         out[size] = dataclasses.replace(
             spec, bed=bed, window=r.window, duration_t_tilde=d,

@@ -41,17 +41,23 @@ SCRIPTS = Path(__file__).resolve().parents[2] / "yade_scripts"
 
 #: The scripts each kind of scene runs (its own script, what it imports, and what built its
 #: input bed): their fingerprint is part of the scene's cache key.
-_BED_CODE = {"beds": ("contact_law.py", "build_bed.py"),
-             "stiff_beds": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py")}
+_SETTLED_CODE = {"beds": ("contact_law.py", "build_bed.py"),
+                 "stiff_beds": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py")}
+_BED_CODE = {**_SETTLED_CODE,
+             # the same beds held at rest (``BedSpec.rest_hold``)
+             **{"rest_" + kind: tuple(dict.fromkeys(files + ("scene_io.py", "rest_bed.py")))
+                for kind, files in _SETTLED_CODE.items()}}
 _RUN_CODE = {"runs": ("bar_wheel.py",), "drawbar_runs": ("bar_wheel.py", "drawbar_wheel.py")}
 SCENE_CODE = {
     **_BED_CODE,
-    # a run on a bed of kind "beds" is of kind "runs"; on "stiff_beds", of kind "stiff_runs"
+    # a run on a bed of kind "beds" is of kind "runs"; on "stiff_beds", of kind "stiff_runs";
+    # on "rest_stiff_beds", "rest_stiff_runs"
     **{(bed[: -len("beds")]) + run: _BED_CODE[bed] + files
        for bed in _BED_CODE for run, files in _RUN_CODE.items()},
-    "xi": ("contact_law.py", "build_bed.py", "scene_io.py", "xi_calibration.py"),
-    # a plate on a stiffened bed (the xi stiffness ladder)
-    "stiff_xi": _BED_CODE["stiff_beds"] + ("xi_calibration.py",),
+    # a plate on a bed of kind "beds" is of kind "xi"; on "stiff_beds" (the xi stiffness
+    # ladder), "stiff_xi"; on "rest_beds", "rest_xi"
+    **{bed[: -len("beds")] + "xi": tuple(dict.fromkeys(files + ("scene_io.py", "xi_calibration.py")))
+       for bed, files in _BED_CODE.items()},
 }
 
 
@@ -647,10 +653,11 @@ def bed_scene(bed, data_dir) -> Scene:
         return Scene(bed.builder, keyed_spec(bed.scene_kind, spec), bed.yade_input(), folder,
                      "bed.yade.gz", name=name)
     parent = bed_scene(bed.parent, data_dir)
+    step = (f"held at rest for {bed.rest_hold:g} sqrt(2 r_min/g)" if bed.rest_hold is not None
+            else f"stiffened to f={bed.contact.stiffness_factor:g}")
     return Scene(bed.builder, keyed_spec(bed.scene_kind, spec),
                  bed.yade_input(str(parent.result_path)), folder, "bed.yade.gz",
-                 name=f"{name} stiffened to f={bed.contact.stiffness_factor:g}",
-                 needs=(parent.folder,))
+                 name=f"{name} {step}", needs=(parent.folder,))
 
 
 def bed_scenes(bed, data_dir) -> list[Scene]:

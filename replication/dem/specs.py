@@ -153,6 +153,11 @@ class BedSpec:
         stiffness factor f_0 and was then stiffened to ``contact.stiffness_factor``
         (``stiffen_bed.py``, ``STIFFEN_STAGE_FACTOR`` per stage); ``None``: settled at its own
         contacts.  Left out of the hashed spec when ``None``, so other beds keep their hash.
+    rest_hold : float or None  [-], the bed, once settled (and stiffened), must stay at rest
+        undamped at the run's step for this time in units of sqrt(2 r_min / g), settling again
+        with damping until it does (``rest_bed.py``); ``None``: accepted at the builder's first
+        check below the criterion, which a bed that is about to collapse can pass at a lull
+        (README, Known problems).  Left out of the hashed spec when ``None``.
     """
 
     contact: ContactSpec
@@ -164,44 +169,56 @@ class BedSpec:
     settle_speed_factor: float = 0.01
     engine: EngineOptions = field(default_factory=EngineOptions)
     stiffened_from: float | None = None
+    rest_hold: float | None = None
 
     def __post_init__(self):
         for name in ("g", "L", "length_L", "depth_L", "settle_speed_factor"):
             _positive(f"bed.{name}", getattr(self, name))
+        if self.rest_hold is not None:
+            _positive("bed.rest_hold", self.rest_hold)
         f0 = self.stiffened_from
         if f0 is not None and not (math.isfinite(f0) and 0 < f0 < self.contact.stiffness_factor):
             raise SpecError(f"bed.stiffened_from: {f0!r}; give the softer stiffness factor the "
                             f"bed settled at, 0 < f_0 < {self.contact.stiffness_factor}")
 
     def fields_json(self) -> dict:
-        """Its hashed fields (``stiffened_from`` only when set, so other beds keep their hash)."""
+        """Its hashed fields (``stiffened_from`` and ``rest_hold`` only when set, so other
+        beds keep their hash)."""
         d = asdict(self)
-        if self.stiffened_from is None:
-            del d["stiffened_from"]
+        for name in ("stiffened_from", "rest_hold"):
+            if d[name] is None:
+                del d[name]
         return d
 
     def to_json(self) -> dict:
         return {**self.fields_json(), "kind": "dem_bed"}
 
     def settled_at(self, stiffness_factor: float) -> BedSpec:
-        """The same bed with contacts of ``stiffness_factor``, settled at them."""
+        """The same bed with contacts of ``stiffness_factor``, settled at them (no rest hold)."""
         return replace(self, contact=replace(self.contact, stiffness_factor=stiffness_factor),
-                       stiffened_from=None)
+                       stiffened_from=None, rest_hold=None)
 
     @property
     def parent(self) -> BedSpec | None:
-        """The soft bed a stiffened bed starts from (``None`` for a bed settled as it is)."""
+        """The bed its builder starts from: the same bed before its rest hold, or the soft bed
+        a stiffened bed starts from; ``None`` for a bed settled from its fill."""
+        if self.rest_hold is not None:
+            return replace(self, rest_hold=None)
         return None if self.stiffened_from is None else self.settled_at(self.stiffened_from)
 
     @property
     def builder(self) -> str:
         """The script in ``yade_scripts/`` that makes it."""
+        if self.rest_hold is not None:
+            return "rest_bed.py"
         return "build_bed.py" if self.stiffened_from is None else "stiffen_bed.py"
 
     @property
     def scene_kind(self) -> str:
-        """Its kind in ``replication.dem.runner.SCENE_CODE``."""
-        return "beds" if self.stiffened_from is None else "stiff_beds"
+        """Its kind in ``replication.dem.runner.SCENE_CODE``: ``beds`` or ``stiff_beds``, with
+        ``rest_`` before it for a bed held at rest."""
+        kind = "beds" if self.stiffened_from is None else "stiff_beds"
+        return kind if self.rest_hold is None else "rest_" + kind
 
     def stages(self) -> list[dict]:
         """Stiffening stages: f_0 times ``STIFFEN_STAGE_FACTOR``^k up to the target f, each
@@ -218,8 +235,18 @@ class BedSpec:
         return spec_hash(self.to_json())
 
     def yade_input(self, parent_file: str | None = None) -> dict:
-        """The JSON its builder reads (``parent_file``: a stiffened bed's soft ``bed.yade.gz``)."""
+        """The JSON its builder reads (``parent_file``: the ``bed.yade.gz`` of its ``parent``,
+        the bed before its rest hold or a stiffened bed's soft bed)."""
         c = self.contact
+        if self.rest_hold is not None:
+            if parent_file is None:
+                raise SpecError("bed.rest_hold: a bed held at rest needs its settled bed's file")
+            return {"bed_file": parent_file, "material": c.material_json(),
+                    "stiffness_factor": c.stiffness_factor, "dt": c.dt,
+                    "settle_dt": self.settle_dt, "g": self.g, "L": self.L,
+                    "length_L": self.length_L, "settle_speed_factor": self.settle_speed_factor,
+                    "hold": self.rest_hold, "max_settle_steps": self.max_settle_steps,
+                    "fixer_period": self.engine.fixer_period}
         if self.stiffened_from is not None:
             if parent_file is None:
                 raise SpecError("bed.stiffened_from: a stiffened bed needs its soft bed's file")
@@ -356,7 +383,7 @@ class WheelRunSpec:
         """Its kind in ``replication.dem.runner.SCENE_CODE`` (what its cache key fingerprints:
         its scene script and the scripts that made its bed)."""
         kind = "drawbar_runs" if self.drawbar_force else "runs"
-        return kind if self.bed.stiffened_from is None else "stiff_" + kind
+        return self.bed.scene_kind[: -len("beds")] + kind
 
     @property
     def drawbar_ratio(self) -> float:

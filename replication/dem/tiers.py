@@ -60,7 +60,7 @@ def bed_spec(tables, tier: str, g: float, L: float, seed: int, mode: str | None 
     t = tier_of(tables, tier, mode)
     return BedSpec(contact=contact_spec(tables, tier, mode), g=g, L=L, length_L=t.bed_length_L,
                    depth_L=t.bed_depth_L, seed=seed, engine=EngineOptions(),
-                   stiffened_from=t.settle_stiffness_factor)
+                   stiffened_from=t.settle_stiffness_factor, rest_hold=t.rest_hold)
 
 
 def run_specs(tables, mode: str, tier: str, seed: int | None = None,

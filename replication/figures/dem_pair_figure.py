@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
 from replication.context import Section  # noqa: E402
-from replication.datasets import DatasetError, read_dataset  # noqa: E402
+from replication.datasets import DatasetError, read_dataset, spec_of  # noqa: E402
 from replication.dem.agreement import agreement, phase_means  # noqa: E402
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
@@ -146,6 +146,7 @@ def section(ctx, mode: str, fig_label: str) -> Section:
         f"run wall time {float(ds['run_wall_time'].sel(size='small')) / 60:.1f} / "
         f"{float(ds['run_wall_time'].sel(size='big')) / 60:.1f} min.", "",
         _overlap_line(ctx, mode), "",
+        _beds_line(ds), "",
         *_phase_table(ds, agr),
     ]
     return Section(title, "\n".join(md), (path,))
@@ -165,6 +166,19 @@ def _phase_table(ds, agr) -> list[str]:
                   f"{r['P_tilde_big']:.4f} | {r['dP_over_rms']:+.2f} | {r['V_tilde_small']:.4f} | "
                   f"{r['V_tilde_big']:.4f} | {r['z_over_L_small']:.3f} | {r['z_over_L_big']:.3f} |")
     return md
+
+
+def _beds_line(ds) -> str:
+    """How the pair's beds were accepted as settled, from the dataset's own spec."""
+    holds = [spec_of(ds)["runs"][size]["bed"].get("rest_hold") for size in ("small", "big")]
+    if holds == [None, None]:
+        return ("Beds: as built, accepted at the builder's first undamped check below the "
+                "criterion; a bed can pass it at a lull and then collapse (README, Known "
+                "problems).")
+    text = " / ".join("none" if h is None else f"{h:g}" for h in holds)
+    return (f"Beds: held at rest, small / big {text} sqrt(2 r_min / g): run undamped at the "
+            "run's step with every grain below v_tol at every check for that time, settled "
+            "again with damping first where they were not (`yade_scripts/rest_bed.py`).")
 
 
 def _overlap_line(ctx, mode: str) -> str:

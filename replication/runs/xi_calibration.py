@@ -194,9 +194,10 @@ def bed_of(tables, tier: str, case: dict):
 
 
 def plate_kind(bed) -> str:
-    """Cache kind of a plate run on ``bed`` (``runner.SCENE_CODE``): ``stiff_xi`` on a stiffened
-    bed (its key then fingerprints the stiffener), ``xi`` otherwise."""
-    return "xi" if bed.stiffened_from is None else "stiff_xi"
+    """Cache kind of a plate run on ``bed`` (``runner.SCENE_CODE``): ``xi`` on a bed settled
+    from its fill, ``stiff_xi`` on a stiffened bed, ``rest_`` before either on a bed held at
+    rest (its key then fingerprints the scripts that made the bed)."""
+    return bed.scene_kind[: -len("beds")] + "xi"
 
 
 def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
