@@ -7,7 +7,8 @@ curves by itself.  Each mode of ``VARIANTS`` runs again with everything as in it
 f (both tests and their beds), into ``data/dem_<mode>_f<f>_<tier>.nc`` (layout of
 ``replication.dem.assemble``); :mod:`replication.figures.dem_stiffness` sets them beside the
 tier's own pair.  This is how the quick tier's walking f was chosen (``paper_tables.yaml``,
-``modelling.dem_tiers.quick.modes``).
+``modelling.dem_tiers.quick.modes``), on beds as built; on beds held at rest the two f no longer
+rank that way (README, "What the replication shows so far").
 
 Reproduce: ``python -m replication figure dem_stiffness --tier quick``, or the runs alone in the
 background: ``python -m replication.dem.launch --tier quick --modes walking --stiffness 0.002``.
