@@ -35,6 +35,7 @@ import numpy as np
 
 from replication.datasets import code_fingerprint, spec_hash, write_text_atomic
 
+from .specs import kind_on
 from .yade_env import find_yade
 
 SCRIPTS = Path(__file__).resolve().parents[2] / "yade_scripts"
@@ -52,11 +53,11 @@ SCENE_CODE = {
     **_BED_CODE,
     # a run on a bed of kind "beds" is of kind "runs"; on "stiff_beds", of kind "stiff_runs";
     # on "rest_stiff_beds", "rest_stiff_runs"
-    **{(bed[: -len("beds")]) + run: _BED_CODE[bed] + files
+    **{kind_on(bed, run): _BED_CODE[bed] + files
        for bed in _BED_CODE for run, files in _RUN_CODE.items()},
     # a plate on a bed of kind "beds" is of kind "xi"; on "stiff_beds" (the xi stiffness
     # ladder), "stiff_xi"; on "rest_beds", "rest_xi"
-    **{bed[: -len("beds")] + "xi": tuple(dict.fromkeys(files + ("scene_io.py", "xi_calibration.py")))
+    **{kind_on(bed, "xi"): tuple(dict.fromkeys(files + ("scene_io.py", "xi_calibration.py")))
        for bed, files in _BED_CODE.items()},
 }
 

@@ -37,6 +37,13 @@ SETTLE_BUDGET_T = 40.0
 STIFFEN_STAGE_FACTOR = 2.0
 
 
+def kind_on(bed_kind: str, scene: str) -> str:
+    """Cache kind of a ``scene`` ("runs", "drawbar_runs", "xi") on a bed of kind ``bed_kind``:
+    the bed kind's prefix before it ("" on "beds", "stiff_" on "stiff_beds", "rest_" on
+    "rest_beds", ...), so its key fingerprints the scripts that made the bed."""
+    return bed_kind[: -len("beds")] + scene
+
+
 class SpecError(ValueError):
     """A DEM spec field with a bad value; the message names the field, value and fix."""
 
@@ -383,7 +390,7 @@ class WheelRunSpec:
         """Its kind in ``replication.dem.runner.SCENE_CODE`` (what its cache key fingerprints:
         its scene script and the scripts that made its bed)."""
         kind = "drawbar_runs" if self.drawbar_force else "runs"
-        return self.bed.scene_kind[: -len("beds")] + kind
+        return kind_on(self.bed.scene_kind, kind)
 
     @property
     def drawbar_ratio(self) -> float:

@@ -170,7 +170,8 @@ def _phase_table(ds, agr) -> list[str]:
 
 def _beds_line(ds) -> str:
     """How the pair's beds were accepted as settled, from the dataset's own spec."""
-    holds = [spec_of(ds)["runs"][size]["bed"].get("rest_hold") for size in ("small", "big")]
+    runs = spec_of(ds)["runs"]
+    holds = [runs[size]["bed"].get("rest_hold") for size in ("small", "big")]
     if holds == [None, None]:
         return ("Beds: as built, accepted at the builder's first undamped check below the "
                 "criterion; a bed can pass it at a lull and then collapse (README, Known "

@@ -54,6 +54,7 @@ import xarray as xr
 
 from replication.datasets import code_fingerprint, ensure_dataset, spec_hash
 from replication.dem import runner, tiers
+from replication.dem.specs import kind_on
 from replication.dem.yade_env import find_yade, yade_version
 
 # Parameters
@@ -197,7 +198,7 @@ def plate_kind(bed) -> str:
     """Cache kind of a plate run on ``bed`` (``runner.SCENE_CODE``): ``xi`` on a bed settled
     from its fill, ``stiff_xi`` on a stiffened bed, ``rest_`` before either on a bed held at
     rest (its key then fingerprints the scripts that made the bed)."""
-    return bed.scene_kind[: -len("beds")] + "xi"
+    return kind_on(bed.scene_kind, "xi")
 
 
 def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
