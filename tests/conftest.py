@@ -12,12 +12,13 @@ DATA = Path(__file__).resolve().parents[1] / "data"
 
 @pytest.fixture
 def committed_variant_beds():
-    """A function: the committed quick-tier variant pair of ``mode`` (``seed=`` or
-    ``stiffness_factor=``) must be current and equal to the tier's pair outside the bed;
-    returns {size: (the tier's bed spec, the variant's bed spec)} as dicts, or skips if the
-    dataset was not produced (``figure`` names the step that makes it)."""
+    """A function: the committed quick-tier variant pair of ``mode`` (``seed=``,
+    ``stiffness_factor=`` or ``duration_t_tilde=``) must be current and equal to the tier's pair
+    outside the bed and the run fields named in ``outside``; returns {size: (the tier's bed
+    spec, the variant's bed spec)} as dicts, or skips if the dataset was not produced
+    (``figure`` names the step that makes it)."""
 
-    def check(tables, mode, figure, **variant):
+    def check(tables, mode, figure, outside=(), **variant):
         path = dem_pairs.dataset_path(DATA, mode, "quick", **variant)
         if not path.is_file():
             pytest.skip(f"{path.name} not produced (python -m replication figure {figure})")
@@ -29,6 +30,8 @@ def committed_variant_beds():
         for size in tiers.SIZES:
             a, b = dict(own["runs"][size]), dict(got["runs"][size])
             out[size] = (dict(a.pop("bed")), dict(b.pop("bed")))
+            for key in outside:
+                assert a.pop(key) != b.pop(key), key
             assert a == b
         return out
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from replication.dem.agreement import agreement, phase_means, steady_window
+from replication.dem.agreement import agreement, half_turn_means, phase_means, steady_window
 
 T_END = 5.0 + 2.0 * math.pi
 BUMP = 0.3
@@ -59,3 +59,22 @@ def test_phase_means_find_the_part_where_the_curves_part():
 def test_phase_means_refuses_a_bad_part_count(bad):
     with pytest.raises(ValueError, match="parts"):
         phase_means(_pair(2001), bad)
+
+
+def test_half_turn_means_split_the_window_and_average_to_its_mean():
+    # The big test: the small one plus 0.2 in the second half turn only.  Over whole periods
+    # sin averages to 0, so the small means are 0.5 in both half turns, the big ones 0.5 and
+    # 0.7: ratios 1.0 and 1.4, and over the window (0.5 + 0.7) / 2 / 0.5 = 1.2.
+    ds = _pair()
+    t = ds["t_tilde"].sel(size="small").values
+    small = ds["P_tilde"].sel(size="small").values
+    big = small + np.where(t > 5.0 + math.pi, 0.2, 0.0)
+    ds["P_tilde"] = (("size", "sample"), np.stack([small, big]))
+    rows = half_turn_means(ds)
+    assert [r["start"] for r in rows] == [pytest.approx(5.0), pytest.approx(5.0 + math.pi)]
+    assert [r["end"] for r in rows] == [pytest.approx(5.0 + math.pi), pytest.approx(T_END)]
+    assert [r["P_tilde_small"] for r in rows] == [pytest.approx(0.5, abs=1e-3)] * 2
+    assert [r["P_tilde_ratio"] for r in rows] == [pytest.approx(1.0, abs=1e-3),
+                                                  pytest.approx(1.4, abs=1e-3)]
+    assert [r["V_tilde_ratio"] for r in rows] == [pytest.approx(1.0)] * 2
+    assert agreement(ds)["P_tilde"]["ratio"] == pytest.approx(1.2, abs=1e-3)

@@ -113,6 +113,30 @@ def phase_means(ds, parts: int = 6) -> list[dict]:
     return rows
 
 
+def half_turn_means(ds) -> list[dict]:
+    """The steady means of each half turn of the steady window, per size, and their ratios.
+
+    Each row: ``start`` and ``end`` [t_tilde] of the half turn and, for q in P_tilde and
+    V_tilde, ``"<q>_small"``, ``"<q>_big"`` and ``"<q>_ratio"`` (big / small).  With k half
+    turns in the window, the spread of the k ratios is the scatter of a one-half-turn mean
+    on one bed, which ``agreement`` averages down by k.
+    """
+    start, end, k, T_half = steady_window(ds)
+    rows = []
+    for j in range(k):
+        a, b = start + j * T_half, start + (j + 1) * T_half
+        row = {"start": a, "end": b}
+        for name in ("P_tilde", "V_tilde"):
+            for size in ("small", "big"):
+                t, y = _series(ds, name, size)
+                sel = (t > a) & (t <= b)
+                row[f"{name}_{size}"] = float(y[sel].mean()) if sel.any() else float("nan")
+            small = row[f"{name}_small"]
+            row[f"{name}_ratio"] = row[f"{name}_big"] / small if small != 0 else float("nan")
+        rows.append(row)
+    return rows
+
+
 def slope_through_origin(small, big) -> float:
     """Least-squares slope of big = a * small through the origin."""
     s = np.asarray(small, float)

@@ -44,6 +44,9 @@ def main(argv=None) -> int:
     ap.add_argument("--stiffness", type=float, default=None,
                     help="stiffness factor k / k_paper other than the tier's, for both tests "
                          "and their beds: datasets dem_<mode>_f<k>_<tier>.nc")
+    ap.add_argument("--duration", type=float, default=None,
+                    help="run length in t_tilde other than the tier's, for both tests: "
+                         "datasets dem_<mode>_t<d>_<tier>.nc")
     ap.add_argument("--assemble-only", action="store_true",
                     help="run nothing; write the datasets of the modes whose two runs are done")
     args = ap.parse_args(argv)
@@ -51,11 +54,14 @@ def main(argv=None) -> int:
     tables = load_tables()
     try:
         specs = {m: tiers.run_specs(tables, m, args.tier, seed=args.seed,
-                                    stiffness_factor=args.stiffness) for m in args.modes}
+                                    stiffness_factor=args.stiffness,
+                                    duration_t_tilde=args.duration) for m in args.modes}
     except ValueError as exc:
-        print(f"error: --stiffness: {exc}", file=sys.stderr)
+        flag = "--duration" if str(exc).startswith("duration") else "--stiffness"
+        print(f"error: {flag}: {exc}", file=sys.stderr)
         return 2
-    variant = {"seed": args.seed, "stiffness_factor": args.stiffness}
+    variant = {"seed": args.seed, "stiffness_factor": args.stiffness,
+               "duration_t_tilde": args.duration}
     order = [specs[m][s] for m in args.modes for s in tiers.SIZES]
     for r in order:
         est = tiers.cost_estimate(r)

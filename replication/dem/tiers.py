@@ -64,13 +64,16 @@ def bed_spec(tables, tier: str, g: float, L: float, seed: int, mode: str | None 
 
 
 def run_specs(tables, mode: str, tier: str, seed: int | None = None,
-              drawbar_ratio: float = 0.0, stiffness_factor: float | None = None) -> dict:
+              drawbar_ratio: float = 0.0, stiffness_factor: float | None = None,
+              duration_t_tilde: float | None = None) -> dict:
     """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of one mode at one tier.
 
     ``drawbar_ratio`` is F_d / (M g) [-], the same for both sizes (Eq. 9): each run gets a
     constant backward pull ``drawbar_ratio * M * g`` [N] on its hub.  ``stiffness_factor``
     (k used / k paper [-]) replaces the tier's for both tests and their beds, everything else
     as the tier (the time step follows the tier's ``dt_factor`` rule); None keeps the tier's.
+    ``duration_t_tilde`` replaces the tier's run length [t_tilde] for both tests (the snapshots
+    stay at the quarters of the run); None keeps the tier's.
     """
     if not (math.isfinite(drawbar_ratio) and drawbar_ratio >= 0.0):
         raise ValueError(f"drawbar_ratio: {drawbar_ratio!r}; give F_d / (M g) as a finite "
@@ -79,12 +82,16 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None,
                                              and stiffness_factor > 0.0):
         raise ValueError(f"stiffness_factor: {stiffness_factor!r}; give k used / k paper as a "
                          "finite number > 0 (1 = the paper's contacts), or None for the tier's")
+    if duration_t_tilde is not None and not (math.isfinite(duration_t_tilde)
+                                             and duration_t_tilde > 0.0):
+        raise ValueError(f"duration_t_tilde: {duration_t_tilde!r}; give the run length in "
+                         "t_tilde as a finite number > 0, or None for the tier's")
     if mode not in MODES:
         raise ValueError(f"mode: {mode!r} is not one of {list(MODES)}")
     t = tier_of(tables, tier, mode)
     seed = t.seeds[0] if seed is None else seed
     pair = tables.dem.pairs[mode]
-    d = t.duration_t_tilde
+    d = t.duration_t_tilde if duration_t_tilde is None else float(duration_t_tilde)
     out = {}
     for size in SIZES:
         inp = getattr(pair, size)

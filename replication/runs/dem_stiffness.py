@@ -11,7 +11,8 @@ tier's own pair.  This is how the quick tier's walking f was chosen (``paper_tab
 rank that way (README, "What the replication shows so far").
 
 Reproduce: ``python -m replication figure dem_stiffness --tier quick``, or the runs alone in the
-background: ``python -m replication.dem.launch --tier quick --modes walking --stiffness 0.002``.
+background: ``python -m replication.dem.launch --tier quick --modes walking --stiffness 0.002``
+(trudging: ``--modes trudging --stiffness 0.1``).
 """
 from __future__ import annotations
 
@@ -20,8 +21,9 @@ from pathlib import Path
 from replication.runs import dem_pairs
 
 #: Per tier and mode, the stiffness factors run besides the tier's own: the quick tier's
-#: walking pair at its former f = 0.002 (the tier now runs it at 0.02).
-VARIANTS = {"quick": {"walking": (0.002,)}}
+#: walking pair at its former f = 0.002 (the tier now runs it at 0.02), and its trudging pair
+#: at f = 0.1, the fidelity ladder's stiffest full rung, where the first 3 t_tilde collapse.
+VARIANTS = {"quick": {"walking": (0.002,), "trudging": (0.1,)}}
 
 
 def variants(tier: str) -> dict:
