@@ -175,7 +175,8 @@ modelling:
         # test's in grain diameters); the same pair at f = 0.02 gave <P~_b>/<P~_s> = 0.989 and
         # closed that phase, at 3.2x the steps, on beds as built (the small one flowing, below);
         # on beds held at rest it gives 1.80 and 1.30 on seed 2, its stall phase still the widest
-        # (REPORT.md, "DEM pairs against contact stiffness" and "run-to-run noise").
+        # (REPORT.md, "DEM pairs against contact stiffness" and "run-to-run noise"), and 2.04 over
+        # two half turns (30 t~: 1.81, 2.21; "DEM pairs run longer than the tier").
         # Its beds are held at rest (rest_hold, units of sqrt(2 r_min / g); yade_scripts/rest_bed.py):
         # the small bed as built, run undamped, collapsed by itself (up to 22 mm/s, 767 of 2098
         # grains above v_tol within 40,000 steps; README, Known problems). 5 units are 36 ms at
@@ -183,7 +184,9 @@ modelling:
         walking: {stiffness_factor: 0.02, rest_hold: 5.0}
         # trudging: at f = 0.002 the heavy bar's weight overlaps its contacts by 21 % of a grain
         # diameter (big) against 3 % (small) and the big <P~> is 8-14 % low on every variant;
-        # f = 0.02 brings it within the noise (overlap 2.1 %).
+        # f = 0.02 brings it within the noise over the ladder's 3 t~ (overlap 2.1 %). Over the whole
+        # 16 t~ it gives 1.28 (1.10 on seed 2), and f = 0.1 gives 1.030 (seed 1, 53-55 min per run,
+        # past the budget with the other four runs; REPORT.md, "DEM pairs against contact stiffness").
         trudging: {stiffness_factor: 0.02, bed_depth_L: 0.7}
         # skipping is not in the study and keeps the base numbers: its bar's tip impact overlaps
         # 25 % (big) against 11 % (small) of a grain diameter at f = 0.002; f = 0.02 would give

@@ -19,6 +19,7 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 from replication.context import Section  # noqa: E402
 from replication.datasets import DatasetError, read_dataset, spec_of  # noqa: E402
 from replication.dem.agreement import agreement, phase_means  # noqa: E402
+from replication.runs import dem_pairs  # noqa: E402
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
@@ -231,6 +232,16 @@ def read_variants(paths: dict, name) -> tuple[dict, list[str]]:
     return out, missing
 
 
+def tier_and_variants(ctx, mode: str, own, values, field: str, name) -> tuple[dict, list[str]]:
+    """``read_variants`` of the tier's pair of ``mode`` (key ``own``, the tier's value of the
+    varied field) and of its variants (``dataset_path(..., field=value)`` for each of
+    ``values``); ``name``: key -> its text in the missing list."""
+    paths = {own: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier)}
+    paths.update({v: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **{field: v})
+                  for v in values})
+    return read_variants(paths, name)
+
+
 def variant_sets(by_mode: dict) -> tuple[dict, dict, list[str]]:
     """(sets, agreements, missing) from {mode: read_variants(...)}: a mode enters the sets
     only with its pair and at least one variant."""
@@ -243,6 +254,36 @@ def variant_sets(by_mode: dict) -> tuple[dict, dict, list[str]]:
     return sets, agr, missing
 
 
+def hub_gap(ds) -> str:
+    """The big hub's height less the small one's, z/L, over the sixths of the half turn of the
+    steady window (``agreement.phase_means``): "lowest to highest" as markdown text."""
+    gaps = [r["z_over_L_big"] - r["z_over_L_small"] for r in phase_means(ds, 6)]
+    return f"{min(gaps):+.3f} to {max(gaps):+.3f}"
+
+
+def variant_figure(ctx, by_mode: dict, name: str, label, title: str):
+    """Draw ``figures/<name>`` of a pair and its variants, if there is anything to draw.
+
+    ``by_mode``: {mode: read_variants(...)}; ``label`` and ``title`` as for ``draw_variants``.
+    Returns (sets, agreements, missing, path) as ``variant_sets`` gives them, with ``path``
+    None when no mode has its pair and a variant (nothing drawn).
+    """
+    sets, agr, missing = variant_sets(by_mode)
+    if not sets:
+        return sets, agr, missing, None
+    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+    path = ctx.fig_dir / name
+    draw_variants(sets, agr, path, label, title)
+    return sets, agr, missing, path
+
+
+def unavailable(title: str, missing: list[str], command: str) -> Section:
+    """The report section of a variant figure with nothing to draw: what is missing, and the
+    command that produces it."""
+    return Section(title, "Not available: " + "; ".join(missing)
+                   + f". Produce them with `{command}`.", ())
+
+
 def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
     """Per mode (columns), P~ and V~ (rows) of a pair and its variants, one line style each.
 
@@ -251,7 +292,7 @@ def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
     lines.
     """
     modes = list(sets)
-    fig, axes = plt.subplots(2, len(modes), figsize=(5.5 * len(modes), 6.0), squeeze=False,
+    fig, axes = plt.subplots(2, len(modes), figsize=(max(5.5 * len(modes), 8.0), 6.0), squeeze=False,
                              constrained_layout=True)
     for col, mode in enumerate(modes):
         for row, name in enumerate(("P_tilde", "V_tilde")):

@@ -13,8 +13,8 @@ import numpy as np
 
 from replication.context import Section
 from replication.dem import tiers
-from replication.figures.dem_pair_figure import draw_variants, read_variants, variant_sets
-from replication.runs import dem_pairs, dem_seeds
+from replication.figures.dem_pair_figure import tier_and_variants, unavailable, variant_figure
+from replication.runs import dem_seeds
 
 TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
 QUANTITIES = ("P_tilde", "V_tilde")
@@ -31,23 +31,19 @@ def seed_spread(values) -> dict:
 def _datasets(ctx, mode) -> tuple[dict, list[str]]:
     """({seed: dataset} with the tier's own seed first, [what is missing])."""
     own = tiers.tier_of(ctx.tables, ctx.tier, mode).seeds[0]
-    paths = {own: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier)}
-    paths.update({s: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, seed=s)
-                  for s in dem_seeds.REPLICATE_SEEDS})
-    return read_variants(paths, lambda seed: f"{mode} seed {seed}")
+    return tier_and_variants(ctx, mode, own, dem_seeds.REPLICATE_SEEDS, "seed",
+                             lambda seed: f"{mode} seed {seed}")
 
 
 def plot(ctx) -> Section:
     """Draw ``figures/dem_seeds.png`` and return its report section."""
     command = f"python -m replication figure dem_seeds --tier {ctx.tier}"
-    sets, agr, missing = variant_sets({m: _datasets(ctx, m) for m in dem_seeds.MODES})
-    if not sets:
-        return Section(TITLE, "Not available: " + "; ".join(missing)
-                       + f". Produce them with `{command}`.", ())
-    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
-    path = ctx.fig_dir / "dem_seeds.png"
-    draw_variants(sets, agr, path, lambda seed: f"seed {seed}",
-                  "DEM pairs on beds of two seeds (steady windows start at the grey lines)")
+    sets, agr, missing, path = variant_figure(
+        ctx, {m: _datasets(ctx, m) for m in dem_seeds.MODES}, "dem_seeds.png",
+        lambda seed: f"seed {seed}",
+        "DEM pairs on beds of two seeds (steady windows start at the grey lines)")
+    if path is None:
+        return unavailable(TITLE, missing, command)
     md = [f"Each pair of Figs. 6-7 again on beds of another seed, everything else equal "
           f"(`replication.runs.dem_seeds`, tier `{ctx.tier}`); datasets "
           f"`dem_<mode>_seed<n>_{ctx.tier}.nc`. Reproduce: `{command}`. Means over each run's "

@@ -1,0 +1,103 @@
+"""The DEM pairs run longer than their tier, beside the tier's pair: a half turn's mean scatters.
+
+Reads ``data/dem_<mode>_<tier>.nc`` (Figs. 6-8) and ``dem_<mode>_t<d>_<tier>.nc`` (made by
+:mod:`replication.runs.dem_duration`); runs nothing.  Per mode and run length: the steady means
+and big/small ratios over the whole steady window (``replication.dem.agreement``), the same for
+each of its half turns (``agreement.half_turn_means``), and how far the longer runs' curves depart
+from the tier's over the time both cover (same beds, same inputs: a deterministic engine repeats
+them until the tier's run ends).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from replication.context import Section
+from replication.dem import tiers
+from replication.dem.agreement import half_turn_means
+from replication.figures.dem_pair_figure import (
+    hub_gap,
+    tier_and_variants,
+    unavailable,
+    variant_figure,
+)
+from replication.runs import dem_duration
+
+TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean (issue 4)"
+
+
+def _datasets(ctx, mode, durations) -> tuple[dict, list[str]]:
+    """({duration: dataset} with the tier's own run length first, [what is missing])."""
+    own = tiers.tier_of(ctx.tables, ctx.tier, mode).duration_t_tilde
+    return tier_and_variants(ctx, mode, own, durations, "duration_t_tilde",
+                             lambda d: f"{mode} {d:g} t~")
+
+
+def departure(short, long, size: str, name: str = "P_tilde") -> tuple[float, float]:
+    """(largest |long - short| over the RMS of ``short``, the first t_tilde where it exceeds
+    1e-6 of that RMS, or nan) for one size's ``name`` over the samples both runs hold."""
+    ts = short["t_tilde"].sel(size=size).values
+    ys = short[name].sel(size=size).values
+    tl = long["t_tilde"].sel(size=size).values
+    yl = long[name].sel(size=size).values
+    ok_s, ok_l = np.isfinite(ts) & np.isfinite(ys), np.isfinite(tl) & np.isfinite(yl)
+    n = min(ok_s.sum(), ok_l.sum())
+    ts, ys, tl, yl = ts[ok_s][:n], ys[ok_s][:n], tl[ok_l][:n], yl[ok_l][:n]
+    if n == 0 or not np.allclose(ts, tl, rtol=0.0, atol=1e-9 * max(1.0, float(ts[-1]))):
+        return float("nan"), float("nan")
+    rms = float(np.sqrt(np.mean(ys**2)))
+    gap = np.abs(yl - ys) / rms
+    over = np.flatnonzero(gap > 1e-6)
+    return float(gap.max()), float(ts[over[0]]) if over.size else float("nan")
+
+
+def _ratios(rows, name) -> str:
+    return ", ".join(f"{r[f'{name}_ratio']:.3f}" for r in rows)
+
+
+def plot(ctx) -> Section:
+    """Draw ``figures/dem_duration.png`` and return its report section."""
+    command = f"python -m replication figure dem_duration --tier {ctx.tier}"
+    variants = dem_duration.variants(ctx.tier)
+    if not variants:
+        return Section(TITLE, f"No longer runs are defined for tier `{ctx.tier}` "
+                       "(`replication.runs.dem_duration.VARIANTS`).", ())
+    sets, agr, missing, path = variant_figure(
+        ctx, {m: _datasets(ctx, m, ds) for m, ds in variants.items()}, "dem_duration.png",
+        lambda d: f"{d:g} t~",
+        "DEM pairs over the tier's run length and longer (steady windows start at the grey lines)")
+    if path is None:
+        return unavailable(TITLE, missing, command)
+    md = [f"Each pair again over a longer run, both tests on the same beds, everything else equal "
+          f"(`replication.runs.dem_duration`, tier `{ctx.tier}`; the tier's own run length comes "
+          f"first); datasets `dem_<mode>_t<d>_{ctx.tier}.nc`. Reproduce: `{command}`. The steady "
+          "window is the last whole half turns after the transient (`replication.dem.agreement`); "
+          "per half turn: the big/small ratio of the means over each of its half turns, in time "
+          "order (`agreement.half_turn_means`); their spread is the scatter of a one-half-turn "
+          "mean on one pair of beds. Departure: the largest |P~_long - P~_tier| over the tier "
+          "run's RMS on the samples both hold, small / big, and the first t~ where it exceeds "
+          "1e-6 (an engine that repeats itself gives 0 and none). Hub gap: z_b/L - z_s/L over the "
+          "sixths of the half turn, lowest to highest (negative: the big bar rides lower).", ""]
+    if missing:
+        md += ["Missing: " + "; ".join(missing) + ".", ""]
+    md += ["| mode | run t~ | window t~ | half turns | P~ big/small | per half turn | "
+           "V~ big/small | per half turn | hub gap | departure from the tier's run: small, big |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for mode, by_d in agr.items():
+        own = next(iter(sets[mode].values()))
+        for d, a in by_d.items():
+            ds = sets[mode][d]
+            rows = half_turn_means(ds)
+            if ds is own:
+                dep = "(the tier's run)"
+            else:
+                parts = []
+                for size in tiers.SIZES:
+                    gap, t0 = departure(own, ds, size)
+                    parts.append(f"{gap:.2g}" + (f" from t~ {t0:.2f}" if np.isfinite(t0) else ""))
+                dep = ", ".join(parts)
+            w0, w1 = a["window"]
+            md.append(f"| {mode} | {d:g} | {w0:.1f}-{w1:.1f} | {a['half_turns']} | "
+                      f"{a['P_tilde']['ratio']:.3f} | {_ratios(rows, 'P_tilde')} | "
+                      f"{a['V_tilde']['ratio']:.3f} | {_ratios(rows, 'V_tilde')} | {hub_gap(ds)} | "
+                      f"{dep} |")
+    return Section(TITLE, "\n".join(md), (path,))

@@ -1,0 +1,96 @@
+"""A DEM pair run longer than its tier (issue 4: how much does a half turn's mean scatter?).
+
+What the spec rules fix: only the run length changes, and with it the snapshots (at the quarters
+of the run) and the step count; beds, contacts, step, masses and speeds stay those of the tier.
+The longer run's steady window holds whole half turns T_half = pi sqrt(g_tilde) after the
+transient, so its length fixes how many.
+"""
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from replication.dem import launch, tiers
+from replication.dem.agreement import TRANSIENT_T_TILDE
+from replication.figures.dem_duration import departure
+from replication.runs import dem_duration, dem_pairs
+from replication.tables import load_tables
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+D_VARIANT = dem_duration.VARIANTS["quick"]["walking"][0]
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return load_tables()
+
+
+def test_only_the_length_changes(tables):
+    own = tiers.tier_of(tables, "quick", "walking").duration_t_tilde
+    assert D_VARIANT > own
+    base = tiers.run_specs(tables, "walking", "quick")
+    long = tiers.run_specs(tables, "walking", "quick", duration_t_tilde=D_VARIANT)
+    for size in tiers.SIZES:
+        b, s = base[size], long[size]
+        assert s.duration_t_tilde == D_VARIANT
+        assert s.snapshot_t_tilde == tuple(q * D_VARIANT for q in (0.25, 0.5, 0.75, 1.0))
+        assert s.n_steps == pytest.approx(b.n_steps * D_VARIANT / own, rel=1e-3)
+        same = dataclasses.replace(s, duration_t_tilde=b.duration_t_tilde,
+                                   snapshot_t_tilde=b.snapshot_t_tilde)
+        assert same.to_json() == b.to_json()
+
+
+def test_the_longer_walking_window_holds_two_half_turns(tables):
+    pair = tables.dem.pairs["walking"]
+    # t~ = t sqrt(g / L) and g~ = g / (L omega^2): a half turn, pi / omega, is pi sqrt(g~) in t~
+    g_tilde = pair.small.g / (pair.small.L * pair.small.omega**2)
+    T_half = math.pi * math.sqrt(g_tilde)
+    assert math.floor((D_VARIANT - TRANSIENT_T_TILDE["walking"]) / T_half) == 2
+
+
+def test_dataset_name_carries_the_length():
+    assert dem_pairs.dataset_path("d", "walking", "quick", duration_t_tilde=30.0).name == \
+        "dem_walking_t30_quick.nc"
+
+
+@pytest.mark.parametrize("bad", [0.0, -3.0, float("nan"), float("inf")])
+def test_bad_length_names_the_field(tables, bad):
+    with pytest.raises(ValueError, match="duration_t_tilde"):
+        tiers.run_specs(tables, "walking", "quick", duration_t_tilde=bad)
+
+
+def test_launch_refuses_a_bad_length_before_running_anything(tmp_path, capsys):
+    assert launch.main(["--tier", "smoke", "--duration", "0", "--data-dir", str(tmp_path)]) == 2
+    assert "--duration" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_departure_is_zero_for_a_repeat_and_finds_where_a_run_parts():
+    t = np.arange(0.0, 10.0, 0.05)
+    y = np.sin(t)
+
+    def ds(tt, yy):
+        return xr.Dataset({"P_tilde": (("size", "sample"), np.stack([yy, yy]))},
+                          coords={"size": ["small", "big"],
+                                  "t_tilde": (("size", "sample"), np.stack([tt, tt]))})
+    t_long = np.arange(0.0, 20.0, 0.05)
+    y_long = np.sin(t_long)
+    gap, t0 = departure(ds(t, y), ds(t_long, y_long), "small")
+    assert gap == 0.0 and math.isnan(t0)
+    y_long = y_long + np.where(t_long >= 6.0 - 1e-9, 0.1, 0.0)
+    gap, t0 = departure(ds(t, y), ds(t_long, y_long), "big")
+    assert gap == pytest.approx(0.1 / math.sqrt(np.mean(y**2)))
+    assert t0 == pytest.approx(6.0)
+
+
+def test_committed_longer_pair_differs_from_its_pair_only_by_the_length(tables,
+                                                                       committed_variant_beds):
+    for mode, durations in dem_duration.variants("quick").items():
+        for d in durations:
+            beds = committed_variant_beds(tables, mode, "dem_duration", duration_t_tilde=d,
+                                          outside=("duration_t_tilde", "snapshot_t_tilde"))
+            for bed_a, bed_b in beds.values():
+                assert bed_a == bed_b
