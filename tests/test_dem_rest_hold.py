@@ -149,3 +149,81 @@ def test_a_hold_that_is_not_a_positive_number_is_refused(tables, tmp_path):
                           capture_output=True, text=True)
     assert done.returncode != 0 and "hold = 0" in done.stdout + done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def _write_bed(folder, settled):
+    folder.mkdir(parents=True)
+    import gzip
+    with gzip.open(folder / "bed.yade.gz", "wb") as fh:
+        fh.write(b"a bed")
+    (folder / "bed.json").write_text(json.dumps({"settled": settled}))
+    return folder / "bed.yade.gz"
+
+
+def test_an_unsettled_bed_is_refused_unless_a_hold_takes_it(tmp_path):
+    path = _write_bed(tmp_path / "bed", settled=False)
+    assert "did not settle" in runner.result_problem(path)
+    assert runner.result_problem(path, unsettled_ok=True) is None
+    assert runner.result_problem(_write_bed(tmp_path / "ok", settled=True)) is None
+
+
+def test_only_the_parent_of_a_hold_may_be_unsettled(tables, tmp_path):
+    run = tiers.run_specs(tables, "walking", "smoke")["small"]
+    plain = runner.bed_scenes(run.bed, tmp_path)
+    assert [s.unsettled_ok for s in plain] == [False]
+    held = runner.bed_scenes(_held(run.bed), tmp_path)
+    assert [s.unsettled_ok for s in held] == [True, False]
+    assert held[0].folder == plain[0].folder
+
+
+def test_a_bed_also_used_without_a_hold_must_settle(tables, tmp_path):
+    from concurrent.futures import Future
+
+    run = tiers.run_specs(tables, "walking", "smoke")["small"]
+    parent_for_hold = runner.bed_scenes(_held(run.bed), tmp_path)[0]
+    parent_for_run = runner.bed_scenes(run.bed, tmp_path)[0]
+    parent_for_hold.prepare()
+    _write_bed(parent_for_hold.folder / "unsettled", settled=False)
+    for name in ("bed.yade.gz", "bed.json"):
+        (parent_for_hold.folder / "unsettled" / name).rename(parent_for_hold.folder / name)
+    # alone, the hold's parent is reused as it is; beside a plain use it must be rebuilt
+    assert runner.run_scenes([parent_for_hold], progress=False, log=lambda m: None) == [
+        parent_for_hold.result_path]
+    submitted = []
+
+    class Refuse:
+        def submit(self, fn, scene):
+            submitted.append(scene)
+            fut = Future()
+            fut.set_exception(RuntimeError("not run in this test"))
+            return fut
+
+    with pytest.raises(runner.SceneFailed):
+        runner.run_scenes([parent_for_hold, parent_for_run], executor=Refuse(), progress=False,
+                          log=lambda m: None)
+    assert [s.unsettled_ok for s in submitted] == [False]
+
+
+def test_a_bed_its_builder_could_not_settle_is_settled_by_its_hold(tables, tmp_path):
+    _needs_yade()
+    bed = _held(tiers.run_specs(tables, "walking", "smoke")["small"].bed)
+    parent, held = runner.bed_scenes(bed, tmp_path)
+    # 1000 steps per settling phase: far too few, so build_bed.py writes the bed and exits 3
+    parent = dataclasses.replace(parent, yade_input={**parent.yade_input,
+                                                     "max_settle_steps": 1000})
+    said = []
+    runner.execute(parent, log=said.append)
+    assert json.loads((parent.folder / "bed.json").read_text())["settled"] is False
+    assert any("without meeting its settling criterion" in m for m in said)
+    # the same bed for a run without a hold: discarded, rebuilt, refused
+    strict = dataclasses.replace(parent, unsettled_ok=False)
+    with pytest.raises(runner.SceneFailed, match=f"exited with {runner.NOT_SETTLED_EXIT}"):
+        runner.execute(strict, log=lambda m: None)
+    path = runner.execute(held, log=lambda m: None)
+    info = json.loads((path.parent / "bed.json").read_text())
+    kinds = [(h["damping"], h["held"]) for h in info["holds"]]
+    assert kinds[0] == (0.0, False) and kinds[-1] == (0.0, True)
+    assert info["settled"] is True
+    v_tol = bed.settle_speed_factor * math.sqrt(bed.g * 2 * bed.contact.r_min)  # [m/s]
+    result = rest_check.run(path.parent, checks=3)
+    assert all(ch["v_max"] < v_tol for ch in result["checks"])

@@ -28,7 +28,7 @@ import sys
 import threading
 from concurrent.futures import FIRST_COMPLETED, Executor, wait
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -90,6 +90,8 @@ def cache_dir(data_dir: Path, kind: str, spec: dict) -> Path:
 RESULT_KEYS = {"result.npz": ("meta_json",)}
 #: Files written beside a result that its readers need too.
 COMPANIONS = {"bed.yade.gz": ("bed.json",)}
+#: The exit status of a bed script that wrote its bed without meeting its settling criterion.
+NOT_SETTLED_EXIT = 3
 #: YADE's message when a run was killed between writing its two checkpoint files.
 _CHECKPOINT_MISMATCH = "checkpoint mismatch"
 
@@ -98,19 +100,22 @@ def _write_json(path: Path, obj) -> None:
     write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
 
 
-def result_problem(path: Path) -> str | None:
+def result_problem(path: Path, unsettled_ok: bool = False) -> str | None:
     """Why the result file at ``path`` cannot be used, or ``None`` if it reads back whole.
 
     A ``.npz`` must open with ``numpy.load``, hold the arrays of ``RESULT_KEYS`` and read every
     array to its end (each is a zip member with a CRC-32, so a flipped or missing byte fails);
     a ``.gz`` must decompress to its end (gzip checks its CRC-32 and length); companion files
     (``COMPANIONS``) must parse as JSON, and a bed whose ``bed.json`` says it did not settle is
-    not used.  A truncated file fails all of these.
+    not used unless ``unsettled_ok``.  A truncated file fails all of these.
 
     Parameters
     ----------
     path : Path
         A scene's result file, e.g. ``.../runs/<key>/result.npz``.
+    unsettled_ok : bool
+        Accept a bed whose script did not meet its settling criterion (the parent of a rest
+        hold, which settles it; see :class:`Scene`).
 
     Returns
     -------
@@ -146,7 +151,7 @@ def result_problem(path: Path) -> str | None:
             info = json.loads((path.parent / name).read_text())
         except (OSError, ValueError) as exc:
             return f"its companion {name} is unreadable ({type(exc).__name__})"
-        if isinstance(info, dict) and info.get("settled") is False:
+        if isinstance(info, dict) and info.get("settled") is False and not unsettled_ok:
             # build_bed.py writes the bed and exits 3 when the settling criterion is not met
             return f"{name} says the bed did not settle"
     return None
@@ -160,9 +165,10 @@ def _saved_spec_matches(folder: Path, spec: dict) -> bool:
     return spec_hash(saved) == spec_hash(spec)
 
 
-def _is_done(folder: Path, spec: dict, result: str) -> bool:
-    """The folder holds a readable ``result`` of exactly ``spec``."""
-    return _saved_spec_matches(Path(folder), spec) and result_problem(Path(folder) / result) is None
+def _is_done(folder: Path, spec: dict, result: str, unsettled_ok: bool = False) -> bool:
+    """The folder holds a readable ``result`` of exactly ``spec`` (see :func:`result_problem`)."""
+    return (_saved_spec_matches(Path(folder), spec)
+            and result_problem(Path(folder) / result, unsettled_ok) is None)
 
 
 @dataclass(frozen=True)
@@ -187,6 +193,11 @@ class Scene:
         Folders of scenes whose results this one reads (its bed).
     force : bool
         Recompute even if a current result exists.
+    unsettled_ok : bool
+        A bed the script wrote without meeting its settling criterion (``bed.json`` says
+        ``settled: false``, exit ``NOT_SETTLED_EXIT``) is used all the same.  Set only for the
+        parent of a rest hold (``BedSpec.rest_hold``): the hold settles the bed again until it
+        stays at rest, by a stricter criterion than the builder's single check.
     """
 
     script: str
@@ -197,6 +208,7 @@ class Scene:
     name: str
     needs: tuple[Path, ...] = ()
     force: bool = False
+    unsettled_ok: bool = False
 
     @property
     def result_path(self) -> Path:
@@ -329,7 +341,7 @@ def execute(scene: Scene, *, log=print, progress: bool = False) -> Path:
         YADE exited with an error or left no readable result.
     """
     folder = Path(scene.folder)
-    if not scene.force and _is_done(folder, scene.spec, scene.result):
+    if not scene.force and _is_done(folder, scene.spec, scene.result, scene.unsettled_ok):
         log(f"reused {scene.name}: {scene.result_path}")
         return scene.result_path
     folder.mkdir(parents=True, exist_ok=True)
@@ -342,7 +354,7 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
     result = scene.result_path
     if not scene.force:  # again: another process may have finished it while we waited
         same_spec = _saved_spec_matches(folder, scene.spec)
-        problem = result_problem(result)
+        problem = result_problem(result, scene.unsettled_ok)
         if same_spec and problem is None:
             log(f"reused {scene.name}: {result}")
             return result
@@ -359,8 +371,11 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
     for attempt in (1, 2):
         log(f"computing {scene.name}: {' '.join(scene.command(exe))}")
         rc, tail = _launch(scene, exe, progress, lock_fd)
-        problem = result_problem(result)
-        if rc == 0 and problem is None:
+        problem = result_problem(result, scene.unsettled_ok)
+        if problem is None and (rc == 0 or (rc == NOT_SETTLED_EXIT and scene.unsettled_ok)):
+            if rc:
+                log(f"{scene.name}: written without meeting its settling criterion; the rest "
+                    "hold that needs it settles it")
             break
         if attempt == 1 and any(_CHECKPOINT_MISMATCH in line for line in tail):
             log(f"{scene.name}: its two checkpoint files disagree (killed while writing them); "
@@ -549,7 +564,8 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
                log=print, progress: bool = True, progress_file=None) -> list[Path]:
     """Run scenes through the executor seam, each after the scenes it needs; results in order.
 
-    Scenes with the same folder run once (two runs on one bed build it once).  Current results
+    Scenes with the same folder run once (two runs on one bed build it once; a bed that one of
+    them accepts unsettled and another does not must settle, see ``Scene.unsettled_ok``).  Current results
     are reused without submitting anything; the rest go to ``executor`` as soon as their
     ``needs`` are finished, so runs start while other beds still settle.  A failed scene does not
     stop the others (their results stay in the cache); the ones that need it are skipped, and
@@ -581,10 +597,12 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
     scenes = list(scenes)
     unique: dict[str, Scene] = {}
     for s in scenes:
-        unique.setdefault(_key(s.folder), s)
+        key = _key(s.folder)
+        if key not in unique or (unique[key].unsettled_ok and not s.unsettled_ok):
+            unique[key] = s  # a bed also used without a hold must meet its builder's criterion
     done: dict[str, Path] = {}
     for key, s in unique.items():
-        if not s.force and _is_done(Path(s.folder), s.spec, s.result):
+        if not s.force and _is_done(Path(s.folder), s.spec, s.result, s.unsettled_ok):
             log(f"reused {s.name}: {s.result_path}")
             done[key] = s.result_path
     todo = {k: s for k, s in unique.items() if k not in done}
@@ -662,11 +680,16 @@ def bed_scene(bed, data_dir) -> Scene:
 
 
 def bed_scenes(bed, data_dir) -> list[Scene]:
-    """The scenes that make a bed, the ones it needs first (soft parent, then the bed)."""
+    """The scenes that make a bed, the ones it needs first (soft parent, then the bed).
+
+    The parent of a rest hold is accepted even if its script did not meet its settling
+    criterion (``Scene.unsettled_ok``): the hold settles it.
+    """
     out = [bed_scene(bed, data_dir)]
     while bed.parent is not None:
+        held = bed.rest_hold is not None
         bed = bed.parent
-        out.insert(0, bed_scene(bed, data_dir))
+        out.insert(0, replace(bed_scene(bed, data_dir), unsettled_ok=held))
     return out
 
 
