@@ -192,7 +192,11 @@ modelling:
         # 25 % (big) against 11 % (small) of a grain diameter at f = 0.002; f = 0.02 would give
         # 8 % / 3.5 % at 3.2x the steps: 186 core-min for the six runs at 1.2e6 particle-steps/s
         # (93 min on two cores, past the budget), 2.2 h of one core at the 1.7e6 of nox -s bench
-        # (66 min); not run yet.
+        # (66 min); not run yet. Its beds are held at rest as walking's are (the same beds as the
+        # walking pair's at f = 0.002, which held at their first try). Its 16 t~ leave one steady
+        # half turn of 1.2 t~ after the transient of 15; over 30 t~ (twelve) the pair gives
+        # 0.916 in power and 0.989 in velocity (REPORT.md, "DEM pairs run longer than the tier").
+        skipping: {rest_hold: 5.0}
     paper:
       description: "the paper's stiffness and damping exactly; cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0

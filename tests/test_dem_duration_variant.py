@@ -43,12 +43,18 @@ def test_only_the_length_changes(tables):
         assert same.to_json() == b.to_json()
 
 
-def test_the_longer_walking_window_holds_two_half_turns(tables):
-    pair = tables.dem.pairs["walking"]
+@pytest.mark.parametrize(("mode", "long_k"), [("walking", 2), ("skipping", 12)])
+def test_the_longer_window_holds_more_half_turns(tables, mode, long_k):
+    pair = tables.dem.pairs[mode]
     # t~ = t sqrt(g / L) and g~ = g / (L omega^2): a half turn, pi / omega, is pi sqrt(g~) in t~
     g_tilde = pair.small.g / (pair.small.L * pair.small.omega**2)
     T_half = math.pi * math.sqrt(g_tilde)
-    assert math.floor((D_VARIANT - TRANSIENT_T_TILDE["walking"]) / T_half) == 2
+    own = tiers.tier_of(tables, "quick", mode).duration_t_tilde
+    (d,) = dem_duration.VARIANTS["quick"][mode]
+    # the window: the last k = max(1, floor((t_end - t_transient) / T_half)) half turns; at the
+    # tier's length not one whole half turn follows the transient, so its one reaches back into it
+    assert (own - TRANSIENT_T_TILDE[mode]) / T_half < 1
+    assert math.floor((d - TRANSIENT_T_TILDE[mode]) / T_half) == long_k
 
 
 def test_dataset_name_carries_the_length():

@@ -3,7 +3,8 @@
 The steady window (``replication.dem.agreement``) holds whole half turns after the transient; at
 the quick tier's 16 t_tilde that is one half turn for walking (T_half = pi sqrt(g_tilde) = 12.1).
 Walking's steady <P~> is a small difference of large swings, so one half turn cannot say whether
-the two tests agree to 3 %.  Each mode of ``VARIANTS`` runs again with everything as in its
+the two tests agree to 3 %; skipping's window (after its transient of 15) holds one half turn
+of 1.2.  Each mode of ``VARIANTS`` runs again with everything as in its
 figure except the run length (both tests, the same beds), into
 ``data/dem_<mode>_t<duration>_<tier>.nc`` (layout of ``replication.dem.assemble``);
 :mod:`replication.figures.dem_duration` sets them beside the tier's own pair and gives the means
@@ -19,8 +20,10 @@ from pathlib import Path
 from replication.runs import dem_pairs
 
 #: Per tier and mode, the run lengths [t_tilde] run besides the tier's own: the quick walking
-#: pair over 30 t_tilde, whose steady window then holds two half turns (5 + 2 x 12.1 < 30).
-VARIANTS = {"quick": {"walking": (30.0,)}}
+#: pair over 30 t_tilde, whose steady window then holds two half turns (5 + 2 x 12.1 < 30), and
+#: the skipping pair, whose window after its transient of 15 holds one half turn of 1.2 at
+#: 16 t_tilde and twelve at 30.
+VARIANTS = {"quick": {"walking": (30.0,), "skipping": (30.0,)}}
 
 
 def variants(tier: str) -> dict:
