@@ -1,5 +1,4 @@
 """DEM specs, tiers and the time-step rule (no YADE needed)."""
-import dataclasses
 import math
 
 import pytest
@@ -62,15 +61,15 @@ def test_hash_is_stable_and_sensitive(tables):
     c = tiers.run_specs(tables, "trudging", "quick")["small"]
     assert a.hash == b.hash != c.hash
     # modes with the same g, L and tier numbers share a bed: every mode at the smoke tier; at
-    # the quick tier walking's bed starts from skipping's once it has skipping's contacts (the
-    # tier gives walking and trudging stiffer ones, and holds walking's beds at rest)
+    # the quick tier walking's bed is skipping's once it has skipping's contacts (the tier gives
+    # walking and trudging stiffer ones, and holds walking's and skipping's beds at rest alike)
     smoke = {m: tiers.run_specs(tables, m, "smoke")["small"].bed.hash for m in tiers.MODES}
     assert len(set(smoke.values())) == 1
     d = tiers.run_specs(tables, "skipping", "quick")["small"]
     f_skip = d.bed.contact.stiffness_factor
     as_skip = tiers.run_specs(tables, "walking", "quick", stiffness_factor=f_skip)["small"]
-    assert as_skip.bed.parent.hash == d.bed.hash != a.bed.parent.hash != c.bed.hash
-    assert as_skip.bed == dataclasses.replace(d.bed, rest_hold=as_skip.bed.rest_hold)
+    assert as_skip.bed == d.bed and as_skip.bed.rest_hold == a.bed.rest_hold
+    assert as_skip.bed.parent.hash == d.bed.parent.hash != a.bed.parent.hash != c.bed.hash
 
 
 def test_paper_tier_runs_the_papers_contacts_on_stiffened_beds(tables):
