@@ -14,7 +14,7 @@ import pytest
 import xarray as xr
 
 from replication.dem import launch, tiers
-from replication.dem.agreement import TRANSIENT_T_TILDE
+from replication.dem.agreement import TRANSIENT_T_TILDE, half_turns_needed
 from replication.figures.dem_duration import departure
 from replication.runs import dem_duration, dem_pairs
 from replication.tables import load_tables
@@ -100,3 +100,25 @@ def test_committed_longer_pair_differs_from_its_pair_only_by_the_length(tables,
                                           outside=("duration_t_tilde", "snapshot_t_tilde"))
             for bed_a, bed_b in beds.values():
                 assert bed_a == bed_b
+
+
+def test_half_turns_needed_follows_the_standard_error_of_a_mean():
+    # ratios 0.9 and 1.1: s.d. (ddof 1) = 0.2 / sqrt(2) = 0.14142, s.e. of two = 0.1, and a
+    # 3 % standard error needs (0.14142 / 0.03)^2 = 22.2 -> 23 half turns
+    n = half_turns_needed([0.9, 1.1], 0.03)
+    assert n["k"] == 2
+    assert n["sd"] == pytest.approx(0.2 / np.sqrt(2), rel=1e-12)
+    assert n["standard_error"] == pytest.approx(0.1, rel=1e-12)
+    assert n["needed"] == 23
+    # identical half turns are already known to any tolerance with one
+    assert half_turns_needed([1.0, 1.0, 1.0])["needed"] == 1
+    # NaN half turns (a zero small mean) are left out
+    assert half_turns_needed([0.9, float("nan"), 1.1])["k"] == 2
+
+
+@pytest.mark.parametrize("ratios, tol, field", [([1.0], 0.03, "ratios"),
+                                                ([1.0, float("nan")], 0.03, "ratios"),
+                                                ([0.9, 1.1], 0.0, "tolerance")])
+def test_half_turns_needed_refuses_what_it_cannot_measure(ratios, tol, field):
+    with pytest.raises(ValueError, match=field):
+        half_turns_needed(ratios, tol)

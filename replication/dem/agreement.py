@@ -83,6 +83,11 @@ def agreement(ds) -> dict:
     return out
 
 
+def _mean_where(y, selected) -> float:
+    """Mean of ``y`` over the samples ``selected`` (a boolean mask); NaN if there are none."""
+    return float(y[selected].mean()) if selected.any() else float("nan")
+
+
 def phase_means(ds, parts: int = 6) -> list[dict]:
     """Means of P_tilde, V_tilde and z/L per size in each ``parts``-th of the half turn, over
     the steady window (its k half turns folded onto one).
@@ -106,8 +111,7 @@ def phase_means(ds, parts: int = 6) -> list[dict]:
             for size in ("small", "big"):
                 t, y = _series(ds, name, size)
                 phase = np.floor((t - start) / width).astype(int) % parts
-                sel = (t > start) & (t <= end) & (phase == j)
-                row[f"{name}_{size}"] = float(y[sel].mean()) if sel.any() else float("nan")
+                row[f"{name}_{size}"] = _mean_where(y, (t > start) & (t <= end) & (phase == j))
         row["dP_over_rms"] = (row["P_tilde_big"] - row["P_tilde_small"]) / rms_s
         rows.append(row)
     return rows
@@ -129,12 +133,35 @@ def half_turn_means(ds) -> list[dict]:
         for name in ("P_tilde", "V_tilde"):
             for size in ("small", "big"):
                 t, y = _series(ds, name, size)
-                sel = (t > a) & (t <= b)
-                row[f"{name}_{size}"] = float(y[sel].mean()) if sel.any() else float("nan")
+                row[f"{name}_{size}"] = _mean_where(y, (t > a) & (t <= b))
             small = row[f"{name}_small"]
             row[f"{name}_ratio"] = row[f"{name}_big"] / small if small != 0 else float("nan")
         rows.append(row)
     return rows
+
+
+def half_turns_needed(ratios, tolerance: float = 0.03) -> dict:
+    """How many half turns a steady mean needs for its big/small ratio to be known to
+    ``tolerance``, from the scatter of the one-half-turn ratios of one long pair.
+
+    Treats the half turns as independent draws: with sample s.d. ``sd`` (ddof 1) of the k
+    ratios, the mean of k has standard error sd / sqrt(k), and a standard error of
+    ``tolerance`` takes n = ceil((sd / tolerance)^2) half turns.  Neighbouring half turns on one
+    bed may be correlated, so n is a lower bound on what a claim "within tolerance" costs.
+
+    Returns ``{"k", "sd", "standard_error", "needed"}``; raises ValueError for fewer than two
+    finite ratios (no scatter to measure) or a tolerance that is not positive.
+    """
+    r = np.asarray(ratios, float)
+    r = r[np.isfinite(r)]
+    if r.size < 2:
+        raise ValueError(f"ratios: {r.size} finite half-turn ratio(s); the scatter needs at "
+                         "least two (run the pair over a longer window)")
+    if not tolerance > 0:
+        raise ValueError(f"tolerance: {tolerance!r}; give a positive standard error to reach")
+    sd = float(np.std(r, ddof=1))
+    return {"k": int(r.size), "sd": sd, "standard_error": sd / math.sqrt(r.size),
+            "needed": max(1, math.ceil((sd / tolerance) ** 2))}
 
 
 def slope_through_origin(small, big) -> float:

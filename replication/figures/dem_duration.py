@@ -13,7 +13,7 @@ import numpy as np
 
 from replication.context import Section
 from replication.dem import tiers
-from replication.dem.agreement import half_turn_means
+from replication.dem.agreement import TRANSIENT_T_TILDE, half_turn_means, half_turns_needed
 from replication.figures.dem_pair_figure import (
     hub_gap,
     tier_and_variants,
@@ -23,6 +23,10 @@ from replication.figures.dem_pair_figure import (
 from replication.runs import dem_duration
 
 TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean (issue 4)"
+
+#: [-] the tolerance of the pairs' claim: big/small ratios within 3 % of 1 (the paper's Table I
+#: slopes; issue 4's target for walking and trudging)
+TOLERANCE = 0.03
 
 
 def _datasets(ctx, mode, durations) -> tuple[dict, list[str]]:
@@ -100,4 +104,39 @@ def plot(ctx) -> Section:
                       f"{a['P_tilde']['ratio']:.3f} | {_ratios(rows, 'P_tilde')} | "
                       f"{a['V_tilde']['ratio']:.3f} | {_ratios(rows, 'V_tilde')} | {hub_gap(ds)} | "
                       f"{dep} |")
+    md += ["", *_cost_of_the_claim(sets, agr)]
     return Section(TITLE, "\n".join(md), (path,))
+
+
+def _cost_of_the_claim(sets, agr) -> list[str]:
+    """Report lines: from the runs with two or more half turns, how many half turns (and how
+    much run time) a big/small ratio known to ``TOLERANCE`` takes (``half_turns_needed``)."""
+    md = [f"What a ratio known to {TOLERANCE * 100:g} % costs, from the scatter of the half turns above "
+          "(`agreement.half_turns_needed`: half turns taken as independent, so a lower bound; "
+          "an s.d. from two half turns is itself uncertain by about 70 %): the standard error "
+          "of the window's ratio, the half turns for a standard error of "
+          f"{TOLERANCE * 100:g} %, the run length that holds them after the transient, and its wall "
+          "time at this run's measured rate, both tests side by side on two cores.", "",
+          "| mode | run t~ | quantity | half turns | s.d. of a half turn's ratio | standard error "
+          f"| half turns for {TOLERANCE * 100:g} % | run t~ | wall time |", "|---|---|---|---|---|---|---|---|---|"]
+    rows = 0
+    for mode, by_d in agr.items():
+        for d, a in by_d.items():
+            if a["half_turns"] < 2:
+                continue
+            ds = sets[mode][d]
+            per_half_turn = half_turn_means(ds)
+            rate = max(float(ds["run_wall_time"].sel(size=s)) / d for s in tiers.SIZES)
+            for name in ("P_tilde", "V_tilde"):
+                n = half_turns_needed([r[f"{name}_ratio"] for r in per_half_turn], TOLERANCE)
+                t_run = TRANSIENT_T_TILDE.get(mode, 0.0) + n["needed"] * a["T_half"]
+                md.append(f"| {mode} | {d:g} | {name} | {n['k']} | {n['sd']:.3f} | "
+                          f"{n['standard_error']:.3f} | {n['needed']} | {t_run:.0f} | "
+                          f"{_duration(rate * t_run)} |")
+                rows += 1
+    return md if rows else []
+
+
+def _duration(seconds: float) -> str:
+    hours = seconds / 3600.0
+    return f"{hours:.1f} h" if hours < 48 else f"{hours / 24:.0f} days"
