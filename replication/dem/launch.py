@@ -7,7 +7,8 @@ Usage::
     python -m replication.dem.launch --tier paper --scheduler tcp://HOST:8786 --data-dir /shared/data
 
 ``--assemble-only`` writes the datasets of the modes whose runs have finished, without running
-anything.  Relaunching the same command reuses finished beds and runs and resumes interrupted runs from
+anything; ``--status`` says how far each bed and run has got (done, running or stopped, its last
+logged step, whether a checkpoint is there to resume from), without running anything.  Relaunching the same command reuses finished beds and runs and resumes interrupted runs from
 their checkpoints (every ``--checkpoint`` seconds of wall time).  ``--scheduler`` sends the beds
 and runs to the workers of a Dask cluster (``replication.executor``); they write into
 ``--data-dir``, which must then be on a filesystem the workers share with this host.
@@ -49,6 +50,8 @@ def main(argv=None) -> int:
                          "datasets dem_<mode>_t<d>_<tier>.nc")
     ap.add_argument("--assemble-only", action="store_true",
                     help="run nothing; write the datasets of the modes whose two runs are done")
+    ap.add_argument("--status", action="store_true",
+                    help="run nothing; say how far each bed and run of the sweep has got")
     args = ap.parse_args(argv)
     args.data_dir = args.data_dir.resolve()  # workers run in their own folders: absolute paths
     tables = load_tables()
@@ -71,6 +74,14 @@ def main(argv=None) -> int:
 
     def log(msg):
         print(msg, flush=True)
+
+    if args.status:
+        seen = set()
+        for scene in runner.sweep_scenes(order, args.data_dir, args.checkpoint):
+            if scene.folder not in seen:
+                seen.add(scene.folder)
+                log(f"{scene.name}: {runner.scene_status(scene)}  [{scene.folder}]")
+        return 0
 
     if args.assemble_only:
         for m in args.modes:

@@ -26,6 +26,7 @@ import os
 import subprocess
 import sys
 import threading
+import time
 from concurrent.futures import FIRST_COMPLETED, Executor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
@@ -754,12 +755,83 @@ def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | 
     list of Path
         Each run's ``result.npz``.
     """
-    data_dir = Path(data_dir).resolve()
-    scenes = []
     runs = list(runs)
-    for r in runs:
-        scenes += bed_scenes(r.bed, data_dir)
-    scenes += [wheel_scene(r, data_dir, checkpoint_wall_s, force=force) for r in runs]
+    scenes = sweep_scenes(runs, data_dir, checkpoint_wall_s, force)
     paths = run_scenes(scenes, executor=executor, workers=workers, log=log, progress=progress,
                        progress_file=progress_file)
     return paths[len(paths) - len(runs):]
+
+
+def sweep_scenes(runs, data_dir, checkpoint_wall_s: float = 300.0,
+                 force: bool = False) -> list[Scene]:
+    """Every scene of a sweep of ``WheelRunSpec``, in the order :func:`run_all` gives them to
+    :func:`run_scenes`: each run's bed scenes (parent first), then the runs.  A bed shared by
+    several runs appears once per run; ``run_scenes`` runs it once."""
+    data_dir = Path(data_dir).resolve()
+    runs = list(runs)
+    scenes = [s for r in runs for s in bed_scenes(r.bed, data_dir)]
+    return scenes + [wheel_scene(r, data_dir, checkpoint_wall_s, force=force) for r in runs]
+
+
+def _is_locked(folder: Path) -> bool:
+    """True while a process holds the folder's ``.lock`` (a scene running there)."""
+    try:
+        fd = os.open(folder / ".lock", os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)  # closing releases a lock taken here
+    return False
+
+
+def _last_event(log_path: Path) -> dict | None:
+    """The last complete JSON line of a scene's ``log.jsonl``, or None."""
+    try:
+        lines = log_path.read_text().splitlines()
+    except OSError:
+        return None
+    for line in reversed(lines):
+        try:
+            return json.loads(line)
+        except ValueError:
+            continue
+    return None
+
+
+def scene_status(scene: Scene) -> str:
+    """How far a scene has got, read from its folder, in one line (nothing is run).
+
+    "done", "done, not settled (a hold's parent: accepted)", or for an unfinished scene whether
+    it is running now (its folder's lock is held), its last logged step (a run: the fraction of
+    its steps and t_tilde; a bed: the settling phase and step), whether a checkpoint is there to
+    resume from, and the age of that log line; "not started" if it has no log.
+    """
+    folder = Path(scene.folder)
+    if not scene.force and _is_done(folder, scene.spec, scene.result, scene.unsettled_ok):
+        info = folder / "bed.json"
+        if scene.unsettled_ok and info.is_file() and \
+                json.loads(info.read_text()).get("settled") is False:
+            return "done, not settled (a hold's parent: accepted)"
+        return "done"
+    log_path = folder / "log.jsonl"
+    ev = _last_event(log_path) if _saved_spec_matches(folder, scene.spec) else None
+    if ev is None:
+        return "not started"
+    if ev.get("n_total") and "iter" in ev:
+        where = f"{ev['iter'] / ev['n_total']:.0%} of {ev['n_total']} steps"
+        if "t_tilde" in ev:
+            where += f", t~ {ev['t_tilde']:.2f} of {ev.get('duration_t_tilde', float('nan')):g}"
+    elif "steps" in ev:
+        where = f"{ev.get('event', 'step')} phase (damping {ev.get('damping', 0):g}), step {ev['steps']}"
+        budget = scene.yade_input.get("max_settle_steps")
+        where += f" of at most {budget} per phase" if budget else ""
+    else:
+        where = f"last event {ev.get('event', '?')!r}"
+    state = "running" if _is_locked(folder) else "stopped"
+    resume = ", a checkpoint to resume from" if (folder / "checkpoint.yade.gz").is_file() else ""
+    age = time.time() - log_path.stat().st_mtime
+    return f"{state}: {where}{resume} (logged {age / 60:.0f} min ago)"
