@@ -61,6 +61,15 @@ def test_a_running_scene_is_told_by_its_lock(scenes):
     assert runner.scene_status(bed).startswith("stopped:")
 
 
+def test_a_rest_hold_says_how_many_checks_it_has_held(tmp_path):
+    tables = load_tables()
+    runs = list(tiers.run_specs(tables, "walking", "quick").values())  # beds held at rest
+    hold = next(s for s in runner.sweep_scenes(runs, tmp_path / "data")
+                if s.script == "rest_bed.py")
+    _log(hold, event="hold", damping=0.0, steps=22000, held=22, need=71)
+    assert ", 22 of 71 checks at rest in a row (logged" in runner.scene_status(hold)
+
+
 def test_a_log_of_another_spec_is_not_progress(scenes):
     run = _run_scene(scenes)
     _log(run, event="progress", iter=50, n_total=200)

@@ -829,6 +829,8 @@ def scene_status(scene: Scene) -> str:
         where = f"{ev.get('event', 'step')} phase (damping {ev.get('damping', 0):g}), step {ev['steps']}"
         budget = scene.yade_input.get("max_settle_steps")
         where += f" of at most {budget} per phase" if budget else ""
+        if "need" in ev:  # a rest hold: checks passed in a row, of those it needs
+            where += f", {ev.get('held', 0)} of {ev['need']} checks at rest in a row"
     else:
         where = f"last event {ev.get('event', '?')!r}"
     state = "running" if _is_locked(folder) else "stopped"
