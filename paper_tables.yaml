@@ -189,10 +189,12 @@ modelling:
         # past the budget with the other four runs; REPORT.md, "DEM pairs against contact stiffness").
         trudging: {stiffness_factor: 0.02, bed_depth_L: 0.7}
         # skipping is not in the study and keeps the base numbers: its bar's tip impact overlaps
-        # 25 % (big) against 11 % (small) of a grain diameter at f = 0.002; f = 0.02 would give
+        # 25 % (big) against 11 % (small) of a grain diameter at f = 0.002; f = 0.02 gives
         # 8 % / 3.5 % at 3.2x the steps: 186 core-min for the six runs at 1.2e6 particle-steps/s
         # (93 min on two cores, past the budget), 2.2 h of one core at the 1.7e6 of nox -s bench
-        # (66 min); not run yet. Its beds are held at rest as walking's are (the same beds as the
+        # (66 min). Run once at f = 0.02 (REPORT.md, "DEM pairs against contact stiffness"):
+        # 1.050 in power and 1.254 in velocity over the one steady half turn, against 0.829 and
+        # 1.151 here: 1.1 and 1.2 times a half turn's scatter apart (0.20, 0.085 at f = 0.002). Its beds are held at rest as walking's are (the same beds as the
         # walking pair's at f = 0.002, which held at their first try). Its 16 t~ leave one steady
         # half turn of 1.2 t~ after the transient of 15; over 30 t~ (twelve) the pair gives
         # 0.916 in power and 0.989 in velocity (REPORT.md, "DEM pairs run longer than the tier").

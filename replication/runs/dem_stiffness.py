@@ -21,9 +21,11 @@ from pathlib import Path
 from replication.runs import dem_pairs
 
 #: Per tier and mode, the stiffness factors run besides the tier's own: the quick tier's
-#: walking pair at its former f = 0.002 (the tier now runs it at 0.02), and its trudging pair
-#: at f = 0.1, the fidelity ladder's stiffest full rung, where the first 3 t_tilde collapse.
-VARIANTS = {"quick": {"walking": (0.002,), "trudging": (0.1,)}}
+#: walking pair at its former f = 0.002 (the tier now runs it at 0.02), its trudging pair at
+#: f = 0.1, the fidelity ladder's stiffest full rung, where the first 3 t_tilde collapse, and
+#: its skipping pair (tier: 0.002, the bar's tip impact overlapping 11 % / 25 % of a grain
+#: diameter, small / big) at walking's and trudging's f = 0.02 (3.5 % / 8 %).
+VARIANTS = {"quick": {"walking": (0.002,), "trudging": (0.1,), "skipping": (0.02,)}}
 
 
 def variants(tier: str) -> dict:
