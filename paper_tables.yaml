@@ -176,7 +176,8 @@ modelling:
         # closed that phase, at 3.2x the steps, on beds as built (the small one flowing, below);
         # on beds held at rest it gives 1.80 and 1.30 on seed 2, its stall phase still the widest
         # (REPORT.md, "DEM pairs against contact stiffness" and "run-to-run noise"), and 2.04 over
-        # two half turns (30 t~: 1.81, 2.21; "DEM pairs run longer than the tier").
+        # two half turns (30 t~: 1.81, 2.21; "DEM pairs run longer than the tier"). At f = 0.1
+        # on held beds it gives 0.929 (means 0.025 of the RMS apart) and V~ 1.150 (one seed).
         # Its beds are held at rest (rest_hold, units of sqrt(2 r_min / g); yade_scripts/rest_bed.py):
         # the small bed as built, run undamped, collapsed by itself (up to 22 mm/s, 767 of 2098
         # grains above v_tol within 40,000 steps; README, Known problems). 5 units are 36 ms at
@@ -194,8 +195,9 @@ modelling:
         # (93 min on two cores, past the budget), 2.2 h of one core at the 1.7e6 of nox -s bench
         # (66 min). Run once at f = 0.02 (REPORT.md, "DEM pairs against contact stiffness"):
         # 1.050 in power and 1.254 in velocity over the one steady half turn, against 0.829 and
-        # 1.151 here: 1.1 and 1.2 times a half turn's scatter apart (0.20, 0.085 at f = 0.002). Its beds are held at rest as walking's are (the same beds as the
-        # walking pair's at f = 0.002, which held at their first try). Its 16 t~ leave one steady
+        # 1.151 here: 1.1 and 1.2 times a half turn's scatter apart (0.20, 0.085 at f = 0.002).
+        # Its beds are held at rest as walking's are (the same beds as the walking pair's at
+        # f = 0.002, which held at their first try). Its 16 t~ leave one steady
         # half turn of 1.2 t~ after the transient of 15; over 30 t~ (twelve) the pair gives
         # 0.916 in power and 0.989 in velocity (REPORT.md, "DEM pairs run longer than the tier").
         skipping: {rest_hold: 5.0}

@@ -25,7 +25,7 @@ from replication.runs import dem_pairs
 #: f = 0.1, the fidelity ladder's stiffest full rung, where the first 3 t_tilde collapse, and
 #: its skipping pair (tier: 0.002, the bar's tip impact overlapping 11 % / 25 % of a grain
 #: diameter, small / big) at walking's and trudging's f = 0.02 (3.5 % / 8 %).
-VARIANTS = {"quick": {"walking": (0.002,), "trudging": (0.1,), "skipping": (0.02,)}}
+VARIANTS = {"quick": {"walking": (0.002, 0.1), "trudging": (0.1,), "skipping": (0.02,)}}
 
 
 def variants(tier: str) -> dict:
