@@ -29,6 +29,10 @@ import numpy as np
 
 TRANSIENT_T_TILDE = {"walking": 5.0, "trudging": 5.0, "skipping": 15.0}
 
+#: [-] the pairs' claim: big/small ratios of the steady means within 3 % of 1 (issue 4's target
+#: for walking and trudging, after the paper's Table I slopes, ``claims.slope_tolerance``)
+CLAIM_TOLERANCE = 0.03
+
 
 def steady_window(ds) -> tuple[float, float, int, float]:
     """(start, end, k half turns, T_half) of the steady window, in t_tilde."""
@@ -140,7 +144,7 @@ def half_turn_means(ds) -> list[dict]:
     return rows
 
 
-def half_turns_needed(ratios, tolerance: float = 0.03) -> dict:
+def half_turns_needed(ratios, tolerance: float = CLAIM_TOLERANCE) -> dict:
     """How many half turns a steady mean needs for its big/small ratio to be known to
     ``tolerance``, from the scatter of the one-half-turn ratios of one long pair.
 

@@ -13,7 +13,12 @@ import numpy as np
 
 from replication.context import Section
 from replication.dem import tiers
-from replication.dem.agreement import TRANSIENT_T_TILDE, half_turn_means, half_turns_needed
+from replication.dem.agreement import (
+    CLAIM_TOLERANCE,
+    TRANSIENT_T_TILDE,
+    half_turn_means,
+    half_turns_needed,
+)
 from replication.figures.dem_pair_figure import (
     hub_gap,
     tier_and_variants,
@@ -24,9 +29,8 @@ from replication.runs import dem_duration
 
 TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean (issue 4)"
 
-#: [-] the tolerance of the pairs' claim: big/small ratios within 3 % of 1 (the paper's Table I
-#: slopes; issue 4's target for walking and trudging)
-TOLERANCE = 0.03
+#: [-] the tolerance of the pairs' claim
+TOLERANCE = CLAIM_TOLERANCE
 
 
 def _datasets(ctx, mode, durations) -> tuple[dict, list[str]]:
@@ -86,11 +90,12 @@ def plot(ctx) -> Section:
     md += ["| mode | run t~ | window t~ | half turns | P~ big/small | per half turn | "
            "V~ big/small | per half turn | hub gap | departure from the tier's run: small, big |",
            "|---|---|---|---|---|---|---|---|---|---|"]
+    per_half_turn = {}
     for mode, by_d in agr.items():
         own = next(iter(sets[mode].values()))
         for d, a in by_d.items():
             ds = sets[mode][d]
-            rows = half_turn_means(ds)
+            rows = per_half_turn[mode, d] = half_turn_means(ds)
             if ds is own:
                 dep = "(the tier's run)"
             else:
@@ -104,13 +109,15 @@ def plot(ctx) -> Section:
                       f"{a['P_tilde']['ratio']:.3f} | {_ratios(rows, 'P_tilde')} | "
                       f"{a['V_tilde']['ratio']:.3f} | {_ratios(rows, 'V_tilde')} | {hub_gap(ds)} | "
                       f"{dep} |")
-    md += ["", *_cost_of_the_claim(sets, agr)]
+    md += ["", *_cost_of_the_claim(sets, agr, per_half_turn)]
     return Section(TITLE, "\n".join(md), (path,))
 
 
-def _cost_of_the_claim(sets, agr) -> list[str]:
+def _cost_of_the_claim(sets, agr, per_half_turn) -> list[str]:
     """Report lines: from the runs with two or more half turns, how many half turns (and how
-    much run time) a big/small ratio known to ``TOLERANCE`` takes (``half_turns_needed``)."""
+    much run time) a big/small ratio known to ``TOLERANCE`` takes (``half_turns_needed``).
+
+    ``per_half_turn[mode, d]`` holds ``half_turn_means`` of the run of length ``d``."""
     md = [f"What a ratio known to {TOLERANCE * 100:g} % costs, from the scatter of the half turns above "
           "(`agreement.half_turns_needed`: half turns taken as independent, so a lower bound; "
           "an s.d. from two half turns is itself uncertain by about 70 %): the standard error "
@@ -125,10 +132,10 @@ def _cost_of_the_claim(sets, agr) -> list[str]:
             if a["half_turns"] < 2:
                 continue
             ds = sets[mode][d]
-            per_half_turn = half_turn_means(ds)
             rate = max(float(ds["run_wall_time"].sel(size=s)) / d for s in tiers.SIZES)
             for name in ("P_tilde", "V_tilde"):
-                n = half_turns_needed([r[f"{name}_ratio"] for r in per_half_turn], TOLERANCE)
+                n = half_turns_needed([r[f"{name}_ratio"] for r in per_half_turn[mode, d]],
+                                      TOLERANCE)
                 t_run = TRANSIENT_T_TILDE.get(mode, 0.0) + n["needed"] * a["T_half"]
                 md.append(f"| {mode} | {d:g} | {name} | {n['k']} | {n['sd']:.3f} | "
                           f"{n['standard_error']:.3f} | {n['needed']} | {t_run:.0f} | "

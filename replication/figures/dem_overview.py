@@ -18,15 +18,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 from replication.context import Section  # noqa: E402
 from replication.datasets import DatasetError, read_dataset, spec_of  # noqa: E402
 from replication.dem import tiers  # noqa: E402
-from replication.dem.agreement import agreement  # noqa: E402
+from replication.dem.agreement import CLAIM_TOLERANCE, agreement  # noqa: E402
 from replication.figures.dem_pair_figure import hub_gap  # noqa: E402
 from replication.runs import dem_drawbar, dem_duration, dem_pairs, dem_seeds, dem_stiffness  # noqa: E402
 
 TITLE = "DEM pairs at a glance: every big/small ratio of the tier (issue 4)"
 
-#: [-] the claim's band about 1 (issue 4's target for walking and trudging; the paper's
-#: Table I slopes are within 3 % of 1)
-BAND = 0.03
+#: [-] the claim's band about 1
+BAND = CLAIM_TOLERANCE
 
 #: [-] the figure's ratio axis; a ratio outside it is drawn at the edge as an open marker
 RATIO_AXIS = (0.0, 2.5)
@@ -79,9 +78,10 @@ def _read(ctx) -> tuple[list[dict], list[str]]:
             missing.append(path.name)
             continue
         a = agreement(ds)
-        rows.append({"mode": mode, "dataset": path.name, "own": not kw, **describe(ds),
+        d = describe(ds)
+        rows.append({"mode": mode, "dataset": path.name, "own": not kw, **d,
                      "half_turns": a["half_turns"], "P": a["P_tilde"], "V": a["V_tilde"],
-                     "hub_gap": hub_gap(ds), "label": _label(mode, describe(ds))})
+                     "hub_gap": hub_gap(ds), "label": _label(mode, d)})
     return rows, missing
 
 
