@@ -45,6 +45,13 @@ def main(argv=None) -> int:
     ap.add_argument("--stiffness", type=float, default=None,
                     help="stiffness factor k / k_paper other than the tier's, for both tests "
                          "and their beds: datasets dem_<mode>_f<k>_<tier>.nc")
+    ap.add_argument("--depth", type=float, default=None,
+                    help="settled bed depth in units of L other than the tier's, for both "
+                         "tests: datasets dem_<mode>_d<depth>_<tier>.nc")
+    ap.add_argument("--hold", type=float, default=None,
+                    help="rest hold of the beds in units of sqrt(2 r_min / g) other than the "
+                         "tier's, 0 for beds as built: datasets dem_<mode>_hold<h>_<tier>.nc, "
+                         "dem_<mode>_asbuilt_<tier>.nc")
     ap.add_argument("--duration", type=float, default=None,
                     help="run length in t_tilde other than the tier's, for both tests: "
                          "datasets dem_<mode>_t<d>_<tier>.nc")
@@ -55,16 +62,17 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     args.data_dir = args.data_dir.resolve()  # workers run in their own folders: absolute paths
     tables = load_tables()
-    try:
-        specs = {m: tiers.run_specs(tables, m, args.tier, seed=args.seed,
-                                    stiffness_factor=args.stiffness,
-                                    duration_t_tilde=args.duration) for m in args.modes}
-    except ValueError as exc:
-        flag = "--duration" if str(exc).startswith("duration") else "--stiffness"
-        print(f"error: {flag}: {exc}", file=sys.stderr)
-        return 2
+    flags = {"seed": "--seed", "stiffness_factor": "--stiffness", "bed_depth_L": "--depth",
+             "rest_hold": "--hold", "duration_t_tilde": "--duration"}
     variant = {"seed": args.seed, "stiffness_factor": args.stiffness,
+               "bed_depth_L": args.depth, "rest_hold": args.hold,
                "duration_t_tilde": args.duration}
+    try:
+        specs = {m: tiers.run_specs(tables, m, args.tier, **variant) for m in args.modes}
+    except ValueError as exc:
+        field = str(exc).split(":")[0]
+        print(f"error: {flags.get(field, field)}: {exc}", file=sys.stderr)
+        return 2
     order = [specs[m][s] for m in args.modes for s in tiers.SIZES]
     for r in order:
         est = tiers.cost_estimate(r)

@@ -65,7 +65,8 @@ def bed_spec(tables, tier: str, g: float, L: float, seed: int, mode: str | None 
 
 def run_specs(tables, mode: str, tier: str, seed: int | None = None,
               drawbar_ratio: float = 0.0, stiffness_factor: float | None = None,
-              duration_t_tilde: float | None = None) -> dict:
+              duration_t_tilde: float | None = None, bed_depth_L: float | None = None,
+              rest_hold: float | None = None) -> dict:
     """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of one mode at one tier.
 
     ``drawbar_ratio`` is F_d / (M g) [-], the same for both sizes (Eq. 9): each run gets a
@@ -73,7 +74,10 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None,
     (k used / k paper [-]) replaces the tier's for both tests and their beds, everything else
     as the tier (the time step follows the tier's ``dt_factor`` rule); None keeps the tier's.
     ``duration_t_tilde`` replaces the tier's run length [t_tilde] for both tests (the snapshots
-    stay at the quarters of the run); None keeps the tier's.
+    stay at the quarters of the run); None keeps the tier's.  ``bed_depth_L`` replaces the
+    settled bed's depth [units of L] of both tests; ``rest_hold`` the time their beds are held
+    at rest [units of sqrt(2 r_min / g)], 0 for beds as their builder left them; None keeps
+    the tier's.
     """
     if not (math.isfinite(drawbar_ratio) and drawbar_ratio >= 0.0):
         raise ValueError(f"drawbar_ratio: {drawbar_ratio!r}; give F_d / (M g) as a finite "
@@ -86,6 +90,12 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None,
                                              and duration_t_tilde > 0.0):
         raise ValueError(f"duration_t_tilde: {duration_t_tilde!r}; give the run length in "
                          "t_tilde as a finite number > 0, or None for the tier's")
+    if bed_depth_L is not None and not (math.isfinite(bed_depth_L) and bed_depth_L > 0.0):
+        raise ValueError(f"bed_depth_L: {bed_depth_L!r}; give the bed's depth in units of L as "
+                         "a finite number > 0, or None for the tier's")
+    if rest_hold is not None and not (math.isfinite(rest_hold) and rest_hold >= 0.0):
+        raise ValueError(f"rest_hold: {rest_hold!r}; give the hold in units of sqrt(2 r_min / g) "
+                         "as a finite number >= 0 (0: beds as built), or None for the tier's")
     if mode not in MODES:
         raise ValueError(f"mode: {mode!r} is not one of {list(MODES)}")
     t = tier_of(tables, tier, mode)
@@ -99,6 +109,10 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None,
         if stiffness_factor is not None:
             bed = dataclasses.replace(bed, contact=dataclasses.replace(
                 bed.contact, stiffness_factor=float(stiffness_factor)))
+        if bed_depth_L is not None:
+            bed = dataclasses.replace(bed, depth_L=float(bed_depth_L))
+        if rest_hold is not None:
+            bed = dataclasses.replace(bed, rest_hold=float(rest_hold) or None)
         out[size] = WheelRunSpec(
             mode=mode, size=size, bed=bed,
             M=inp.M, omega=inp.omega, sphere_diameter=tables.dem.material.wheel_sphere_diameter,

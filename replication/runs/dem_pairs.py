@@ -20,35 +20,48 @@ from replication.dem import runner, tiers
 from replication.dem.assemble import assemble
 from replication.dem.yade_env import find_yade, yade_version
 
+#: What a pair may take other than its tier (``tiers.run_specs`` keywords), in the order their
+#: tags enter a dataset's name: (keyword, the name's tag, the title's words) of a value.
+VARIANT_TAGS = (
+    ("seed", lambda v: f"_seed{v}", lambda v: f"bed seed {v}"),
+    ("stiffness_factor", lambda v: f"_f{v:g}", lambda v: f"stiffness factor {v:g}"),
+    ("bed_depth_L", lambda v: f"_d{v:g}", lambda v: f"beds {v:g} L deep"),
+    ("rest_hold", lambda v: f"_hold{v:g}" if v else "_asbuilt",
+     lambda v: f"beds held at rest for {v:g} sqrt(2 r_min / g)" if v else "beds as built"),
+    ("duration_t_tilde", lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long"),
+)
+
+
+def _set_fields(variant: dict) -> list[tuple]:
+    """[(value, tag, words)] of the variant's fields that are set, in ``VARIANT_TAGS`` order."""
+    unknown = sorted(set(variant) - {name for name, _, _ in VARIANT_TAGS})
+    if unknown:
+        raise ValueError(f"variant: {unknown} not among {[n for n, _, _ in VARIANT_TAGS]}; "
+                         "name a field that tiers.run_specs replaces")
+    return [(variant[name], tag, words) for name, tag, words in VARIANT_TAGS
+            if variant.get(name) is not None]
+
 
 def dataset_path(data_dir: Path, mode: str, tier: str, drawbar_ratio: float = 0.0,
-                 seed: int | None = None, stiffness_factor: float | None = None,
-                 duration_t_tilde: float | None = None) -> Path:
+                 **variant) -> Path:
     """``dem_<mode>_<tier>.nc``; ``dem_<mode>_pull<F_d/(M g)>_<tier>.nc`` for a pulled pair;
-    ``..._seed<n>_<tier>.nc`` for a bed seed other than the tier's (``seed`` not None);
-    ``..._f<k factor>_<tier>.nc`` for a stiffness other than the tier's;
-    ``..._t<duration>_<tier>.nc`` for a run length [t_tilde] other than the tier's."""
+    for each field of ``variant`` other than the tier's (not None), its tag before the tier:
+    ``_seed<n>`` (bed seed), ``_f<k factor>`` (stiffness), ``_d<depth>`` (bed depth in L),
+    ``_hold<h>`` or ``_asbuilt`` (rest hold, 0: beds as built), ``_t<duration>`` (run length
+    in t_tilde), in that order."""
     pull = f"_pull{drawbar_ratio:g}" if drawbar_ratio else ""
-    other = f"_seed{seed}" if seed is not None else ""
-    other += f"_f{stiffness_factor:g}" if stiffness_factor is not None else ""
-    other += f"_t{duration_t_tilde:g}" if duration_t_tilde is not None else ""
+    other = "".join(tag(v) for v, tag, _ in _set_fields(variant))
     return Path(data_dir) / f"dem_{mode}{pull}{other}_{tier}.nc"
 
 
-def write_pair(data_dir, mode, tier, runs, results, log=print, seed: int | None = None,
-               stiffness_factor: float | None = None,
-               duration_t_tilde: float | None = None) -> Path:
-    """Assemble one mode's dataset from finished run results and write it (``seed``: the
-    replicate's bed seed, None for the tier's own; ``stiffness_factor`` and
-    ``duration_t_tilde``: None for the tier's)."""
+def write_pair(data_dir, mode, tier, runs, results, log=print, **variant) -> Path:
+    """Assemble one mode's dataset from finished run results and write it (``variant``: the
+    ``tiers.run_specs`` fields the runs take other than the tier's, None for the tier's)."""
     ds, wall = assemble(mode, tier, runs, results)
     ratio = runs["small"].drawbar_ratio
-    path = dataset_path(data_dir, mode, tier, ratio, seed, stiffness_factor, duration_t_tilde)
+    path = dataset_path(data_dir, mode, tier, ratio, **variant)
     pulled = f", pulled back by F_d = {ratio:g} M g" if ratio else ""
-    pulled += f", bed seed {seed}" if seed is not None else ""
-    pulled += (f", stiffness factor {stiffness_factor:g}" if stiffness_factor is not None
-               else "")
-    pulled += (f", {duration_t_tilde:g} t_tilde long" if duration_t_tilde is not None else "")
+    pulled += "".join(f", {words(v)}" for v, _, words in _set_fields(variant))
     write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){pulled}, tier {tier}",
                   source=yade_version(find_yade(log=log)) + f" via yade_scripts/{runs['small'].script}",
                   spec=tiers.pair_spec(runs), wall_time_s=wall)
@@ -56,23 +69,19 @@ def write_pair(data_dir, mode, tier, runs, results, log=print, seed: int | None 
     return path
 
 
-def produce(ctx, mode: str, drawbar_ratios=(0.0,), seed: int | None = None,
-            stiffness_factor: float | None = None,
-            duration_t_tilde: float | None = None) -> list[Path]:
+def produce(ctx, mode: str, drawbar_ratios=(0.0,), **variant) -> list[Path]:
     """Run (or reuse) both tests of ``mode`` at ``ctx.tier`` for each pull of
     ``drawbar_ratios`` (F_d / (M g), Eq. 9; default: no pull); return the dataset paths.
 
-    ``seed``: a bed seed other than the tier's (a replicate for the run-to-run noise; its
-    datasets carry ``_seed<n>``); ``stiffness_factor``: k / k_paper other than the tier's, for
-    both tests and their beds (``_f<k>``); ``duration_t_tilde``: a run length other than the
-    tier's (``_t<d>``).  The runs of every pair not yet current go in one sweep, so
-    the workers stay busy.
+    ``variant``: the ``tiers.run_specs`` fields other than the tier's (``VARIANT_TAGS``), e.g.
+    ``seed=2`` for a replicate on other beds (the run-to-run noise), ``stiffness_factor``
+    (k / k_paper, both tests and their beds) or ``duration_t_tilde``; each tags the dataset's
+    name (``dataset_path``).  The runs of every pair not yet current go in one sweep, so the
+    workers stay busy.
     """
-    pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, seed=seed, drawbar_ratio=r,
-                                stiffness_factor=stiffness_factor,
-                                duration_t_tilde=duration_t_tilde) for r in drawbar_ratios}
-    paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r, seed, stiffness_factor,
-                             duration_t_tilde) for r in drawbar_ratios}
+    pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, drawbar_ratio=r, **variant)
+             for r in drawbar_ratios}
+    paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r, **variant) for r in drawbar_ratios}
     todo = [r for r in drawbar_ratios
             if ctx.force or not is_current(paths[r], tiers.pair_spec(pairs[r]))]
     for r in drawbar_ratios:
@@ -85,6 +94,5 @@ def produce(ctx, mode: str, drawbar_ratios=(0.0,), seed: int | None = None,
         for i, r in enumerate(todo):
             write_pair(ctx.data_dir, mode, ctx.tier, pairs[r],
                        {"small": results[2 * i], "big": results[2 * i + 1]}, log=ctx.log,
-                       seed=seed, stiffness_factor=stiffness_factor,
-                       duration_t_tilde=duration_t_tilde)
+                       **variant)
     return [paths[r] for r in drawbar_ratios]
