@@ -63,9 +63,25 @@ def test_launch_refuses_a_bad_factor_before_running_anything(tmp_path, capsys):
 @pytest.mark.parametrize("mode", list(dem_stiffness.variants("quick")))
 def test_committed_variant_differs_from_its_pair_only_by_the_contacts(tables, mode,
                                                                      committed_variant_beds):
-    for f in dem_stiffness.variants("quick")[mode]:
-        beds = committed_variant_beds(tables, mode, "dem_stiffness", stiffness_factor=f)
+    """... and by the bed fields its entry names (depth, hold), set to the entry's values."""
+    bed_field = {"bed_depth_L": "depth_L", "rest_hold": "rest_hold"}
+    for kw in dem_stiffness.variants("quick")[mode]:
+        f = kw["stiffness_factor"]
+        beds = committed_variant_beds(tables, mode, "dem_stiffness", **kw)
         for bed_a, bed_b in beds.values():
             c_a, c_b = dict(bed_a.pop("contact")), dict(bed_b.pop("contact"))
             assert c_b.pop("stiffness_factor") == f and c_a.pop("stiffness_factor") != f
-            assert c_a == c_b and bed_a == bed_b
+            assert c_a == c_b
+            for name, value in kw.items():
+                if name in bed_field:
+                    field = bed_field[name]
+                    assert bed_b.pop(field, None) == (value or None) != bed_a.pop(field, None)
+            assert bed_a == bed_b
+
+
+@pytest.mark.parametrize("entry, expected", [
+    (0.1, {"stiffness_factor": 0.1}),
+    ((0.05, {"bed_depth_L": 0.7}), {"stiffness_factor": 0.05, "bed_depth_L": 0.7}),
+    ((0.1, {"rest_hold": 0.0}), {"stiffness_factor": 0.1, "rest_hold": 0.0})])
+def test_an_entry_is_f_or_f_with_its_beds(entry, expected):
+    assert dem_stiffness.keywords(entry) == expected

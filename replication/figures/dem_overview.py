@@ -39,8 +39,7 @@ def pairs(tier: str) -> list[tuple[str, dict]]:
         rows.append((mode, {}))
         if mode in dem_seeds.MODES:
             rows += [(mode, {"seed": s}) for s in dem_seeds.REPLICATE_SEEDS]
-        rows += [(mode, {"stiffness_factor": f})
-                 for f in dem_stiffness.variants(tier).get(mode, ())]
+        rows += [(mode, kw) for kw in dem_stiffness.variants(tier).get(mode, ())]
         rows += [(mode, {"duration_t_tilde": d})
                  for d in dem_duration.variants(tier).get(mode, ())]
         if mode == dem_drawbar.MODE:

@@ -13,20 +13,32 @@ from replication.dem import overlap, tiers
 from replication.dem.agreement import phase_means
 from replication.figures.dem_pair_figure import (
     hub_gap,
-    tier_and_variants,
+    read_variants,
     unavailable,
     variant_figure,
 )
-from replication.runs import dem_stiffness
+from replication.runs import dem_pairs, dem_stiffness
 
 TITLE = "DEM pairs against contact stiffness (the tier's f and another, issue 4)"
 
 
-def _datasets(ctx, mode, factors) -> tuple[dict, list[str]]:
-    """({f: dataset} with the tier's own f first, [what is missing])."""
-    own = tiers.tier_of(ctx.tables, ctx.tier, mode).stiffness_factor
-    return tier_and_variants(ctx, mode, own, factors, "stiffness_factor",
-                             lambda f: f"{mode} f = {f:g}")
+def label(kw: dict) -> str:
+    """A pair's name in the legends and the table: its f, then the bed fields it changes
+    (``dem_pairs.VARIANT_TAGS``' words)."""
+    beds = [words(kw[name]) for name, _, words in dem_pairs.VARIANT_TAGS
+            if kw.get(name) is not None and name != "stiffness_factor"]
+    return ", ".join([f"f = {kw['stiffness_factor']:g}", *beds])
+
+
+def _datasets(ctx, mode, entries) -> tuple[dict, dict, list[str]]:
+    """({label: dataset}, {label: run_specs keywords}, [what is missing]), the tier's own pair
+    first."""
+    own = {"stiffness_factor": tiers.tier_of(ctx.tables, ctx.tier, mode).stiffness_factor}
+    keywords = {label(own): {}, **{label(kw): kw for kw in entries}}
+    got, missing = read_variants(
+        {k: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **kw)
+         for k, kw in keywords.items()}, lambda k: f"{mode} {k}")
+    return got, keywords, missing
 
 
 def _widest_phase(ds) -> dict:
@@ -41,16 +53,17 @@ def plot(ctx) -> Section:
     if not variants:
         return Section(TITLE, f"No stiffness variants are defined for tier `{ctx.tier}` "
                        "(`replication.runs.dem_stiffness.VARIANTS`).", ())
+    read = {m: _datasets(ctx, m, entries) for m, entries in variants.items()}
     sets, agr, missing, path = variant_figure(
-        ctx, {m: _datasets(ctx, m, fs) for m, fs in variants.items()}, "dem_stiffness.png",
-        lambda f: f"f = {f:g}",
-        "DEM pairs at two contact stiffnesses f = k / k_paper (steady windows start at the grey "
-        "lines)")
+        ctx, {m: (got, miss) for m, (got, _, miss) in read.items()}, "dem_stiffness.png",
+        str, "DEM pairs at two contact stiffnesses f = k / k_paper (steady windows start at the "
+        "grey lines)")
     if path is None:
         return unavailable(TITLE, missing, command)
     md = [f"Each pair again with both tests and their beds at another contact stiffness "
-          f"f = k / k_paper, everything else equal (`replication.runs.dem_stiffness`, tier "
-          f"`{ctx.tier}`; the tier's own f comes first); datasets `dem_<mode>_f<f>_{ctx.tier}.nc`. "
+          f"f = k / k_paper, everything else equal unless the row names its beds "
+          f"(`replication.runs.dem_stiffness`, tier `{ctx.tier}`; the tier's own f comes first); "
+          f"datasets `dem_<mode>_f<f>[_d<depth>][_hold<h> or _asbuilt]_{ctx.tier}.nc`. "
           f"Reproduce: `{command}`. Means over each run's steady window "
           "(`replication.dem.agreement`); widest phase: the sixth of the half turn with the "
           "largest |<P~>_b - <P~>_s| / RMS_s (`agreement.phase_means`); overlaps: estimates from "
@@ -63,15 +76,16 @@ def plot(ctx) -> Section:
            "| V~ big/small | V~ smoothed RMS diff | hub gap | overlap: bar's weight | "
            "overlap: tip impact |", "|---|---|---|---|---|---|---|---|---|---|"]
     for mode, by_f in agr.items():
-        for f, a in by_f.items():
+        for key, a in by_f.items():
             P, V = a["P_tilde"], a["V_tilde"]
-            w = _widest_phase(sets[mode][f])
+            w = _widest_phase(sets[mode][key])
             est = {s: overlap.estimates(r) for s, r in tiers.run_specs(
-                ctx.tables, mode, ctx.tier, stiffness_factor=f).items()}
+                ctx.tables, mode, ctx.tier, **read[mode][1][key]).items()}
             md.append(
-                f"| {mode} | {f:g} | {P['ratio']:.3f} | {P['mean_diff_over_rms']:+.3f} | "
+                f"| {mode} | {key.removeprefix('f = ')} | {P['ratio']:.3f} | "
+                f"{P['mean_diff_over_rms']:+.3f} | "
                 f"{w['start']:.1f}-{w['end']:.1f}, {w['dP_over_rms']:+.2f} | {V['ratio']:.3f} | "
-                f"{V['smoothed_rms_rel']:.3f} | {hub_gap(sets[mode][f])} | "
+                f"{V['smoothed_rms_rel']:.3f} | {hub_gap(sets[mode][key])} | "
                 f"{est['small']['bar_static']:.2%} / "
                 f"{est['big']['bar_static']:.2%} | {est['small']['impact']:.2%} / "
                 f"{est['big']['impact']:.2%} |")

@@ -24,20 +24,29 @@ from replication.runs import dem_pairs
 #: walking pair at its former f = 0.002 (the tier now runs it at 0.02), its trudging pair at
 #: f = 0.1, the fidelity ladder's stiffest full rung, where the first 3 t_tilde collapse, and
 #: its skipping pair (tier: 0.002, the bar's tip impact overlapping 11 % / 25 % of a grain
-#: diameter, small / big) at walking's and trudging's f = 0.02 (3.5 % / 8 %).
+#: diameter, small / big) at walking's and trudging's f = 0.02 (3.5 % / 8 %).  An entry is f, or
+#: (f, {bed fields of ``tiers.run_specs``}) for a pair whose beds differ from the tier's too
+#: (another depth, or held at rest for another time).
 VARIANTS = {"quick": {"walking": (0.002, 0.1), "trudging": (0.1,), "skipping": (0.02,)}}
 
 
+def keywords(entry) -> dict:
+    """The ``tiers.run_specs`` keywords of one ``VARIANTS`` entry."""
+    f, beds = (entry, {}) if isinstance(entry, (int, float)) else entry
+    return {"stiffness_factor": float(f), **beds}
+
+
 def variants(tier: str) -> dict:
-    """``{mode: (f, ...)}`` of ``tier`` (empty for a tier without variants)."""
-    return VARIANTS.get(tier, {})
+    """``{mode: [run_specs keywords, ...]}`` of ``tier`` (empty for a tier without variants)."""
+    return {mode: [keywords(e) for e in entries]
+            for mode, entries in VARIANTS.get(tier, {}).items()}
 
 
 def produce(ctx) -> list[Path]:
     """Run (or reuse) every variant pair of ``ctx.tier``; return the dataset paths, in
     ``VARIANTS`` order."""
     out = []
-    for mode, factors in variants(ctx.tier).items():
-        for f in factors:
-            out += dem_pairs.produce(ctx, mode, stiffness_factor=f)
+    for mode, entries in variants(ctx.tier).items():
+        for kw in entries:
+            out += dem_pairs.produce(ctx, mode, **kw)
     return out
