@@ -13,18 +13,20 @@ DATA = Path(__file__).resolve().parents[1] / "data"
 @pytest.fixture
 def committed_variant_beds():
     """A function: the committed quick-tier variant pair of ``mode`` (``seed=``,
-    ``stiffness_factor=`` or ``duration_t_tilde=``) must be current and equal to the tier's pair
-    outside the bed and the run fields named in ``outside``; returns {size: (the tier's bed
-    spec, the variant's bed spec)} as dicts, or skips if the dataset was not produced
-    (``figure`` names the step that makes it)."""
+    ``stiffness_factor=``, ``duration_t_tilde=`` ...) of the base pair ``base`` (the study's
+    ``tiers.run_specs`` keywords other than the tier's; ``{}``: the tier's own pair) must be
+    current and equal to the base pair outside the bed and the run fields named in
+    ``outside``; returns {size: (the base's bed spec, the variant's bed spec)} as dicts, or
+    skips if the dataset was not produced (``figure`` names the step that makes it)."""
 
-    def check(tables, mode, figure, outside=(), **variant):
-        path = dem_pairs.dataset_path(DATA, mode, "quick", **variant)
+    def check(tables, mode, figure, outside=(), base=None, **variant):
+        base = base or {}
+        path = dem_pairs.dataset_path(DATA, mode, "quick", **base, **variant)
         if not path.is_file():
             pytest.skip(f"{path.name} not produced (python -m replication figure {figure})")
-        assert is_current(path, tiers.pair_spec(tiers.run_specs(tables, mode, "quick", **variant))), \
-            path.name
-        own = tiers.pair_spec(tiers.run_specs(tables, mode, "quick"))
+        spec = tiers.pair_spec(tiers.run_specs(tables, mode, "quick", **base, **variant))
+        assert is_current(path, spec), path.name
+        own = tiers.pair_spec(tiers.run_specs(tables, mode, "quick", **base))
         got = spec_of(read_dataset(path))
         out = {}
         for size in tiers.SIZES:

@@ -130,7 +130,8 @@ def test_committed_pulled_pairs_carry_their_pull(tables):
     data = Path(__file__).resolve().parents[1] / "data"
     pairs = dem_drawbar.pulled_pairs(tables, "quick")
     for ratio in dem_drawbar.PULLS:
-        path = dem_pairs.dataset_path(data, dem_drawbar.MODE, "quick", ratio)
+        path = dem_pairs.dataset_path(data, dem_drawbar.MODE, "quick", ratio,
+                                      **dem_drawbar.base("quick"))
         if not path.is_file():
             pytest.skip(f"{path.name} not produced (python -m replication figure drawbar_dem)")
         assert is_current(path, tiers.pair_spec(pairs[ratio])), path.name

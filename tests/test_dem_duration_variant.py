@@ -97,7 +97,8 @@ def test_committed_longer_pair_differs_from_its_pair_only_by_the_length(tables,
     for mode, durations in dem_duration.variants("quick").items():
         for d in durations:
             beds = committed_variant_beds(tables, mode, "dem_duration", duration_t_tilde=d,
-                                          outside=("duration_t_tilde", "snapshot_t_tilde"))
+                                          outside=("duration_t_tilde", "snapshot_t_tilde"),
+                                          base=dem_duration.base("quick", mode))
             for bed_a, bed_b in beds.values():
                 assert bed_a == bed_b
 

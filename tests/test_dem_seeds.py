@@ -32,7 +32,8 @@ def test_replicate_dataset_name_carries_its_seed():
 def test_committed_replicate_differs_from_its_pair_only_by_the_bed_seed(mode, committed_variant_beds):
     tables = load_tables()
     for seed in dem_seeds.REPLICATE_SEEDS:
-        beds = committed_variant_beds(tables, mode, "dem_seeds", seed=seed)
+        beds = committed_variant_beds(tables, mode, "dem_seeds", seed=seed,
+                                      base=dem_seeds.base("quick", mode))
         for bed_a, bed_b in beds.values():
             assert bed_b.pop("seed") == seed and bed_a.pop("seed") != seed
             assert bed_a == bed_b

@@ -26,7 +26,8 @@ def _datasets(ctx) -> tuple[dict, list[str]]:
     """({F~: dataset}, [what is missing])."""
     out, missing = {}, []
     for r in (0.0,) + dem_drawbar.PULLS:
-        path = dem_pairs.dataset_path(ctx.data_dir, dem_drawbar.MODE, ctx.tier, r)
+        path = dem_pairs.dataset_path(ctx.data_dir, dem_drawbar.MODE, ctx.tier, r,
+                                      **dem_drawbar.base(ctx.tier))
         try:
             out[r] = read_dataset(path)
         except DatasetError as err:
@@ -86,12 +87,19 @@ def plot(ctx) -> Section:
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / "dem_drawbar.png"
     agr = draw(sets, path)
-    f = tiers.run_specs(ctx.tables, dem_drawbar.MODE, ctx.tier)["small"].bed.contact.stiffness_factor
+    base = dem_drawbar.base(ctx.tier)
+    f = tiers.run_specs(ctx.tables, dem_drawbar.MODE, ctx.tier,
+                        **base)["small"].bed.contact.stiffness_factor
+    pair = (f"the trudging pair of Fig. 7 with {dem_pairs.variant_words(base)}" if base
+            else "the trudging pair of Fig. 7")
+    tag = dem_pairs.dataset_path("", dem_drawbar.MODE, ctx.tier, 1.0, **base).name.replace(
+        "pull1", "pull<F~>")
     md = [
-        f"The trudging pair of Fig. 7 with a constant backward pull F_d = F~ M g on the hub, the "
-        f"same F~ in both tests (Eq. 9: F_d' = s q F_d), everything else as in Fig. 7 "
+        f"{pair[0].upper()}{pair[1:]} with a constant backward pull F_d = F~ M g on the hub, the "
+        f"same F~ in both tests (Eq. 9: F_d' = s q F_d), everything else as in "
+        f"{'that pair' if base else 'Fig. 7'} "
         f"(`yade_scripts/drawbar_wheel.py`), tier `{ctx.tier}` (f = {f:g}); datasets "
-        f"`dem_trudging_pull<F~>_{ctx.tier}.nc`. Reproduce: `{command}`. Steady windows and "
+        f"`{tag}`. Reproduce: `{command}`. Steady windows and "
         "measures as for Figs. 6-8 (`replication.dem.agreement`).", "",
     ]
     if missing:

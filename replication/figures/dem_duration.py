@@ -20,6 +20,7 @@ from replication.dem.agreement import (
     half_turns_needed,
 )
 from replication.figures.dem_pair_figure import (
+    bases_line,
     hub_gap,
     tier_and_variants,
     unavailable,
@@ -37,7 +38,7 @@ def _datasets(ctx, mode, durations) -> tuple[dict, list[str]]:
     """({duration: dataset} with the tier's own run length first, [what is missing])."""
     own = tiers.tier_of(ctx.tables, ctx.tier, mode).duration_t_tilde
     return tier_and_variants(ctx, mode, own, durations, "duration_t_tilde",
-                             lambda d: f"{mode} {d:g} t~")
+                             lambda d: f"{mode} {d:g} t~", dem_duration.base(ctx.tier, mode))
 
 
 def departure(short, long, size: str, name: str = "P_tilde") -> tuple[float, float]:
@@ -84,7 +85,8 @@ def plot(ctx) -> Section:
           "mean on one pair of beds. Departure: the largest |P~_long - P~_tier| over the tier "
           "run's RMS on the samples both hold, small / big, and the first t~ where it exceeds "
           "1e-6 (an engine that repeats itself gives 0 and none). Hub gap: z_b/L - z_s/L over the "
-          "sixths of the half turn, lowest to highest (negative: the big bar rides lower).", ""]
+          "sixths of the half turn, lowest to highest (negative: the big bar rides lower)."
+          + bases_line({m: dem_duration.base(ctx.tier, m) for m in variants}), ""]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]
     md += ["| mode | run t~ | window t~ | half turns | P~ big/small | per half turn | "

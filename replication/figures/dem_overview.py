@@ -32,19 +32,32 @@ RATIO_AXIS = (0.0, 2.5)
 
 
 def pairs(tier: str) -> list[tuple[str, dict]]:
-    """``[(mode, dataset_path keywords)]`` of every pair the pipeline makes at ``tier``: per
-    mode its own pair, then its seeds, stiffnesses, run lengths and pulls."""
+    """``[(mode, dataset_path keywords)]`` of every pair the pipeline makes at ``tier``, each
+    once: per mode its own pair, then its seeds, stiffnesses, run lengths and pulls (each
+    study's base pair before its variants, where it is not the tier's own)."""
     rows = []
     for mode in tiers.MODES:
         rows.append((mode, {}))
         if mode in dem_seeds.MODES:
-            rows += [(mode, {"seed": s}) for s in dem_seeds.REPLICATE_SEEDS]
+            base = dem_seeds.base(tier, mode)
+            rows += [(mode, base)] + [(mode, {**base, "seed": s})
+                                      for s in dem_seeds.REPLICATE_SEEDS]
         rows += [(mode, kw) for kw in dem_stiffness.variants(tier).get(mode, ())]
-        rows += [(mode, {"duration_t_tilde": d})
-                 for d in dem_duration.variants(tier).get(mode, ())]
+        if mode in dem_duration.variants(tier):
+            base = dem_duration.base(tier, mode)
+            rows += [(mode, base)] + [(mode, {**base, "duration_t_tilde": d})
+                                      for d in dem_duration.variants(tier)[mode]]
         if mode == dem_drawbar.MODE:
-            rows += [(mode, {"drawbar_ratio": r}) for r in dem_drawbar.PULLS]
-    return rows
+            base = dem_drawbar.base(tier)
+            rows += [(mode, base)] + [(mode, {**base, "drawbar_ratio": r})
+                                      for r in dem_drawbar.PULLS]
+    seen, out = set(), []
+    for mode, kw in rows:
+        name = dem_pairs.dataset_path("", mode, tier, **kw).name
+        if name not in seen:
+            seen.add(name)
+            out.append((mode, kw))
+    return out
 
 
 def describe(ds) -> dict:

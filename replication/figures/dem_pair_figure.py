@@ -232,14 +232,25 @@ def read_variants(paths: dict, name) -> tuple[dict, list[str]]:
     return out, missing
 
 
-def tier_and_variants(ctx, mode: str, own, values, field: str, name) -> tuple[dict, list[str]]:
-    """``read_variants`` of the tier's pair of ``mode`` (key ``own``, the tier's value of the
-    varied field) and of its variants (``dataset_path(..., field=value)`` for each of
-    ``values``); ``name``: key -> its text in the missing list."""
-    paths = {own: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier)}
-    paths.update({v: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **{field: v})
+def tier_and_variants(ctx, mode: str, own, values, field: str, name,
+                      base: dict | None = None) -> tuple[dict, list[str]]:
+    """``read_variants`` of the base pair of ``mode`` (key ``own``, its value of the varied
+    field) and of its variants (``dataset_path(..., field=value)`` for each of ``values``);
+    ``name``: key -> its text in the missing list; ``base``: the base pair's fields other than
+    the tier's (``tiers.run_specs`` keywords; None: the tier's own pair)."""
+    base = base or {}
+    paths = {own: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **base)}
+    paths.update({v: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **base, **{field: v})
                   for v in values})
     return read_variants(paths, name)
+
+
+def bases_line(bases: dict) -> str:
+    """Report text naming the pairs a study varies where they are not the tier's own
+    ({mode: run_specs keywords}); "" when every base is the tier's pair."""
+    named = [f"{mode}: {dem_pairs.variant_words(kw)}" for mode, kw in bases.items() if kw]
+    return (" Varied pair other than the tier's own (it is the study's first row): "
+            + "; ".join(named) + ".") if named else ""
 
 
 def variant_sets(by_mode: dict) -> tuple[dict, dict, list[str]]:

@@ -13,7 +13,12 @@ import numpy as np
 
 from replication.context import Section
 from replication.dem import tiers
-from replication.figures.dem_pair_figure import tier_and_variants, unavailable, variant_figure
+from replication.figures.dem_pair_figure import (
+    bases_line,
+    tier_and_variants,
+    unavailable,
+    variant_figure,
+)
 from replication.runs import dem_seeds
 
 TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
@@ -32,7 +37,7 @@ def _datasets(ctx, mode) -> tuple[dict, list[str]]:
     """({seed: dataset} with the tier's own seed first, [what is missing])."""
     own = tiers.tier_of(ctx.tables, ctx.tier, mode).seeds[0]
     return tier_and_variants(ctx, mode, own, dem_seeds.REPLICATE_SEEDS, "seed",
-                             lambda seed: f"{mode} seed {seed}")
+                             lambda seed: f"{mode} seed {seed}", dem_seeds.base(ctx.tier, mode))
 
 
 def plot(ctx) -> Section:
@@ -47,7 +52,8 @@ def plot(ctx) -> Section:
     md = [f"Each pair of Figs. 6-7 again on beds of another seed, everything else equal "
           f"(`replication.runs.dem_seeds`, tier `{ctx.tier}`); datasets "
           f"`dem_<mode>_seed<n>_{ctx.tier}.nc`. Reproduce: `{command}`. Means over each run's "
-          "steady window (`replication.dem.agreement`).", ""]
+          "steady window (`replication.dem.agreement`)."
+          + bases_line({m: dem_seeds.base(ctx.tier, m) for m in dem_seeds.MODES}), ""]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]
     md += ["| mode | seed | window [t~] | <P~>_s | <P~>_b | P~ big/small | <V~>_s | <V~>_b | "

@@ -25,14 +25,22 @@ from replication.runs import dem_pairs
 MODE = "trudging"
 #: F_d / (M g) of the pulled pairs [-].
 PULLS = (0.1, 0.3)
+#: Per tier and mode (``MODE``), the pair pulled back (``tiers.run_specs`` keywords other than
+#: the tier's; none: the tier's own trudging pair, Fig. 7).
+BASES = {}
+
+
+def base(tier: str) -> dict:
+    """The keywords of the pair pulled back at ``tier``."""
+    return dem_pairs.study_base(BASES, tier, MODE)
 
 
 def pulled_pairs(tables, tier: str) -> dict:
     """``{F~: {"small": WheelRunSpec, "big": WheelRunSpec}}`` of every pull."""
-    return {r: tiers.run_specs(tables, MODE, tier, drawbar_ratio=r) for r in PULLS}
+    return {r: tiers.run_specs(tables, MODE, tier, drawbar_ratio=r, **base(tier)) for r in PULLS}
 
 
 def produce(ctx) -> list[Path]:
-    """Run (or reuse) the pulled pairs at ``ctx.tier`` through ``ctx.executor``; return their
-    dataset paths (one per pull, in ``PULLS`` order)."""
-    return dem_pairs.produce(ctx, MODE, drawbar_ratios=PULLS)
+    """Run (or reuse) the pulled pairs at ``ctx.tier`` through ``ctx.executor``, and the pair
+    they pull back; return the pulled pairs' dataset paths (one per pull, in ``PULLS`` order)."""
+    return dem_pairs.produce(ctx, MODE, drawbar_ratios=(0.0,) + PULLS, **base(ctx.tier))[1:]

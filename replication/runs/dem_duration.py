@@ -26,16 +26,27 @@ from replication.runs import dem_pairs
 VARIANTS = {"quick": {"walking": (30.0,), "skipping": (30.0,)}}
 
 
+#: Per tier and mode, the pair run longer (``tiers.run_specs`` keywords other than the tier's;
+#: none: the tier's own pair, Figs. 6-8).
+BASES = {}
+
+
 def variants(tier: str) -> dict:
     """``{mode: (duration, ...)}`` of ``tier`` (empty for a tier without variants)."""
     return VARIANTS.get(tier, {})
 
 
+def base(tier: str, mode: str) -> dict:
+    """The keywords of the pair that ``mode``'s longer runs repeat at ``tier``."""
+    return dem_pairs.study_base(BASES, tier, mode)
+
+
 def produce(ctx) -> list[Path]:
-    """Run (or reuse) every longer pair of ``ctx.tier``; return the dataset paths, in
-    ``VARIANTS`` order."""
+    """Run (or reuse) every longer pair of ``ctx.tier``, and the pair it lengthens; return the
+    longer pairs' dataset paths, in ``VARIANTS`` order."""
     out = []
     for mode, durations in variants(ctx.tier).items():
+        dem_pairs.produce(ctx, mode, **base(ctx.tier, mode))
         for d in durations:
-            out += dem_pairs.produce(ctx, mode, duration_t_tilde=d)
+            out += dem_pairs.produce(ctx, mode, duration_t_tilde=d, **base(ctx.tier, mode))
     return out

@@ -42,6 +42,21 @@ def _set_fields(variant: dict) -> list[tuple]:
             if variant.get(name) is not None]
 
 
+def variant_words(variant: dict) -> str:
+    """The fields of ``variant`` other than the tier's, in words ("" for none), e.g.
+    "stiffness factor 0.02, beds 1 L deep"."""
+    return ", ".join(words(v) for v, _, words in _set_fields(variant))
+
+
+def study_base(bases: dict, tier: str, mode: str) -> dict:
+    """The ``tiers.run_specs`` keywords of the pair that a study of ``mode`` varies at ``tier``:
+    ``bases[tier][mode]``, or ``{}`` for the tier's own pair.
+
+    A study (seeds, run lengths, pulls) measures one field against a base pair; naming that
+    base keeps a study's runs valid when the tier's own choices move on."""
+    return dict(bases.get(tier, {}).get(mode, {}))
+
+
 def dataset_path(data_dir: Path, mode: str, tier: str, drawbar_ratio: float = 0.0,
                  **variant) -> Path:
     """``dem_<mode>_<tier>.nc``; ``dem_<mode>_pull<F_d/(M g)>_<tier>.nc`` for a pulled pair;
@@ -61,7 +76,8 @@ def write_pair(data_dir, mode, tier, runs, results, log=print, **variant) -> Pat
     ratio = runs["small"].drawbar_ratio
     path = dataset_path(data_dir, mode, tier, ratio, **variant)
     pulled = f", pulled back by F_d = {ratio:g} M g" if ratio else ""
-    pulled += "".join(f", {words(v)}" for v, _, words in _set_fields(variant))
+    other = variant_words(variant)
+    pulled += f", {other}" if other else ""
     write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){pulled}, tier {tier}",
                   source=yade_version(find_yade(log=log)) + f" via yade_scripts/{runs['small'].script}",
                   spec=tiers.pair_spec(runs), wall_time_s=wall)

@@ -26,13 +26,22 @@ from replication.runs import dem_pairs
 MODES = ("walking", "trudging")
 #: Bed seeds of the replicates (the tier's own seed excluded).
 REPLICATE_SEEDS = (2,)
+#: Per tier and mode, the pair the replicates repeat on other beds (``tiers.run_specs``
+#: keywords other than the tier's; none: the tier's own pair, Figs. 6-7).
+BASES = {}
+
+
+def base(tier: str, mode: str) -> dict:
+    """The keywords of the pair that ``mode``'s replicates repeat at ``tier``."""
+    return dem_pairs.study_base(BASES, tier, mode)
 
 
 def produce(ctx) -> list[Path]:
-    """Run (or reuse) every replicate pair at ``ctx.tier``; return the dataset paths, in
-    ``MODES`` x ``REPLICATE_SEEDS`` order."""
+    """Run (or reuse) every replicate pair at ``ctx.tier``, and the pair it repeats; return
+    the replicates' dataset paths, in ``MODES`` x ``REPLICATE_SEEDS`` order."""
     out = []
     for mode in MODES:
+        dem_pairs.produce(ctx, mode, **base(ctx.tier, mode))
         for seed in REPLICATE_SEEDS:
-            out += dem_pairs.produce(ctx, mode, seed=seed)
+            out += dem_pairs.produce(ctx, mode, seed=seed, **base(ctx.tier, mode))
     return out
