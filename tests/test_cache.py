@@ -278,3 +278,21 @@ def test_torn_checkpoint_restarts_the_run_once(fake_yade, tmp_path):
     assert launches(s) == 2
     assert any("checkpoint files disagree" in m for m in messages)
     assert value_of(path) == 1.0
+
+
+def test_the_cache_is_never_committed():
+    """``data/cache`` and ``data/runs`` are regenerated and must stay out of git, a symlink to a
+    cache elsewhere too: a tracked ``data/cache`` replaces the real cache folder of every
+    checkout it reaches (git treats ignored files as expendable)."""
+    import shutil
+    import subprocess
+
+    repo = Path(__file__).resolve().parents[1]
+    if shutil.which("git") is None or not (repo / ".git").exists():
+        pytest.skip("not a git checkout")
+    tracked = subprocess.run(["git", "ls-files", "data/cache", "data/runs"], cwd=repo,
+                             capture_output=True, text=True, check=True).stdout.split()
+    assert tracked == []
+    ignored = subprocess.run(["git", "check-ignore", "data/cache", "data/runs"], cwd=repo,
+                             capture_output=True, text=True).stdout.split()
+    assert ignored == ["data/cache", "data/runs"]
