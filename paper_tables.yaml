@@ -177,7 +177,9 @@ modelling:
         # on beds held at rest it gives 1.80 and 1.30 on seed 2, its stall phase still the widest
         # (REPORT.md, "DEM pairs against contact stiffness" and "run-to-run noise"), and 2.04 over
         # two half turns (30 t~: 1.81, 2.21; "DEM pairs run longer than the tier"). At f = 0.1
-        # on held beds it gives 0.929 (means 0.025 of the RMS apart) and V~ 1.150 (one seed).
+        # on held beds it gives 0.929 (means 0.025 of the RMS apart) and V~ 1.150 (one seed);
+        # f = 0.05 on 0.7 L held beds (within the 90 min with trudging there too) gives 0.434
+        # and V~ 1.096: the one-half-turn ratio does not converge with f, so f stays 0.02.
         # Its beds are held at rest (rest_hold, units of sqrt(2 r_min / g); yade_scripts/rest_bed.py):
         # the small bed as built, run undamped, collapsed by itself (up to 22 mm/s, 767 of 2098
         # grains above v_tol within 40,000 steps; README, Known problems). 5 units are 36 ms at
@@ -188,6 +190,8 @@ modelling:
         # f = 0.02 brings it within the noise over the ladder's 3 t~ (overlap 2.1 %). Over the whole
         # 16 t~ it gives 1.28 (1.10 on seed 2), and f = 0.1 gives 1.030 (seed 1, 53-55 min per run,
         # past the budget with the other four runs; REPORT.md, "DEM pairs against contact stiffness").
+        # f = 0.05 on beds held at rest (its big bed does not settle as built) gives 0.825 and
+        # V~ 0.585, no closer to 1 than 0.02's 1.28.
         trudging: {stiffness_factor: 0.02, bed_depth_L: 0.7}
         # skipping is not in the study and keeps the base numbers: its bar's tip impact overlaps
         # 25 % (big) against 11 % (small) of a grain diameter at f = 0.002; f = 0.02 gives

@@ -31,8 +31,9 @@ def _needs_yade():
 
 
 def test_no_pull_keeps_the_plain_scene_and_its_hash(tables):
-    plain = tiers.run_specs(tables, "trudging", "quick")["small"]
-    pulled = tiers.run_specs(tables, "trudging", "quick", drawbar_ratio=0.3)["small"]
+    # on beds as built (a run on held beds has its own folder kind, ``rest_runs``)
+    plain = tiers.run_specs(tables, "trudging", "quick", rest_hold=0.0)["small"]
+    pulled = tiers.run_specs(tables, "trudging", "quick", drawbar_ratio=0.3, rest_hold=0.0)["small"]
     assert "drawbar_force" not in plain.to_json()
     assert (plain.script, plain.scene_kind) == ("bar_wheel.py", "runs")
     assert (pulled.script, pulled.scene_kind) == ("drawbar_wheel.py", "drawbar_runs")

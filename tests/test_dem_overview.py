@@ -8,6 +8,7 @@ means are those factors.
 import math
 
 import numpy as np
+import pytest
 import xarray as xr
 
 from replication.context import RunContext
@@ -17,6 +18,15 @@ from replication.runs import dem_pairs
 from replication.tables import load_tables
 
 T_END = 5.0 + 2.0 * math.pi
+
+
+@pytest.fixture(autouse=True)
+def studies_of_the_tiers_own_pair(monkeypatch):
+    """Every study varies the tier's own pair unless a test says otherwise."""
+    from replication.runs import dem_drawbar, dem_duration, dem_seeds
+
+    for study in (dem_seeds, dem_duration, dem_drawbar):
+        monkeypatch.setattr(study, "BASES", {})
 
 
 def _pair(p_factor, v_factor, f=0.02, seed=1, held=True):
@@ -81,11 +91,9 @@ def test_nothing_to_show_names_the_command(tmp_path):
     assert section.figures == ()
 
 
-def test_rows_follow_the_variant_lists(monkeypatch):
+def test_rows_follow_the_variant_lists():
     from replication.runs import dem_drawbar, dem_duration, dem_seeds, dem_stiffness
 
-    for study in (dem_seeds, dem_duration, dem_drawbar):
-        monkeypatch.setattr(study, "BASES", {})  # every study varies the tier's own pair
     rows = dem_overview.pairs("quick")
     assert rows[0] == ("walking", {})
     expected = (3 + len(dem_seeds.MODES) * len(dem_seeds.REPLICATE_SEEDS)

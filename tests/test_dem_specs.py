@@ -61,15 +61,17 @@ def test_hash_is_stable_and_sensitive(tables):
     c = tiers.run_specs(tables, "trudging", "quick")["small"]
     assert a.hash == b.hash != c.hash
     # modes with the same g, L and tier numbers share a bed: every mode at the smoke tier; at
-    # the quick tier walking's bed is skipping's once it has skipping's contacts (the tier gives
-    # walking and trudging stiffer ones, and holds walking's and skipping's beds at rest alike)
+    # the quick tier walking's bed is trudging's or skipping's once it has their contacts, depth
+    # and hold (the tier chooses these per mode)
     smoke = {m: tiers.run_specs(tables, m, "smoke")["small"].bed.hash for m in tiers.MODES}
     assert len(set(smoke.values())) == 1
-    d = tiers.run_specs(tables, "skipping", "quick")["small"]
-    f_skip = d.bed.contact.stiffness_factor
-    as_skip = tiers.run_specs(tables, "walking", "quick", stiffness_factor=f_skip)["small"]
-    assert as_skip.bed == d.bed and as_skip.bed.rest_hold == a.bed.rest_hold
-    assert as_skip.bed.parent.hash == d.bed.parent.hash != a.bed.parent.hash != c.bed.hash
+    for other in ("trudging", "skipping"):
+        d = tiers.run_specs(tables, other, "quick")["small"]
+        like = tiers.run_specs(tables, "walking", "quick",
+                               stiffness_factor=d.bed.contact.stiffness_factor,
+                               bed_depth_L=d.bed.depth_L, rest_hold=d.bed.rest_hold or 0.0)
+        assert like["small"].bed == d.bed
+        assert like["small"].bed.hash == d.bed.hash
 
 
 def test_paper_tier_runs_the_papers_contacts_on_stiffened_beds(tables):

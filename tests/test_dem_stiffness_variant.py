@@ -16,9 +16,9 @@ from replication.runs import dem_pairs, dem_stiffness
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
-#: The variant of the test: the quick walking pair's other stiffness (its former f = 0.002,
-#: a tenth of the tier's f = 0.02 in paper_tables.yaml).
-F_VARIANT = dem_stiffness.VARIANTS["quick"]["walking"][0]
+#: The variant of the test: the quick walking pair's first other stiffness (f = 0.002, below
+#: the tier's in paper_tables.yaml).
+F_VARIANT = dem_stiffness.variants("quick")["walking"][0]["stiffness_factor"]
 
 
 @pytest.fixture(scope="module")

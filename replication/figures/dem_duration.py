@@ -26,7 +26,7 @@ from replication.figures.dem_pair_figure import (
     unavailable,
     variant_figure,
 )
-from replication.runs import dem_duration
+from replication.runs import dem_duration, dem_pairs
 
 TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean (issue 4)"
 
@@ -76,9 +76,12 @@ def plot(ctx) -> Section:
         "DEM pairs over the tier's run length and longer (steady windows start at the grey lines)")
     if path is None:
         return unavailable(TITLE, missing, command)
+    bases = {m: dem_duration.base(ctx.tier, m) for m in variants}
+    names = ", ".join(f"`{dem_pairs.dataset_path('', m, ctx.tier, duration_t_tilde=d, **bases[m]).name}`"
+                      for m, durations in variants.items() for d in durations)
     md = [f"Each pair again over a longer run, both tests on the same beds, everything else equal "
           f"(`replication.runs.dem_duration`, tier `{ctx.tier}`; the tier's own run length comes "
-          f"first); datasets `dem_<mode>_t<d>_{ctx.tier}.nc`. Reproduce: `{command}`. The steady "
+          f"first); datasets {names}. Reproduce: `{command}`. The steady "
           "window is the last whole half turns after the transient (`replication.dem.agreement`); "
           "per half turn: the big/small ratio of the means over each of its half turns, in time "
           "order (`agreement.half_turn_means`); their spread is the scatter of a one-half-turn "
@@ -86,7 +89,7 @@ def plot(ctx) -> Section:
           "run's RMS on the samples both hold, small / big, and the first t~ where it exceeds "
           "1e-6 (an engine that repeats itself gives 0 and none). Hub gap: z_b/L - z_s/L over the "
           "sixths of the half turn, lowest to highest (negative: the big bar rides lower)."
-          + bases_line({m: dem_duration.base(ctx.tier, m) for m in variants}), ""]
+          + bases_line(bases), ""]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]
     md += ["| mode | run t~ | window t~ | half turns | P~ big/small | per half turn | "

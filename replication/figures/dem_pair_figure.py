@@ -25,7 +25,8 @@ COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
 
 #: Line styles of a pair's variants (``draw_variants``), in order.
-VARIANT_LINESTYLES = ("-", "--", ":")
+#: One line style per pair of a variant figure, the base pair first (solid).
+VARIANT_LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
 
 
 def _snapshot(ax, ds, size, j):
@@ -303,11 +304,14 @@ def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
     lines.
     """
     modes = list(sets)
-    fig, axes = plt.subplots(2, len(modes), figsize=(max(5.5 * len(modes), 8.0), 6.0), squeeze=False,
+    fig, axes = plt.subplots(2, len(modes), figsize=(max(5.5 * len(modes), 8.0), 8.0), squeeze=False,
                              constrained_layout=True)
     for col, mode in enumerate(modes):
         for row, name in enumerate(("P_tilde", "V_tilde")):
             ax = axes[row, col]
+            if len(sets[mode]) > len(VARIANT_LINESTYLES):
+                raise ValueError(f"{mode}: {len(sets[mode])} pairs to draw, line styles for "
+                                 f"{len(VARIANT_LINESTYLES)}; add styles to VARIANT_LINESTYLES")
             for (key, ds), ls in zip(sets[mode].items(), VARIANT_LINESTYLES, strict=False):
                 for size in ("small", "big"):
                     ax.plot(ds["t_tilde"].sel(size=size).values, ds[name].sel(size=size).values,
@@ -315,9 +319,9 @@ def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
                 ax.axvline(agr[mode][key]["window"][0], color="0.6", ls=ls, lw=0.7)
             ax.set_xlabel(r"$\tilde t$")
             ax.set_ylabel(r"$\tilde P$" if name == "P_tilde" else r"$\tilde V$")
-            ax.set_title(f"{mode}: " + ", ".join(
-                f"{label(k)} big/small {a[name]['ratio']:.3f}" for k, a in agr[mode].items()),
-                fontsize=9)
+            ax.set_title(f"{mode}, big/small:\n" + "\n".join(
+                f"{label(k)}: {a[name]['ratio']:.3f}" for k, a in agr[mode].items()),
+                fontsize=8)
             if row == 0:
                 ax.legend(fontsize=7, ncol=2)
     fig.suptitle(title, fontsize=10)

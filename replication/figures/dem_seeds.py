@@ -19,7 +19,7 @@ from replication.figures.dem_pair_figure import (
     unavailable,
     variant_figure,
 )
-from replication.runs import dem_seeds
+from replication.runs import dem_pairs, dem_seeds
 
 TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
 QUANTITIES = ("P_tilde", "V_tilde")
@@ -49,11 +49,13 @@ def plot(ctx) -> Section:
         "DEM pairs on beds of two seeds (steady windows start at the grey lines)")
     if path is None:
         return unavailable(TITLE, missing, command)
-    md = [f"Each pair of Figs. 6-7 again on beds of another seed, everything else equal "
-          f"(`replication.runs.dem_seeds`, tier `{ctx.tier}`); datasets "
-          f"`dem_<mode>_seed<n>_{ctx.tier}.nc`. Reproduce: `{command}`. Means over each run's "
-          "steady window (`replication.dem.agreement`)."
-          + bases_line({m: dem_seeds.base(ctx.tier, m) for m in dem_seeds.MODES}), ""]
+    bases = {m: dem_seeds.base(ctx.tier, m) for m in dem_seeds.MODES}
+    names = ", ".join(f"`{dem_pairs.dataset_path('', m, ctx.tier, seed=n, **bases[m]).name}`"
+                      for m in dem_seeds.MODES for n in dem_seeds.REPLICATE_SEEDS)
+    md = [f"{'Each pair' if any(bases.values()) else 'Each pair of Figs. 6-7'} again on beds of "
+          f"another seed, everything else equal (`replication.runs.dem_seeds`, tier "
+          f"`{ctx.tier}`); datasets {names}. Reproduce: `{command}`. Means over each run's "
+          "steady window (`replication.dem.agreement`)." + bases_line(bases), ""]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]
     md += ["| mode | seed | window [t~] | <P~>_s | <P~>_b | P~ big/small | <V~>_s | <V~>_b | "

@@ -22,11 +22,15 @@ from replication.runs import dem_pairs, dem_stiffness
 TITLE = "DEM pairs against contact stiffness (the tier's f and another, issue 4)"
 
 
+#: Short words of the bed fields a stiffness variant may change, for legends and the table.
+BED_WORDS = {"bed_depth_L": lambda v: f"{v:g} L beds",
+             "rest_hold": lambda v: f"beds held {v:g} units" if v else "beds as built"}
+
+
 def label(kw: dict) -> str:
     """A pair's name in the legends and the table: its f, then the bed fields it changes
-    (``dem_pairs.VARIANT_TAGS``' words)."""
-    beds = [words(kw[name]) for name, _, words in dem_pairs.VARIANT_TAGS
-            if kw.get(name) is not None and name != "stiffness_factor"]
+    (``BED_WORDS``; a hold in units of sqrt(2 r_min / g))."""
+    beds = [words(kw[name]) for name, words in BED_WORDS.items() if kw.get(name) is not None]
     return ", ".join([f"f = {kw['stiffness_factor']:g}", *beds])
 
 
@@ -61,7 +65,8 @@ def plot(ctx) -> Section:
     if path is None:
         return unavailable(TITLE, missing, command)
     md = [f"Each pair again with both tests and their beds at another contact stiffness "
-          f"f = k / k_paper, everything else equal unless the row names its beds "
+          f"f = k / k_paper, everything else equal unless the row names its beds (a hold in units "
+          f"of sqrt(2 r_min / g)) "
           f"(`replication.runs.dem_stiffness`, tier `{ctx.tier}`; the tier's own f comes first); "
           f"datasets `dem_<mode>_f<f>[_d<depth>][_hold<h> or _asbuilt]_{ctx.tier}.nc`. "
           f"Reproduce: `{command}`. Means over each run's steady window "

@@ -21,13 +21,17 @@ from pathlib import Path
 from replication.runs import dem_pairs
 
 #: Per tier and mode, the stiffness factors run besides the tier's own: the quick tier's
-#: walking pair at its former f = 0.002 (the tier now runs it at 0.02), its trudging pair at
-#: f = 0.1, the fidelity ladder's stiffest full rung, where the first 3 t_tilde collapse, and
-#: its skipping pair (tier: 0.002, the bar's tip impact overlapping 11 % / 25 % of a grain
-#: diameter, small / big) at walking's and trudging's f = 0.02 (3.5 % / 8 %).  An entry is f, or
-#: (f, {bed fields of ``tiers.run_specs``}) for a pair whose beds differ from the tier's too
-#: (another depth, or held at rest for another time).
-VARIANTS = {"quick": {"walking": (0.002, 0.1), "trudging": (0.1,), "skipping": (0.02,)}}
+#: walking pair at its former f = 0.002 (the tier now runs it at 0.02), at f = 0.1 and at 0.05
+#: on 0.7 L beds; its trudging pair at f = 0.1, the fidelity ladder's stiffest full rung, where
+#: the first 3 t_tilde collapse, and at 0.05 on beds held at rest (the tier's are as built):
+#: the two f = 0.05 pairs share their beds and were the candidates for a stiffer tier; its
+#: skipping pair (tier: 0.002, the bar's tip impact overlapping 11 % / 25 % of a grain
+#: diameter, small / big) at walking's and trudging's f = 0.02 (3.5 % / 8 %).  An entry is f,
+#: or (f, {bed fields of ``tiers.run_specs``}) for a pair whose beds differ from the tier's too
+#: (another depth, or held at rest for another time, 0: as built).
+VARIANTS = {"quick": {"walking": (0.002, 0.1, (0.05, {"bed_depth_L": 0.7})),
+                      "trudging": (0.1, (0.05, {"rest_hold": 5.0})),
+                      "skipping": (0.02,)}}
 
 
 def keywords(entry) -> dict:
