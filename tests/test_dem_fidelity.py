@@ -1,4 +1,4 @@
-"""The fidelity ladder of issue 5: its specs, error measures and overlap estimates (no YADE)."""
+"""The fidelity ladder of issue 5: its specs, error measures, overlap estimates and its dataset's assembly (no YADE run)."""
 import dataclasses
 import math
 
@@ -178,3 +178,64 @@ def test_committed_fidelity_dataset_matches_the_ladder(tables):
     n = min(t.shape[-1], int(np.isfinite(ref).sum(axis=-1).min()))
     drift = np.nanmax(np.abs(t[..., :n] - ref[..., :n]))
     assert drift < fidelity_error.SAMPLE_TOLERANCE * fidelity.STUDY_SAMPLE_T_TILDE
+
+
+def _committed_copy(tmp_path, edit=None):
+    """A copy of the committed dem_fidelity.nc in an empty data folder (no cache), its
+    ``spec_json`` edited by ``edit(spec)`` if given; skips without the dataset or YADE."""
+    import json
+    import shutil
+    from pathlib import Path
+
+    from replication.runs import dem_fidelity
+
+    src = Path(__file__).resolve().parents[1] / "data" / "dem_fidelity.nc"
+    if not src.is_file():
+        pytest.skip("data/dem_fidelity.nc not produced (python -m replication figure fidelity)")
+    if shutil.which("yade") is None:
+        pytest.skip("yade not installed (the dataset's source names its version)")
+    ds = read_dataset(src)
+    if edit is not None:
+        spec = json.loads(ds.attrs["spec_json"])
+        edit(spec)
+        ds.attrs["spec_json"] = json.dumps(spec)
+    ds.to_netcdf(dem_fidelity.dataset_path(tmp_path))
+    return read_dataset(src)
+
+
+def test_assembly_without_the_cache_keeps_the_runs_of_the_dataset_there(tables, tmp_path):
+    """No raw result in the cache: every finished run comes back from the dataset unchanged,
+    and the runs it lacked stay missing."""
+    from replication.runs import dem_fidelity
+
+    before = _committed_copy(tmp_path)
+    after = read_dataset(dem_fidelity.write_finished(tables, tmp_path, log=lambda m: None))
+    assert after.attrs["missing_runs"] == before.attrs["missing_runs"]
+    assert after.attrs["spec_hash"] == before.attrs["spec_hash"]
+    for name in ("P_tilde", "V_tilde", "run_wall_time", "n_steps"):
+        np.testing.assert_array_equal(after[name].values, before[name].values, err_msg=name)
+    kept = after.attrs["runs_from_previous_dataset"]
+    assert f"{fidelity.REFERENCE}|walking|small" in kept
+
+
+def test_a_run_whose_spec_or_code_changed_is_not_taken_from_the_dataset(tables, tmp_path):
+    from replication.runs import dem_fidelity
+
+    key = f"{fidelity.REFERENCE}|walking|small"
+
+    def longer(spec):
+        spec["runs"][key]["duration_t_tilde"] += 1.0
+
+    _committed_copy(tmp_path, longer)
+    after = read_dataset(dem_fidelity.write_finished(tables, tmp_path, log=lambda m: None))
+    assert key in after.attrs["missing_runs"].split("; ")
+    assert np.isnan(after["P_tilde"].sel(rung=fidelity.REFERENCE, mode="walking",
+                                          size="small").values).all()
+
+    def other_code(spec):
+        spec["code"] = {"bar_wheel.py": "another scene"}
+
+    _committed_copy(tmp_path, other_code)
+    after = read_dataset(dem_fidelity.write_finished(tables, tmp_path, log=lambda m: None))
+    assert "runs_from_previous_dataset" not in after.attrs
+    assert np.isnan(after["P_tilde"].values).all()

@@ -16,7 +16,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from replication.datasets import is_current, write_dataset
+from replication.datasets import (
+    DatasetError,
+    is_current,
+    read_dataset,
+    spec_hash,
+    spec_of,
+    write_dataset,
+)
 from replication.dem import fidelity, runner
 from replication.dem.assemble import dimensionless_series, load_result
 from replication.dem.yade_env import find_yade, yade_version
@@ -37,8 +44,13 @@ def study_spec(tables) -> dict:
             "code": runner.code_of(spec for *_, spec in ladder)}
 
 
-def assemble(tables, result_paths: dict) -> xr.Dataset:
-    """Dataset from ``{(rung name, mode, size): result.npz}`` of every run of the ladder."""
+def assemble(tables, result_paths: dict, previous: xr.Dataset | None = None,
+             reuse=frozenset()) -> xr.Dataset:
+    """Dataset from ``{(rung name, mode, size): result.npz}`` of every run of the ladder.
+
+    A run without a result (path ``None``) is NaN, unless its key is in ``reuse``: its series
+    and scalars are then taken from ``previous``, an earlier ``dem_fidelity.nc`` that holds the
+    same run (``reusable_runs``)."""
     rungs = [r.name for r in fidelity.LADDER]
     modes = list(fidelity.STUDY_MODES)
     shape = (len(rungs), len(modes), len(SIZES))
@@ -49,6 +61,9 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
             continue
         res[key] = load_result(Path(path))
         n_samples = max(n_samples, len(res[key]["t"]))
+    reuse = {k for k in reuse if result_paths.get(k) is None}
+    if reuse:  # a run reused from the earlier dataset keeps its whole series
+        n_samples = max(n_samples, previous.sizes["sample"])
     series = {k: np.full(shape + (n_samples,), np.nan)
               for k in ("t_tilde", "P_tilde", "V_tilde", "x_over_L", "z_over_L")}
     scalars = {k: np.full(shape, np.nan) for k in
@@ -60,6 +75,14 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
                 continue
             specs = fidelity.rung_specs(tables, m, r)
             for k, s in enumerate(SIZES):
+                if (r.name, m, s) in reuse:
+                    old = previous.sel(rung=r.name, mode=m, size=s)
+                    for name in series:
+                        v = old[name].values
+                        series[name][i, j, k, :len(v)] = v
+                    for name in scalars:
+                        scalars[name][i, j, k] = float(old[name])
+                    continue
                 if (r.name, m, s) not in res:
                     continue
                 spec, out = specs[s], res[(r.name, m, s)]
@@ -113,7 +136,12 @@ def assemble(tables, result_paths: dict) -> xr.Dataset:
                              {"units": "1", "long_name": "run length in t sqrt(g/L)"}),
     }
     ds = xr.Dataset(data, coords=coords)
-    missing = sorted("|".join(k) for k, p in result_paths.items() if p is None)
+    missing = sorted("|".join(k) for k, p in result_paths.items() if p is None and k not in reuse)
+    kept = sorted("|".join(k) for k in reuse)
+    if kept:
+        ds.attrs["runs_from_previous_dataset"] = (
+            f"{'; '.join(kept)} (from the dataset of commit "
+            f"{previous.attrs.get('git_commit', '?')}; their raw results were not in the cache)")
     ds.attrs.update({"missing_runs": "; ".join(missing) if missing else "none",
                      "reference_rung": fidelity.REFERENCE,
                      "study_duration_t_tilde": fidelity.STUDY_DURATION_T_TILDE,
@@ -133,7 +161,9 @@ def produce(ctx) -> list[Path]:
     if not ctx.force and is_current(path, spec):
         ctx.log(f"reused {path}")
         return [path]
-    todo = fidelity.study_runs(ctx.tables)
+    _, kept = (None, set()) if ctx.force else reusable_runs(path, spec)
+    todo = [(r, m, s) for r, m, s in fidelity.study_runs(ctx.tables)
+            if (r.name, m, s.size) not in kept]
     try:
         runner.run_all([s for _, _, s in todo], ctx.data_dir, executor=ctx.executor,
                        force=ctx.force, log=ctx.log, progress=ctx.progress)
@@ -142,14 +172,49 @@ def produce(ctx) -> list[Path]:
     return [write_finished(ctx.tables, ctx.data_dir, log=ctx.log)]
 
 
+def reusable_runs(path: Path, spec: dict) -> tuple[xr.Dataset | None, set]:
+    """(the dataset at ``path``, the (rung, mode, size) keys of the runs it holds that ``spec``
+    still asks for): the same run spec and the same scene code, and not among its missing runs.
+
+    The raw results live in the cache, which a fresh clone lacks; this lets a changed or added
+    rung rerun alone while the others come from the committed dataset."""
+    try:
+        previous = read_dataset(path)
+    except DatasetError:
+        return None, set()
+    before = spec_of(previous)
+    if before.get("code") != spec["code"]:
+        return previous, set()
+    missing = set(previous.attrs.get("missing_runs", "none").split("; "))
+    rungs = set(previous["rung"].values)
+    keys = set()
+    for key, run in spec["runs"].items():
+        old = before.get("runs", {}).get(key)
+        if key in missing or old is None or spec_hash(old) != spec_hash(run):
+            continue
+        rung, mode, size = key.split("|")
+        if rung in rungs:
+            keys.add((rung, mode, size))
+    return previous, keys
+
+
 def write_finished(tables, data_dir: Path, log=print) -> Path:
     """Write ``data/dem_fidelity.nc`` from the runs that have finished, naming the others in
-    its ``missing_runs`` (``python -m replication.dem.fidelity assemble``: no run is started)."""
+    its ``missing_runs`` (``python -m replication.dem.fidelity assemble``: no run is started).
+
+    A run whose result is not in the cache is taken from the dataset already there when that
+    holds the same run (``reusable_runs``); the dataset says which in
+    ``runs_from_previous_dataset``."""
     path = dataset_path(data_dir)
     spec = study_spec(tables)
     paths = {k: (p if runner.result_problem(p) is None else None)
              for k, p in _result_paths(tables, data_dir).items()}
-    ds = assemble(tables, paths)
+    previous, reuse = reusable_runs(path, spec)
+    reuse = {k for k in reuse if paths.get(k) is None}
+    if reuse:
+        log(f"{len(reuse)} fidelity runs taken from the existing {path.name} (the same spec; "
+            "not in the cache)")
+    ds = assemble(tables, paths, previous, reuse)
     wall = float(np.nansum(ds["run_wall_time"].values))
     write_dataset(ds, path, title="DEM bar wheel: error against run time (fidelity ladder)",
                   source=yade_version(find_yade(log=log)) + " via yade_scripts/bar_wheel.py",
