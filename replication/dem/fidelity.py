@@ -54,7 +54,8 @@ class Rung:
     stiffened_from : float or None  [-], the bed settled at this softer f and was stiffened
         (``stiffen_bed.py``): stiff beds do not settle from a fill within any affordable budget
     rest_hold : float or None  [-], the bed is held at rest for this time in units of
-        sqrt(2 r_min / g) (``rest_bed.py``); ``None`` (every rung so far): as its builder left it
+        sqrt(2 r_min / g) (``rest_bed.py``); ``None`` (every rung but ``f=0.05 held``): as its
+        builder left it
     duration_t_tilde : float  [-], the run's length (a dear rung may cover the first part of
         the study window only; its errors are then over that part)
     modes : tuple of str, the modes it runs
@@ -95,6 +96,9 @@ LADDER = (
     # the quick tier's walking scene since its f went to 0.02 (paper_tables.yaml), on beds
     # not held at rest (the tier's are)
     Rung("f=0.02 depth 1.0 L", "bed", 0.02, bed_depth_L=1.0, modes=("walking",)),
+    # the scene of the quick walking and trudging pairs at f = 0.05 on beds held at rest
+    # (``replication.runs.dem_stiffness``), the candidates for a stiffer tier
+    Rung("f=0.05 held", "bed", 0.05, rest_hold=5.0),
     Rung("f=0.002 depth 0.5 L", "bed", 0.002, bed_depth_L=0.5),
     Rung("f=0.002 window 0.5/1.0 L", "window", 0.002,
          window=BedWindow(behind_L=0.5, ahead_L=1.0, segment_L=0.5)),

@@ -161,7 +161,7 @@ def produce(ctx) -> list[Path]:
     if not ctx.force and is_current(path, spec):
         ctx.log(f"reused {path}")
         return [path]
-    _, kept = (None, set()) if ctx.force else reusable_runs(path, spec)
+    _, kept = (None, set()) if ctx.force else reusable_runs(ctx.tables, path)
     todo = [(r, m, s) for r, m, s in fidelity.study_runs(ctx.tables)
             if (r.name, m, s.size) not in kept]
     try:
@@ -172,9 +172,10 @@ def produce(ctx) -> list[Path]:
     return [write_finished(ctx.tables, ctx.data_dir, log=ctx.log)]
 
 
-def reusable_runs(path: Path, spec: dict) -> tuple[xr.Dataset | None, set]:
-    """(the dataset at ``path``, the (rung, mode, size) keys of the runs it holds that ``spec``
-    still asks for): the same run spec and the same scene code, and not among its missing runs.
+def reusable_runs(tables, path: Path) -> tuple[xr.Dataset | None, set]:
+    """(the dataset at ``path``, the (rung, mode, size) keys of the runs it holds that the
+    ladder still asks for): the same run spec, not among its missing runs, and the scripts
+    these runs use unchanged (their fingerprint equal to the one the dataset was made with).
 
     The raw results live in the cache, which a fresh clone lacks; this lets a changed or added
     rung rerun alone while the others come from the committed dataset."""
@@ -183,19 +184,17 @@ def reusable_runs(path: Path, spec: dict) -> tuple[xr.Dataset | None, set]:
     except DatasetError:
         return None, set()
     before = spec_of(previous)
-    if before.get("code") != spec["code"]:
-        return previous, set()
     missing = set(previous.attrs.get("missing_runs", "none").split("; "))
     rungs = set(previous["rung"].values)
-    keys = set()
-    for key, run in spec["runs"].items():
+    same = {}
+    for r, m, s, run in fidelity.ladder_specs(tables):
+        key = f"{r.name}|{m}|{s}"
         old = before.get("runs", {}).get(key)
-        if key in missing or old is None or spec_hash(old) != spec_hash(run):
-            continue
-        rung, mode, size = key.split("|")
-        if rung in rungs:
-            keys.add((rung, mode, size))
-    return previous, keys
+        if old is not None and r.name in rungs and spec_hash(old) == spec_hash(run.to_json()):
+            same[(r.name, m, s)] = run
+    if not same or runner.code_of(same.values()) != before.get("code"):
+        return previous, set()
+    return previous, {k for k in same if "|".join(k) not in missing}
 
 
 def write_finished(tables, data_dir: Path, log=print) -> Path:
@@ -209,7 +208,7 @@ def write_finished(tables, data_dir: Path, log=print) -> Path:
     spec = study_spec(tables)
     paths = {k: (p if runner.result_problem(p) is None else None)
              for k, p in _result_paths(tables, data_dir).items()}
-    previous, reuse = reusable_runs(path, spec)
+    previous, reuse = reusable_runs(tables, path)
     reuse = {k for k in reuse if paths.get(k) is None}
     if reuse:
         log(f"{len(reuse)} fidelity runs taken from the existing {path.name} (the same spec; "
