@@ -27,6 +27,8 @@ def test_rungs_change_only_what_they_say(tables):
             assert s.window == r.window
             assert s.duration_t_tilde == r.duration_t_tilde <= fidelity.STUDY_DURATION_T_TILDE
             assert s.bed.stiffened_from == r.stiffened_from
+            assert s.bed.rest_hold == r.rest_hold
+            assert s.bed.settle_step_factor == r.settle_step_factor
             # the physics of the test is the quick tier's
             assert (s.M, s.omega, s.bed.g, s.bed.L) == (q.M, q.omega, q.bed.g, q.bed.L)
             assert s.hub_height_L == q.hub_height_L and s.start_x_L == q.start_x_L
@@ -40,6 +42,24 @@ def test_paper_rung_has_the_papers_contacts_on_the_references_beds_stiffened(tab
         for size, spec in fidelity.rung_specs(tables, mode, paper).items():
             soft = fidelity.rung_specs(tables, mode, ref)[size].bed
             assert spec.bed.parent == soft  # the very bed the reference runs on, then stiffened
+
+
+def test_held_paper_rung_holds_the_held_references_beds_stiffened(tables):
+    """The held pair of references: the same soft bed; the paper rung stiffens it to f = 1 and
+    then holds it, the reference holds it at f = 0.1, for the same time."""
+    paper, ref = fidelity.rung(fidelity.PAPER_HELD), fidelity.rung(fidelity.REFERENCE_HELD)
+    assert paper.stiffness_factor == 1.0 and paper.stiffened_from == ref.stiffness_factor
+    assert paper.rest_hold == ref.rest_hold is not None
+    assert paper.duration_t_tilde == fidelity.rung(fidelity.PAPER).duration_t_tilde
+    for mode in paper.modes:
+        for size, spec in fidelity.rung_specs(tables, mode, paper).items():
+            held_soft = fidelity.rung_specs(tables, mode, ref)[size].bed
+            stiff = spec.bed.parent
+            assert spec.bed.builder == "rest_bed.py" and stiff.builder == "stiffen_bed.py"
+            assert stiff.parent == held_soft.parent  # both start from the one soft bed
+            assert held_soft.parent == fidelity.rung_specs(tables, mode, ref)[size].bed.parent
+            assert stiff.parent == fidelity.rung_specs(
+                tables, mode, fidelity.rung(fidelity.REFERENCE))[size].bed
 
 
 def test_rung_names_are_unique_and_reference_is_a_rung():
@@ -91,6 +111,62 @@ def test_error_over_the_first_part_of_the_window():
     with pytest.raises(ValueError, match="t_max"):
         fidelity_error.compare(_synthetic(ref, other, t), "other", "ref", "walking", "small",
                                "P_tilde", t_max=0.06)
+
+
+def test_a_sample_rounded_past_t_max_stays_in_the_window():
+    """Rungs round the sample interval to whole steps: the paper rung's last sample falls at
+    t~ = 1.0000033, a few steps past 1; it belongs to [0, 1], the next one does not."""
+    t = np.arange(1, 41) * 0.05 * (1 + 3.3e-6)
+    ref = np.ones_like(t)
+    other = np.where(np.arange(40) < 20, 1.1, 9.0)  # 10 % high on the first 20 samples
+    e = fidelity_error.compare(_synthetic(ref, other, t), "other", "ref", "walking", "small",
+                               "P_tilde", t_max=1.0)
+    assert e["mean_rel"] == pytest.approx(0.1, rel=1e-12)  # exactly the 20 samples to t~ = 1
+
+
+def test_a_tier_run_is_compared_as_a_rung():
+    """A DEM pair dataset's test against a ladder rung: the same measures as for a rung."""
+    t = np.linspace(0.05, 3.0, 60)
+    ref = np.sin(2 * np.pi * t / 3.0) + 0.5
+    ds = _synthetic(ref, ref, t)
+    long_t = np.linspace(0.05, 8.0, 160)  # the tier's run is longer than the rung
+    y = np.where(long_t <= 3.0 + 1e-9, np.sin(2 * np.pi * long_t / 3.0) + 0.6, 7.0)
+    pair = xr.Dataset({"t_tilde": (("size", "sample"), long_t[None, :]),
+                       "P_tilde": (("size", "sample"), y[None, :])},
+                      coords={"size": ["small"]}, attrs={"mode": "walking", "tier": "quick"})
+    e = fidelity_error.compare_run(pair, ds, "ref", "small", "P_tilde", t_max=3.0)
+    assert e["mean_rel"] == pytest.approx(0.1 / abs(ref.mean()), rel=1e-9)
+    assert e["curve_rms"] == pytest.approx(0.1 / math.sqrt(np.mean(ref**2)), rel=1e-9)
+
+
+def test_a_rung_the_dataset_predates_is_not_there():
+    t = np.linspace(0.05, 3.0, 60)
+    ds = _synthetic(np.ones_like(t), np.ones_like(t), t)
+    assert fidelity_error.has_run(ds, "ref", "walking", "small")
+    assert not fidelity_error.has_run(ds, "a rung added later", "walking", "small")
+
+
+def test_the_quick_trudging_run_is_its_rung_from_the_committed_datasets(tables):
+    """The quick tier's trudging scene is rung f=0.02 (paper_tables.yaml: f = 0.02, 0.7 L, as
+    built): its committed 16 t~ run, read as a rung, has that rung's errors against the
+    reference (YADE at one thread repeats a scene step for step)."""
+    from replication.figures.fidelity import _quick_rung
+    from replication.runs import dem_pairs
+
+    assert _quick_rung(tables, "trudging") == "f=0.02"
+    assert _quick_rung(tables, "walking") is None  # its beds are held; no rung holds them so
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parents[1] / "data"
+    ds = read_dataset(data / "dem_fidelity.nc")
+    pair = read_dataset(dem_pairs.dataset_path(data, "trudging", "quick"))
+    d = fidelity.rung(fidelity.REFERENCE).duration_t_tilde
+    for size in ("small", "big"):
+        for q in fidelity_error.QUANTITIES:
+            tier = fidelity_error.compare_run(pair, ds, fidelity.REFERENCE, size, q, t_max=d)
+            rung = fidelity_error.compare(ds, "f=0.02", fidelity.REFERENCE, "trudging", size, q)
+            assert tier["mean_rel"] == pytest.approx(rung["mean_rel"], rel=1e-12, abs=1e-15)
+            assert tier["curve_rms"] == pytest.approx(rung["curve_rms"], rel=1e-12)
 
 
 def test_a_phase_shift_shows_in_the_curve_not_in_the_mean():
@@ -216,6 +292,9 @@ def test_assembly_without_the_cache_keeps_the_runs_of_the_dataset_there(tables, 
         np.testing.assert_array_equal(after[name].values, before[name].values, err_msg=name)
     kept = after.attrs["runs_from_previous_dataset"]
     assert f"{fidelity.REFERENCE}|walking|small" in kept
+    # each rung says whether its beds were held, and for how long
+    holds = after["rest_hold"].sel(rung=["f=0.05 held", fidelity.REFERENCE]).values
+    assert holds[0] == 5.0 and np.isnan(holds[1])
 
 
 def test_a_run_whose_spec_or_code_changed_is_not_taken_from_the_dataset(tables, tmp_path):

@@ -60,6 +60,29 @@ def test_soft_bed_keeps_its_hash_and_a_run_on_a_stiffened_bed_fingerprints_the_s
     assert "stiffen_bed.py" in runner.SCENE_CODE[stiff.scene_kind]
 
 
+def test_a_smaller_settling_step_changes_only_the_stiffened_bed(tables):
+    """``settle_step_factor`` sets the damped phases' step in units of sqrt(m_min / k) for every
+    stage and the hold; unset it leaves the hashed spec as it was, and the soft bed the
+    stiffened one starts from keeps the default step (so its hash, and its reuse)."""
+    bed = _stiff(tiers.run_specs(tables, "walking", "smoke")["small"].bed, 0.1, 1.0)
+    assert "settle_step_factor" not in bed.to_json()
+    fine = dataclasses.replace(bed, settle_step_factor=0.07)
+    assert fine.hash != bed.hash and fine.to_json()["settle_step_factor"] == 0.07
+    assert fine.parent == bed.parent  # the soft bed, at the default step
+    for s, coarse in zip(fine.stages(), bed.stages(), strict=True):
+        c = dataclasses.replace(bed.contact, stiffness_factor=s["stiffness_factor"])
+        assert s["settle_dt"] == pytest.approx(min(0.07 * c.time_unit, c.dt_limit), rel=1e-12)
+        assert s["settle_dt"] < coarse["settle_dt"] and s["dt"] == coarse["dt"]
+    held = dataclasses.replace(fine, rest_hold=5.0)
+    assert held.parent == fine  # the hold settles again at the same, smaller step
+    assert held.yade_input(parent_file="x")["settle_dt"] == fine.settle_dt
+    # the same physical settling time: more steps
+    assert fine.max_settle_steps > bed.max_settle_steps
+    for bad in (0.0, -0.1, float("nan")):
+        with pytest.raises(SpecError, match="bed.settle_step_factor"):
+            dataclasses.replace(bed, settle_step_factor=bad)
+
+
 @pytest.mark.parametrize("f0", [0.04, 0.1, 0.0, -0.01, float("nan")])
 def test_stiffened_from_must_be_softer(tables, f0):
     bed = tiers.run_specs(tables, "walking", "smoke")["small"].bed

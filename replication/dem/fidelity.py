@@ -12,7 +12,10 @@ of ``STUDY_DURATION_T_TILDE`` units of sqrt(L/g) from the common initial state: 
 and first dig-in, where every rung starts from the same state and the time-resolved curves can
 be compared sample by sample.  The error measures (``replication.dem.fidelity_error``) are
 relative to the reference over that window; the run-to-run noise, measured with a second seed,
-is the yardstick they are read against.
+is the yardstick they are read against.  The paper's own contacts (f = 1, ``PAPER``) cost
+sqrt(10) times the reference's steps and cover the window's first part; ``REFERENCE_HELD`` and
+``PAPER_HELD`` are the same two on beds held at rest first, as the quick tier's walking beds
+are, and ``PAPER_HELD`` is the paper-parameter reference of the quick tier's target.
 
 Reproduce: ``python -m replication.dem.fidelity run`` (every rung, two at a time, reusing
 finished runs; ``--rungs NAME ...`` for some), then ``python -m replication figure fidelity``;
@@ -54,8 +57,10 @@ class Rung:
     stiffened_from : float or None  [-], the bed settled at this softer f and was stiffened
         (``stiffen_bed.py``): stiff beds do not settle from a fill within any affordable budget
     rest_hold : float or None  [-], the bed is held at rest for this time in units of
-        sqrt(2 r_min / g) (``rest_bed.py``); ``None`` (every rung but ``f=0.05 held``): as its
+        sqrt(2 r_min / g) (``rest_bed.py``); ``None`` (every rung not named ``held``): as its
         builder left it
+    settle_step_factor : float or None  [-], the step of the bed's damped settling phases in
+        units of sqrt(m_min / k) (``BedSpec.settle_step_factor``); ``None``: the default
     duration_t_tilde : float  [-], the run's length (a dear rung may cover the first part of
         the study window only; its errors are then over that part)
     modes : tuple of str, the modes it runs
@@ -71,6 +76,7 @@ class Rung:
     seed: int = 1
     stiffened_from: float | None = None
     rest_hold: float | None = None
+    settle_step_factor: float | None = None
     duration_t_tilde: float = STUDY_DURATION_T_TILDE
     modes: tuple = STUDY_MODES
 
@@ -83,6 +89,10 @@ class Rung:
 REFERENCE = "f=0.1"
 PAPER = "f=1 (paper)"
 PAPER_DURATION_T_TILDE = 1.0
+#: The same two on beds held at rest before the run (``rest_bed.py``), as the quick tier's
+#: walking beds are: the paper-parameter reference of the quick tier's target (issue 5).
+REFERENCE_HELD = "f=0.1 held"
+PAPER_HELD = "f=1 (paper) held"
 
 LADDER = (
     Rung(PAPER, "stiffness", 1.0, stiffened_from=0.1, duration_t_tilde=PAPER_DURATION_T_TILDE),
@@ -99,6 +109,14 @@ LADDER = (
     # the scene of the quick walking and trudging pairs at f = 0.05 on beds held at rest
     # (``replication.runs.dem_stiffness``), the candidates for a stiffer tier
     Rung("f=0.05 held", "bed", 0.05, rest_hold=5.0),
+    # the reference and the paper's contacts on beds held at rest (the quick tier's walking and
+    # skipping beds are held); the paper's beds stiffen and settle at half the default settling
+    # step: at the default the 39.2 m/s^2 bed's 0.8 stage does not settle (bursts to 93 mm/s
+    # over 1.3e5 steps), at half of it (0.0707 sqrt(m_min / k) there) it settled in 36,000
+    # steps (BedSpec.settle_step_factor); 0.07 is that, rounded down
+    Rung(PAPER_HELD, "bed", 1.0, stiffened_from=0.1, rest_hold=5.0, settle_step_factor=0.07,
+         duration_t_tilde=PAPER_DURATION_T_TILDE),
+    Rung(REFERENCE_HELD, "bed", 0.1, rest_hold=5.0),
     Rung("f=0.002 depth 0.5 L", "bed", 0.002, bed_depth_L=0.5),
     Rung("f=0.002 window 0.5/1.0 L", "window", 0.002,
          window=BedWindow(behind_L=0.5, ahead_L=1.0, segment_L=0.5)),
@@ -125,7 +143,8 @@ def rung_specs(tables, mode: str, r: Rung) -> dict:
                                       dt_factor=r.dt_factor)
         bed = dataclasses.replace(spec.bed, contact=contact, depth_L=r.bed_depth_L,
                                   length_L=r.bed_length_L, seed=r.seed,
-                                  stiffened_from=r.stiffened_from, rest_hold=r.rest_hold)
+                                  stiffened_from=r.stiffened_from, rest_hold=r.rest_hold,
+                                  settle_step_factor=r.settle_step_factor)
         d = r.duration_t_tilde
         out[size] = dataclasses.replace(
             spec, bed=bed, window=r.window, duration_t_tilde=d,

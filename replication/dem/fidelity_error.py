@@ -35,19 +35,40 @@ def compare(ds, rung, other, mode, size, name, t_max: float | None = None) -> di
     over the shorter run's length, or over t_tilde <= ``t_max`` if given."""
     t, y = _curves(ds, rung, mode, size, name)
     t0, y0 = _curves(ds, other, mode, size, name)
+    return compare_series(t, y, t0, y0, t_max, what=f"rung {rung!r} against {other!r} "
+                                                    f"({mode} {size})")
+
+
+def compare_run(pair, ds, other, size, name, t_max: float | None = None) -> dict:
+    """The error measures of one test of a DEM pair dataset (``dem_<mode>_<tier>.nc``: its
+    ``t_tilde`` and ``name`` along ``sample``) against rung ``other`` of the ladder ``ds``, over
+    the shorter run's length or t_tilde <= ``t_max``: a tier's own run read as a rung."""
+    t = pair["t_tilde"].sel(size=size).values
+    y = pair[name].sel(size=size).values
+    ok = np.isfinite(t) & np.isfinite(y)
+    mode = pair.attrs["mode"]
+    t0, y0 = _curves(ds, other, mode, size, name)
+    return compare_series(t[ok], y[ok], t0, y0, t_max,
+                          what=f"the {pair.attrs.get('tier', '?')} {mode} {size} run against "
+                               f"rung {other!r}")
+
+
+def compare_series(t, y, t0, y0, t_max: float | None = None, what: str = "curve") -> dict:
+    """The error measures of the curve ``y(t)`` against the reference ``y0(t0)``, sample by
+    sample over the shorter of the two or t_tilde <= ``t_max`` (``what`` names them in errors)."""
     n = min(len(t), len(t0))
     if n < 2:
-        raise ValueError(f"rung {rung!r} or {other!r}, {mode} {size}: fewer than 2 samples")
+        raise ValueError(f"{what}: fewer than 2 samples")
     # rungs with other steps round the sample interval to whole steps differently: their samples
     # may drift by a few steps, which must stay small against the interval
     if np.max(np.abs(t[:n] - t0[:n])) > SAMPLE_TOLERANCE * float(np.median(np.diff(t0[:n]))):
-        raise ValueError(f"rungs {rung!r} and {other!r} ({mode} {size}) sample at different "
-                         "t_tilde; the study needs a common sample interval")
+        raise ValueError(f"{what}: the two sample at different t_tilde; the study needs a "
+                         "common sample interval")
     y, y0 = y[:n], y0[:n]
-    if t_max is not None:
-        keep = t0[:n] <= t_max * (1.0 + 1e-9)
+    if t_max is not None:  # a sample that rounds past t_max by a few steps is still inside
+        keep = t0[:n] <= t_max + SAMPLE_TOLERANCE * float(np.median(np.diff(t0[:n])))
         if keep.sum() < 2:
-            raise ValueError(f"t_max: {t_max!r} leaves fewer than 2 samples of {rung!r}; give "
+            raise ValueError(f"t_max: {t_max!r} leaves fewer than 2 samples of {what}; give "
                              "a t_max beyond the second sample")
         y, y0 = y[keep], y0[keep]
     mean, mean0 = float(y.mean()), float(y0.mean())
@@ -59,7 +80,10 @@ def compare(ds, rung, other, mode, size, name, t_max: float | None = None) -> di
 
 
 def has_run(ds, rung, mode, size) -> bool:
-    """The dataset holds the run (a run whose bed did not settle is all NaN)."""
+    """The dataset holds the run (a run whose bed did not settle is all NaN; a rung the
+    dataset predates is not there)."""
+    if rung not in ds["rung"].values:
+        return False
     return bool(np.isfinite(ds["P_tilde"].sel(rung=rung, mode=mode, size=size).values).sum() >= 2)
 
 

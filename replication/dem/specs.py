@@ -35,6 +35,8 @@ SETTLE_BUDGET_T = 40.0
 #: Stiffness ratio of one stage of ``stiffen_bed.py`` [-]: each stage over-presses the bed by
 #: this factor (its overlaps, set by the softer contacts, now carry that much more force).
 STIFFEN_STAGE_FACTOR = 2.0
+#: Step of the damped settling phases, in units of sqrt(m_min / k) [-] (``BedSpec.settle_dt``).
+SETTLE_STEP_FACTOR = 0.15
 
 
 def kind_on(bed_kind: str, scene: str) -> str:
@@ -165,6 +167,13 @@ class BedSpec:
         with damping until it does (``rest_bed.py``); ``None``: accepted at the builder's first
         check below the criterion, which a bed that is about to collapse can pass at a lull
         (README, Known problems).  Left out of the hashed spec when ``None``.
+    settle_step_factor : float or None  [-], the step of its damped settling phases (the
+        stiffening stages and the hold's) in units of sqrt(m_min / k); ``None``:
+        ``SETTLE_STEP_FACTOR``.  Left out of the hashed spec when ``None``.  A soft bed it is
+        stiffened from settles at the default (``settled_at``).  Measured need: the 39.2 m/s^2
+        fidelity bed stiffened from f = 0.1 does not settle in its 0.8 stage at 0.15 (bursts
+        to 93 mm/s over 1.3e5 steps; README, Known problems) and settled in 36,000 steps at
+        half of it (0.0707).
     """
 
     contact: ContactSpec
@@ -177,22 +186,25 @@ class BedSpec:
     engine: EngineOptions = field(default_factory=EngineOptions)
     stiffened_from: float | None = None
     rest_hold: float | None = None
+    settle_step_factor: float | None = None
 
     def __post_init__(self):
         for name in ("g", "L", "length_L", "depth_L", "settle_speed_factor"):
             _positive(f"bed.{name}", getattr(self, name))
         if self.rest_hold is not None:
             _positive("bed.rest_hold", self.rest_hold)
+        if self.settle_step_factor is not None:
+            _positive("bed.settle_step_factor", self.settle_step_factor)
         f0 = self.stiffened_from
         if f0 is not None and not (math.isfinite(f0) and 0 < f0 < self.contact.stiffness_factor):
             raise SpecError(f"bed.stiffened_from: {f0!r}; give the softer stiffness factor the "
                             f"bed settled at, 0 < f_0 < {self.contact.stiffness_factor}")
 
     def fields_json(self) -> dict:
-        """Its hashed fields (``stiffened_from`` and ``rest_hold`` only when set, so other
-        beds keep their hash)."""
+        """Its hashed fields (``stiffened_from``, ``rest_hold`` and ``settle_step_factor`` only
+        when set, so other beds keep their hash)."""
         d = asdict(self)
-        for name in ("stiffened_from", "rest_hold"):
+        for name in ("stiffened_from", "rest_hold", "settle_step_factor"):
             if d[name] is None:
                 del d[name]
         return d
@@ -201,9 +213,10 @@ class BedSpec:
         return {**self.fields_json(), "kind": "dem_bed"}
 
     def settled_at(self, stiffness_factor: float) -> BedSpec:
-        """The same bed with contacts of ``stiffness_factor``, settled at them (no rest hold)."""
+        """The same bed with contacts of ``stiffness_factor``, settled at them from its fill (no
+        rest hold, the default settling step)."""
         return replace(self, contact=replace(self.contact, stiffness_factor=stiffness_factor),
-                       stiffened_from=None, rest_hold=None)
+                       stiffened_from=None, rest_hold=None, settle_step_factor=None)
 
     @property
     def parent(self) -> BedSpec | None:
@@ -233,7 +246,7 @@ class BedSpec:
         f, target, out = self.stiffened_from, self.contact.stiffness_factor, []
         while f < target:
             f = min(f * STIFFEN_STAGE_FACTOR, target)
-            bed = self.settled_at(f)
+            bed = replace(self.settled_at(f), settle_step_factor=self.settle_step_factor)
             out.append({"stiffness_factor": f, "dt": bed.contact.dt, "settle_dt": bed.settle_dt})
         return out
 
@@ -272,8 +285,10 @@ class BedSpec:
 
     @property
     def settle_dt(self) -> float:
-        """Step of the damped settling phases [s]: 0.15 sqrt(m_min / k), within the stability rule."""
-        return min(0.15 * self.contact.time_unit, self.contact.dt_limit)
+        """Step of the damped settling phases [s]: ``settle_step_factor`` (default
+        ``SETTLE_STEP_FACTOR``) sqrt(m_min / k), within the stability rule."""
+        factor = SETTLE_STEP_FACTOR if self.settle_step_factor is None else self.settle_step_factor
+        return min(factor * self.contact.time_unit, self.contact.dt_limit)
 
     @property
     def max_settle_steps(self) -> int:

@@ -6,7 +6,8 @@ window means and curves against the reference rung, against the run's
 wall time on one core, with the seed-to-seed noise of the cheap rungs as the yardstick.
 The reference is the stiffest rung over the whole window (``replication.dem.fidelity.REFERENCE``);
 the paper's contacts (``fidelity.PAPER``) cover its first part, and their row is the
-reference's own error there.
+reference's own error there; ``fidelity.PAPER_HELD`` is the same on beds held at rest, against
+which the quick tier's own runs (``dem_<mode>_quick.nc``) are judged (the issue's 5 % target).
 
 Reproduce: ``python -m replication figure fidelity``.
 """
@@ -20,7 +21,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 from replication.context import Section  # noqa: E402
 from replication.datasets import DatasetError, read_dataset  # noqa: E402
 from replication.dem import fidelity, overlap  # noqa: E402
-from replication.dem.fidelity_error import has_run, pair_ratio, seed_noise, table  # noqa: E402
+from replication.dem.fidelity_error import (  # noqa: E402
+    QUANTITIES,
+    compare_run,
+    has_run,
+    pair_ratio,
+    seed_noise,
+    table,
+)
+from replication.runs.dem_fidelity import SIZES  # noqa: E402
 
 COMMAND = "python -m replication figure fidelity"
 TITLE = "DEM error against run time (issue 5)"
@@ -117,50 +126,112 @@ def _verdict(rows) -> str:
     return head + f"No cheaper rung is within the {100 * TARGET:g} % target."
 
 
+def _quick_rung(tables, mode: str) -> str | None:
+    """The rung that is the quick tier's scene of ``mode`` (its stiffness, bed and hold, seed 1,
+    the default window), or None."""
+    from replication.dem import tiers
+
+    t = tiers.tier_of(tables, "quick", mode)
+    same = [r.name for r in fidelity.LADDER if mode in r.modes
+            and (r.stiffness_factor, r.bed_depth_L, r.bed_length_L, r.seed, r.window,
+                 r.stiffened_from, r.rest_hold)
+            == (t.stiffness_factor, t.bed_depth_L, t.bed_length_L, 1, fidelity.WINDOW, None,
+                t.rest_hold)]
+    return same[0] if same else None
+
+
 def _quick_choice(tables) -> str:
-    """Which rung the quick tier runs, per mode (its stiffness and bed, seed 1, default window)."""
+    """Which rung the quick tier runs, per mode."""
     from replication.dem import tiers
 
     parts = []
     for mode in fidelity.STUDY_MODES:
         t = tiers.tier_of(tables, "quick", mode)
-        same = [r.name for r in fidelity.LADDER
-                if (r.stiffness_factor, r.bed_depth_L, r.bed_length_L, r.seed, r.window,
-                    r.stiffened_from) == (t.stiffness_factor, t.bed_depth_L, t.bed_length_L, 1,
-                                          fidelity.WINDOW, None)]
-        parts.append(f"{mode} runs as rung `{same[0]}`" if same else
-                     f"{mode} (f = {t.stiffness_factor:g}, bed depth {t.bed_depth_L:g} L) as no rung")
+        name = _quick_rung(tables, mode)
+        held = "held" if t.rest_hold else "as built"
+        parts.append(f"{mode} runs as rung `{name}`" if name else
+                     f"{mode} (f = {t.stiffness_factor:g}, bed depth {t.bed_depth_L:g} L, {held}) "
+                     "as no rung (its own runs are compared below)")
     return ("The `quick` tier (paper_tables.yaml, modelling.dem_tiers.quick, with its reasons) "
             "takes its choices from this table: " + "; ".join(parts) + ".")
 
 
-def _against_paper(ds) -> list[str]:
-    """Every rung against the paper's contacts over the paper rung's window."""
-    if not any(has_run(ds, fidelity.PAPER, m, s) for m in ds["mode"].values
-               for s in ds["size"].values):
-        return ["", f"Against the paper's contacts: rung `{fidelity.PAPER}` not run yet "
-                f"(`python -m replication.dem.fidelity run --rungs \"{fidelity.PAPER}\"`)."]
-    d = fidelity.rung(fidelity.PAPER).duration_t_tilde
-    rows = [r for r in table(ds, ref=fidelity.PAPER) if r["rung"] != fidelity.PAPER]
-    lines = ["", f"Against the paper's contacts (rung `{fidelity.PAPER}`, the highest fidelity "
+def _against_paper(ds, paper: str) -> list[str]:
+    """Every rung against the paper's contacts (rung ``paper``) over that rung's window."""
+    if not any(has_run(ds, paper, m, s) for m in ds["mode"].values for s in ds["size"].values):
+        return ["", f"Against the paper's contacts: rung `{paper}` not run yet "
+                f"(`python -m replication.dem.fidelity run --rungs \"{paper}\"`)."]
+    d = fidelity.rung(paper).duration_t_tilde
+    if fidelity.rung(paper).rest_hold is not None:
+        beds = ("Its beds are the reference's, stiffened and then held at rest undamped "
+                "(`yade_scripts/rest_bed.py`) before the run, as the quick tier's walking beds "
+                "are; this is the paper-parameter reference of the tier's target")
+    else:
+        beds = ("Caveat: some beds, this rung's small one among them, do not stay at rest when "
+                "run undamped (`python -m replication.dem.rest_check`; README, Known problems), "
+                f"so this reference is provisional (rung `{fidelity.PAPER_HELD}` holds them "
+                "at rest first)")
+    rows = [r for r in table(ds, ref=paper) if r["rung"] != paper]
+    lines = ["", f"Against the paper's contacts (rung `{paper}`, the highest fidelity "
              f"run here), every rung over t~ in [0, {d:g}] (the drop onto the bed and the first "
              "contact), for the tests whose paper-contact run exists, same measures (a V~ "
-             "mean rel is ill-conditioned where the bar is nearly at rest; read its mean/rms). "
-             "Caveat: some beds, this rung's small one among them, do not stay at rest when run "
-             "undamped (`python -m replication.dem.rest_check`; README, Known problems), so "
-             "this reference is provisional:",
+             f"mean rel is ill-conditioned where the bar is nearly at rest; read its mean/rms). "
+             f"{beds}:",
              "",
              "| rung | mode | size | P~ mean/rms | P~ mean rel | P~ curve | V~ mean/rms | "
              "V~ mean rel | V~ curve |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['rung']} | {r['mode']} | {r['size']} | {_error_cells(r)} |")
-    lines += ["", f"The noise of this short window: seed 2 against seed 1 at the same stiffness, "
-              f"over the same t~ in [0, {d:g}], same measures (an error of the order of these "
-              "is not resolved by one run per rung):", "",
-              "| f | mode | size | P~ mean/rms | P~ mean rel | P~ curve | V~ mean/rms | "
-              "V~ mean rel | V~ curve |", "|---|---|---|---|---|---|---|---|---|"]
+    return lines
+
+
+def _short_window_noise(ds, d: float) -> list[str]:
+    """The seed-to-seed noise over t~ in [0, ``d``], the paper rungs' window."""
+    lines = ["", f"The noise of the paper rungs' short window: seed 2 against seed 1 at the same "
+             f"stiffness, over t~ in [0, {d:g}], same measures (an error of the order of these "
+             "is not resolved by one run per rung):", "",
+             "| f | mode | size | P~ mean/rms | P~ mean rel | P~ curve | V~ mean/rms | "
+             "V~ mean rel | V~ curve |", "|---|---|---|---|---|---|---|---|---|"]
     for (mode, size, f), nz in _noise(ds, t_max=d).items():
         lines.append(f"| {f:g} | {mode} | {size} | {_error_cells(nz)} |")
+    return lines
+
+
+def _quick_tier_runs(ds, data_dir) -> list[str]:
+    """The quick tier's own committed runs against the held references, over their windows:
+    the issue's target (within ``TARGET`` of the paper-parameter reference)."""
+    from replication.runs import dem_pairs
+
+    refs = [(ref, fidelity.rung(ref).duration_t_tilde)
+            for ref in (fidelity.REFERENCE, fidelity.REFERENCE_HELD, fidelity.PAPER,
+                        fidelity.PAPER_HELD)]
+    lines = ["", f"The quick tier's own runs (`data/dem_<mode>_quick.nc`, the first t~ of "
+             "each test: the tier's scene from the same initial state) against each reference "
+             "rung that holds the test, same measures, with the issue's target: |mean rel| of "
+             f"<P~> and <V~> within {100 * TARGET:g} % of the paper-parameter reference "
+             f"(rung `{fidelity.PAPER_HELD}`, beds held at rest as the tier's walking beds are; "
+             f"`{fidelity.PAPER}`: the same contacts on beds as built)."]
+    missing = [f"`{ref}` {m} {s}" for ref, _ in refs[1:] if ref == fidelity.PAPER_HELD
+               for m in fidelity.STUDY_MODES for s in SIZES if not has_run(ds, ref, m, s)]
+    if missing:
+        lines.append("Not run yet, so not judged: " + ", ".join(missing) +
+                     f" (`python -m replication.dem.fidelity run --rungs \"{fidelity.PAPER_HELD}\"`).")
+    lines += ["", "| mode | size | against | t~ window | P~ mean/rms | P~ mean rel | P~ curve | "
+              "V~ mean/rms | V~ mean rel | V~ curve | within target |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for mode in fidelity.STUDY_MODES:
+        try:
+            pair = read_dataset(dem_pairs.dataset_path(data_dir, mode, "quick"))
+        except DatasetError as exc:
+            lines.append(f"| {mode} | | | | not available: {exc} | | | | | | |")
+            continue
+        for ref, d in refs:
+            for size in (s for s in SIZES if has_run(ds, ref, mode, s)):
+                row = {q: compare_run(pair, ds, ref, size, q, t_max=d) for q in QUANTITIES}
+                ok = all(abs(row[q]["mean_rel"]) <= TARGET for q in QUANTITIES)
+                verdict = ("yes" if ok else "no") if ref == fidelity.PAPER_HELD else ""
+                lines.append(f"| {mode} | {size} | `{ref}` | [0, {d:g}] | {_error_cells(row)} | "
+                             f"{verdict} |")
     return lines
 
 
@@ -170,7 +241,7 @@ def _error_cells(row) -> str:
                       f"{row[q]['curve_rms']:.3f}" for q in ("P_tilde", "V_tilde"))
 
 
-def _markdown(ds, rows, noise, tables) -> list[str]:
+def _markdown(ds, rows, noise, tables, data_dir) -> list[str]:
     d = ds.attrs["study_duration_t_tilde"]
     paper = fidelity.rung(fidelity.PAPER)
     lines = [
@@ -189,8 +260,11 @@ def _markdown(ds, rows, noise, tables) -> list[str]:
         "|<X>_ref|, `curve` = RMS(X - X_ref) / RMS(X_ref) (see `replication.dem.fidelity_error`). "
         "Wall time: one run on one core, two runs side by side on this 2-core machine.",
         "",
-        f"Runs missing (not run yet, or their bed did not settle by `build_bed.py`'s criterion: "
-        f"the quick tier's seed-1 0.7 L small bed at f = 0.002): "
+        f"Runs missing (not run yet, or their bed did not settle by its builder's criterion: "
+        f"the quick tier's seed-1 0.7 L small bed at f = 0.002 in `build_bed.py`; the 39.2 "
+        f"m/s^2 bed stiffened to f = 1 at the default settling step in `stiffen_bed.py`, "
+        f"which rung `{fidelity.PAPER_HELD}` settles at "
+        f"{fidelity.rung(fidelity.PAPER_HELD).settle_step_factor:g} sqrt(m_min / k)): "
         f"{ds.attrs.get('missing_runs', 'none')}.",
         "",
         "| rung | mode | size | grains | particle-steps | wall [min] | P~ mean/rms | P~ mean rel "
@@ -202,7 +276,10 @@ def _markdown(ds, rows, noise, tables) -> list[str]:
             f"| {r['rung']} | {r['mode']} | {r['size']} | {r['grains']:.0f} | "
             f"{r['particle_steps']:.3g} | {r['wall_s'] / 60:.1f} | {_error_cells(r)} |")
     lines += ["", _verdict(rows), "", _quick_choice(tables)]
-    lines += _against_paper(ds)
+    for paper in (fidelity.PAPER, fidelity.PAPER_HELD):
+        lines += _against_paper(ds, paper)
+    lines += _short_window_noise(ds, fidelity.PAPER_DURATION_T_TILDE)
+    lines += _quick_tier_runs(ds, data_dir)
     lines += ["", "Run-to-run noise (seed 2 against seed 1 at the same stiffness, same measures; "
               "the dashed lines of the figure show the larger of the two stiffnesses' values):", "",
               "| f | mode | size | P~ mean/rms | P~ curve | V~ mean/rms | V~ curve |",
@@ -246,7 +323,7 @@ def plot(ctx) -> Section:
         path = ctx.fig_dir / "dem_fidelity.png"
         _draw(rows, noise, path)
         figures = (path,)
-        lines += _markdown(ds, rows, noise, ctx.tables)
+        lines += _markdown(ds, rows, noise, ctx.tables, ctx.data_dir)
     except DatasetError as exc:
         lines += [f"DEM fidelity study not available: {exc}"]
     try:

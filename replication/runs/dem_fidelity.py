@@ -134,11 +134,14 @@ def assemble(tables, result_paths: dict, previous: xr.Dataset | None = None,
                                                        "stiffened (NaN: settled at its own f)"}),
         "duration_t_tilde": ("rung", [r.duration_t_tilde for r in lad],
                              {"units": "1", "long_name": "run length in t sqrt(g/L)"}),
+        "rest_hold": ("rung", [np.nan if r.rest_hold is None else r.rest_hold for r in lad],
+                      {"units": "1", "long_name": "time the bed was held at rest before the run, "
+                                                  "in sqrt(2 r_min / g) (NaN: as built)"}),
     }
     ds = xr.Dataset(data, coords=coords)
     missing = sorted("|".join(k) for k, p in result_paths.items() if p is None and k not in reuse)
     kept = sorted("|".join(k) for k in reuse)
-    if kept:
+    if kept:  # write_finished's log line reads this attribute
         ds.attrs["runs_from_previous_dataset"] = (
             f"{'; '.join(kept)} (from the dataset of commit "
             f"{previous.attrs.get('git_commit', '?')}; their raw results were not in the cache)")
@@ -161,15 +164,15 @@ def produce(ctx) -> list[Path]:
     if not ctx.force and is_current(path, spec):
         ctx.log(f"reused {path}")
         return [path]
-    _, kept = (None, set()) if ctx.force else reusable_runs(ctx.tables, path)
+    reusable = (None, set()) if ctx.force else reusable_runs(ctx.tables, path)
     todo = [(r, m, s) for r, m, s in fidelity.study_runs(ctx.tables)
-            if (r.name, m, s.size) not in kept]
+            if (r.name, m, s.size) not in reusable[1]]
     try:
         runner.run_all([s for _, _, s in todo], ctx.data_dir, executor=ctx.executor,
                        force=ctx.force, log=ctx.log, progress=ctx.progress)
     except runner.SceneFailed as exc:  # keep what finished; the dataset names what did not
         ctx.log(f"some fidelity runs did not finish; assembling the others: {exc}")
-    return [write_finished(ctx.tables, ctx.data_dir, log=ctx.log)]
+    return [write_finished(ctx.tables, ctx.data_dir, log=ctx.log, reusable=reusable)]
 
 
 def reusable_runs(tables, path: Path) -> tuple[xr.Dataset | None, set]:
@@ -197,23 +200,22 @@ def reusable_runs(tables, path: Path) -> tuple[xr.Dataset | None, set]:
     return previous, {k for k in same if "|".join(k) not in missing}
 
 
-def write_finished(tables, data_dir: Path, log=print) -> Path:
+def write_finished(tables, data_dir: Path, log=print, reusable=None) -> Path:
     """Write ``data/dem_fidelity.nc`` from the runs that have finished, naming the others in
     its ``missing_runs`` (``python -m replication.dem.fidelity assemble``: no run is started).
 
     A run whose result is not in the cache is taken from the dataset already there when that
-    holds the same run (``reusable_runs``); the dataset says which in
-    ``runs_from_previous_dataset``."""
+    holds the same run (``reusable_runs``, or ``reusable``, its answer when the caller has it
+    already); the dataset says which in ``runs_from_previous_dataset``."""
     path = dataset_path(data_dir)
     spec = study_spec(tables)
     paths = {k: (p if runner.result_problem(p) is None else None)
              for k, p in _result_paths(tables, data_dir).items()}
-    previous, reuse = reusable_runs(tables, path)
-    reuse = {k for k in reuse if paths.get(k) is None}
-    if reuse:
-        log(f"{len(reuse)} fidelity runs taken from the existing {path.name} (the same spec; "
-            "not in the cache)")
+    previous, reuse = reusable_runs(tables, path) if reusable is None else reusable
     ds = assemble(tables, paths, previous, reuse)
+    if "runs_from_previous_dataset" in ds.attrs:
+        log(f"fidelity runs taken from the existing {path.name} (the same spec; not in the "
+            f"cache): {ds.attrs['runs_from_previous_dataset']}")
     wall = float(np.nansum(ds["run_wall_time"].values))
     write_dataset(ds, path, title="DEM bar wheel: error against run time (fidelity ladder)",
                   source=yade_version(find_yade(log=log)) + " via yade_scripts/bar_wheel.py",
