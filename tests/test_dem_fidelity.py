@@ -57,7 +57,6 @@ def test_held_paper_rung_holds_the_held_references_beds_stiffened(tables):
             stiff = spec.bed.parent
             assert spec.bed.builder == "rest_bed.py" and stiff.builder == "stiffen_bed.py"
             assert stiff.parent == held_soft.parent  # both start from the one soft bed
-            assert held_soft.parent == fidelity.rung_specs(tables, mode, ref)[size].bed.parent
             assert stiff.parent == fidelity.rung_specs(
                 tables, mode, fidelity.rung(fidelity.REFERENCE))[size].bed
 

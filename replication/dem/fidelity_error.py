@@ -23,11 +23,15 @@ QUANTITIES = ("P_tilde", "V_tilde")
 SAMPLE_TOLERANCE = 0.05
 
 
-def _curves(ds, rung, mode, size, name):
-    t = ds["t_tilde"].sel(rung=rung, mode=mode, size=size).values
-    y = ds[name].sel(rung=rung, mode=mode, size=size).values
+def _finite(t, y):
+    """The samples where both the time and the value are finite (a run pads with NaN)."""
     ok = np.isfinite(t) & np.isfinite(y)
     return t[ok], y[ok]
+
+
+def _curves(ds, rung, mode, size, name):
+    return _finite(ds["t_tilde"].sel(rung=rung, mode=mode, size=size).values,
+                   ds[name].sel(rung=rung, mode=mode, size=size).values)
 
 
 def compare(ds, rung, other, mode, size, name, t_max: float | None = None) -> dict:
@@ -43,12 +47,10 @@ def compare_run(pair, ds, other, size, name, t_max: float | None = None) -> dict
     """The error measures of one test of a DEM pair dataset (``dem_<mode>_<tier>.nc``: its
     ``t_tilde`` and ``name`` along ``sample``) against rung ``other`` of the ladder ``ds``, over
     the shorter run's length or t_tilde <= ``t_max``: a tier's own run read as a rung."""
-    t = pair["t_tilde"].sel(size=size).values
-    y = pair[name].sel(size=size).values
-    ok = np.isfinite(t) & np.isfinite(y)
+    t, y = _finite(pair["t_tilde"].sel(size=size).values, pair[name].sel(size=size).values)
     mode = pair.attrs["mode"]
     t0, y0 = _curves(ds, other, mode, size, name)
-    return compare_series(t[ok], y[ok], t0, y0, t_max,
+    return compare_series(t, y, t0, y0, t_max,
                           what=f"the {pair.attrs.get('tier', '?')} {mode} {size} run against "
                                f"rung {other!r}")
 
@@ -61,12 +63,13 @@ def compare_series(t, y, t0, y0, t_max: float | None = None, what: str = "curve"
         raise ValueError(f"{what}: fewer than 2 samples")
     # rungs with other steps round the sample interval to whole steps differently: their samples
     # may drift by a few steps, which must stay small against the interval
-    if np.max(np.abs(t[:n] - t0[:n])) > SAMPLE_TOLERANCE * float(np.median(np.diff(t0[:n]))):
+    drift_allowed = SAMPLE_TOLERANCE * float(np.median(np.diff(t0[:n])))
+    if np.max(np.abs(t[:n] - t0[:n])) > drift_allowed:
         raise ValueError(f"{what}: the two sample at different t_tilde; the study needs a "
                          "common sample interval")
     y, y0 = y[:n], y0[:n]
     if t_max is not None:  # a sample that rounds past t_max by a few steps is still inside
-        keep = t0[:n] <= t_max + SAMPLE_TOLERANCE * float(np.median(np.diff(t0[:n])))
+        keep = t0[:n] <= t_max + drift_allowed
         if keep.sum() < 2:
             raise ValueError(f"t_max: {t_max!r} leaves fewer than 2 samples of {what}; give "
                              "a t_max beyond the second sample")

@@ -161,8 +161,9 @@ def _against_paper(ds, paper: str) -> list[str]:
     if not any(has_run(ds, paper, m, s) for m in ds["mode"].values for s in ds["size"].values):
         return ["", f"Against the paper's contacts: rung `{paper}` not run yet "
                 f"(`python -m replication.dem.fidelity run --rungs \"{paper}\"`)."]
-    d = fidelity.rung(paper).duration_t_tilde
-    if fidelity.rung(paper).rest_hold is not None:
+    paper_rung = fidelity.rung(paper)
+    d = paper_rung.duration_t_tilde
+    if paper_rung.rest_hold is not None:
         beds = ("Its beds are the reference's, stiffened and then held at rest undamped "
                 "(`yade_scripts/rest_bed.py`) before the run, as the quick tier's walking beds "
                 "are; this is the paper-parameter reference of the tier's target")
@@ -211,8 +212,8 @@ def _quick_tier_runs(ds, data_dir) -> list[str]:
              f"<P~> and <V~> within {100 * TARGET:g} % of the paper-parameter reference "
              f"(rung `{fidelity.PAPER_HELD}`, beds held at rest as the tier's walking beds are; "
              f"`{fidelity.PAPER}`: the same contacts on beds as built)."]
-    missing = [f"`{ref}` {m} {s}" for ref, _ in refs[1:] if ref == fidelity.PAPER_HELD
-               for m in fidelity.STUDY_MODES for s in SIZES if not has_run(ds, ref, m, s)]
+    missing = [f"`{fidelity.PAPER_HELD}` {m} {s}" for m in fidelity.STUDY_MODES for s in SIZES
+               if not has_run(ds, fidelity.PAPER_HELD, m, s)]
     if missing:
         lines.append("Not run yet, so not judged: " + ", ".join(missing) +
                      f" (`python -m replication.dem.fidelity run --rungs \"{fidelity.PAPER_HELD}\"`).")
