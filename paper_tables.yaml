@@ -206,7 +206,20 @@ modelling:
         # 0.916 in power and 0.989 in velocity (REPORT.md, "DEM pairs run longer than the tier").
         skipping: {rest_hold: 5.0}
     paper:
-      description: "the paper's stiffness and damping exactly; cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
+      description: "the paper's engine (LAMMPS gran/hooke/history) at the paper's stiffness exactly; Figs. 6-8's replication (docs/paper_tier.md)"
+      engine: lammps
+      engine_version: "20210929"
+      stiffness_factor: 1.0
+      dt_factor: 0.05
+      bed_length_L: 3.0
+      bed_depth_L: 1.0
+      rest_hold: 5.0
+      duration_t_tilde: 30.0
+      sample_interval_t_tilde: 0.05
+      frame_interval_t_tilde: 0.1
+      seeds: [1, 2]
+    paper_yade:
+      description: "YADE at the paper's stiffness and damping; the naive baseline of nox -s bench, cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0
       # a bed does not settle from a fill at f = 1 within any affordable budget; it settles at
       # f = 0.1 and is then stiffened to f = 1 (yade_scripts/stiffen_bed.py)

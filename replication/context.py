@@ -8,9 +8,9 @@ from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .tables import PaperTables
+from .tables import DEM_TIERS, PaperTables
 
-TIERS = ("smoke", "quick", "paper")
+TIERS = DEM_TIERS
 
 
 def _print_log(message: str) -> None:

@@ -46,7 +46,9 @@ EXPECTED_UNITS = {
 
 SHAPES = ("cylinder", "lug", "bar")
 DEM_MODES = ("walking", "trudging", "skipping")
-DEM_TIERS = ("smoke", "quick", "paper")
+DEM_TIERS = ("smoke", "quick", "paper", "paper_yade")
+#: The DEM engines a tier may name (``modelling.dem_tiers.<tier>.engine``).
+DEM_ENGINES = ("yade", "lammps")
 #: What a tier may choose per mode (``modelling.dem_tiers.<tier>.modes.<mode>``), with units.
 DEM_MODE_CHOICES = {"stiffness_factor": "(k used / k paper)", "bed_depth_L": "L",
                     "bed_length_L": "L", "rest_hold": "sqrt(2 r_min / g)"}
@@ -270,6 +272,13 @@ class DemTier:
         Time a settled bed must stay at rest undamped, in units of sqrt(2 r_min / g)
         (``yade_scripts/rest_bed.py``); ``None``: accepted at the builder's first check below
         the criterion.
+    engine : {"yade", "lammps"}
+        The DEM engine of its runs (default ``"yade"``).
+    engine_version : str or None
+        The LAMMPS release its runs are made with (required for ``"lammps"``); part of every
+        run's identity, checked against the installed one before a run.
+    frame_interval_t_tilde : float or None
+        LAMMPS only: its runs record movie frames this often, in units of sqrt(L/g).
     """
 
     name: str
@@ -284,6 +293,9 @@ class DemTier:
     modes: Mapping[str, Mapping[str, float]] = dataclasses.field(default_factory=dict)
     settle_stiffness_factor: float | None = None
     rest_hold: float | None = None
+    engine: str = "yade"
+    engine_version: str | None = None
+    frame_interval_t_tilde: float | None = None
 
     def for_mode(self, mode: str | None) -> DemTier:
         """The tier's numbers for ``mode`` (its ``modes`` entry applied; ``None``: the base)."""
@@ -580,7 +592,15 @@ def _dem_tier(node: Any, name: str) -> DemTier:
     path = f"modelling.dem_tiers.{name}"
     fields = ("description", "stiffness_factor", "dt_factor", "bed_length_L", "bed_depth_L",
               "duration_t_tilde", "sample_interval_t_tilde", "seeds")
-    _mapping(node, path, fields, ("modes", "settle_stiffness_factor", "rest_hold"))
+    _mapping(node, path, fields, ("modes", "settle_stiffness_factor", "rest_hold", "engine",
+                                  "engine_version", "frame_interval_t_tilde"))
+    engine = _string(node.get("engine", "yade"), f"{path}.engine")
+    if engine not in DEM_ENGINES:
+        raise TablesError(f"{path}.engine: {engine!r} is not one of {list(DEM_ENGINES)}")
+    version = node.get("engine_version")
+    if engine == "lammps" and version is None:
+        raise TablesError(f"{path}.engine_version: missing; name the LAMMPS release its runs "
+                          "are made with, e.g. \"20210929\" (lmp -h prints it)")
     seeds = _sequence(node["seeds"], f"{path}.seeds", None, "integer seeds")
     tier = DemTier(
         name=name,
@@ -600,6 +620,11 @@ def _dem_tier(node: Any, name: str) -> DemTier:
             "(k used / k paper)")),
         rest_hold=(None if node.get("rest_hold") is None else _number(
             node["rest_hold"], f"{path}.rest_hold", "sqrt(2 r_min / g)")),
+        engine=engine,
+        frame_interval_t_tilde=(None if node.get("frame_interval_t_tilde") is None else _number(
+            node["frame_interval_t_tilde"], f"{path}.frame_interval_t_tilde", "sqrt(L/g)")),
+        engine_version=None if version is None else _string(str(version),
+                                                             f"{path}.engine_version"),
     )
     if tier.settle_stiffness_factor is not None and not (
             tier.settle_stiffness_factor < tier.stiffness_factor):

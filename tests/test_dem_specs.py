@@ -74,15 +74,44 @@ def test_hash_is_stable_and_sensitive(tables):
         assert like["small"].bed.hash == d.bed.hash
 
 
-def test_paper_tier_runs_the_papers_contacts_on_stiffened_beds(tables):
-    t = tables.modelling.dem_tiers["paper"]
+def test_paper_yade_tier_runs_the_papers_contacts_on_stiffened_beds(tables):
+    t = tables.modelling.dem_tiers["paper_yade"]
     for mode in tiers.MODES:
-        for run in tiers.run_specs(tables, mode, "paper").values():
+        for run in tiers.run_specs(tables, mode, "paper_yade").values():
             assert run.bed.contact.stiffness_factor == 1.0
             assert run.bed.stiffened_from == t.settle_stiffness_factor < 1.0
             assert run.bed.parent.contact.stiffness_factor == t.settle_stiffness_factor
-    for tier in ("smoke", "quick"):  # these settle at their own contacts
+    for tier in ("smoke", "quick", "paper"):  # these settle at their own contacts
         assert tiers.run_specs(tables, "walking", tier)["small"].bed.stiffened_from is None
+
+
+def test_paper_tier_is_lammps_at_the_papers_contacts(tables):
+    """The paper tier runs the paper's engine and law exactly (f = 1, the paper's k and gamma)."""
+    for mode in tiers.MODES:
+        for run in tiers.run_specs(tables, mode, "paper").values():
+            assert run.engine == "lammps" and run.scene_kind == "lammps_runs"
+            assert run.bed.contact.stiffness_factor == 1.0
+            assert run.bed.contact.k_n == 16411.0 and run.bed.contact.gamma_n == 184835.0
+            assert run.to_json()["bed"]["engine"] == {"name": "lammps", "version": "20210929"}
+            assert run.duration_t_tilde >= 30.0
+    assert len(tables.modelling.dem_tiers["paper"].seeds) >= 2
+
+
+def test_engine_is_hashed_and_yade_hashes_are_unchanged(tables):
+    """A LAMMPS spec differs from the YADE spec of the same run; a YADE spec's JSON carries no
+    engine name, so every YADE run keeps the hash it had before the engine seam."""
+    import dataclasses
+
+    from replication.dem.specs import EngineOptions
+
+    run = tiers.run_specs(tables, "walking", "quick")["small"]
+    assert "name" not in run.to_json()["bed"]["engine"]
+    lam = dataclasses.replace(run, bed=dataclasses.replace(
+        run.bed, engine=EngineOptions(name="lammps", version="20210929")))
+    assert lam.hash != run.hash and lam.bed.hash != run.bed.hash
+    newer = dataclasses.replace(lam, bed=dataclasses.replace(
+        lam.bed, engine=EngineOptions(name="lammps", version="20230802")))
+    assert newer.hash != lam.hash
 
 
 def test_tier_choices_per_mode_replace_only_what_they_name(tables):

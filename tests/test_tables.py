@@ -94,7 +94,7 @@ def test_apparatus_claims_and_modelling(tables):
     assert tables.lug_wheel.elbow_angle == pytest.approx(150 * math.pi / 180)
     assert tables.modelling.lug_elbow_angle == pytest.approx(30 * math.pi / 180)
     assert tables.modelling.rft_xi == 2.02e6  # 2.02 N/cm^3, Agarwal et al. 2019
-    assert set(tables.modelling.dem_tiers) == {"smoke", "quick", "paper"}
+    assert set(tables.modelling.dem_tiers) == {"smoke", "quick", "paper", "paper_yade"}
     assert tables.modelling.dem_tiers["paper"].stiffness_factor == 1.0
 
 

@@ -102,7 +102,7 @@ def run(steps: int = 2000, data_dir: Path = REPO / "data"):
     yield (f"two cores: one run with 2 threads {one_two:.3g} particle-steps/s, two 1-thread runs "
            f"side by side {side_sum:.3g} in all ({side_sum / one_two:.2f}x the 2-thread run)")
     rate = res["variants"][key]["particle_steps_per_s"]
-    for tier in ("smoke", "quick", "paper"):
+    for tier in ("smoke", "quick", "paper_yade"):
         total = 0.0
         for mode in tiers.MODES:
             for r in tiers.run_specs(tables, mode, tier).values():
@@ -116,7 +116,7 @@ def run(steps: int = 2000, data_dir: Path = REPO / "data"):
         if speed is None:
             yield f"  {mode}: no quick-tier dataset to size the naive bed; skipped"
             continue
-        for size, r in tiers.run_specs(tables, mode, "paper").items():
+        for size, r in tiers.run_specs(tables, mode, "paper_yade").items():
             naive = naive_run(r, max(speed, 0.0))
             nc = tiers.cost_estimate(naive, base)
             q = tiers.run_specs(tables, mode, "quick")[size]

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from replication.dem import runner, tiers
 from replication.dem.yade_env import find_yade
-from replication.tables import load_tables
+from replication.tables import DEM_TIERS, load_tables
 
 #: The pairs of the check: radii [m]; the bar is the walking test's small wheel (12.7e-6 kg).
 PAIRS = (
@@ -53,7 +53,7 @@ def check(tier: str, **extra) -> list[dict]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--tier", default="quick", choices=["smoke", "quick", "paper"])
+    ap.add_argument("--tier", default="quick", choices=DEM_TIERS)
     args = ap.parse_args(argv)
     res = check(args.tier)
     print(f"tier {args.tier}: dt = {res[0]['dt_s']:.3e} s")

@@ -23,14 +23,14 @@ from replication.datasets import is_current
 from replication.dem import runner, tiers
 from replication.executor import make_executor
 from replication.runs.dem_pairs import dataset_path, write_pair
-from replication.tables import load_tables
+from replication.tables import DEM_TIERS, load_tables
 
 REPO = Path(__file__).resolve().parents[2]
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--tier", default="quick", choices=["smoke", "quick", "paper"])
+    ap.add_argument("--tier", default="quick", choices=DEM_TIERS)
     ap.add_argument("--modes", nargs="+", default=list(tiers.MODES), choices=list(tiers.MODES))
     ap.add_argument("--data-dir", type=Path, default=REPO / "data")
     ap.add_argument("--workers", type=int, default=2, help="local worker processes")
@@ -38,6 +38,8 @@ def main(argv=None) -> int:
                     help="Dask scheduler tcp://HOST:PORT: runs go to its workers, which must "
                          "share --data-dir with this host")
     ap.add_argument("--checkpoint", type=float, default=300.0, help="wall seconds")
+    ap.add_argument("--ranks", type=int, default=1,
+                    help="MPI ranks of each LAMMPS scene (a tier with engine: lammps)")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--seed", type=int, default=None,
                     help="bed seed other than the tier's (a replicate for the run-to-run noise): "
@@ -108,7 +110,8 @@ def main(argv=None) -> int:
         return 2
     try:
         paths = runner.run_all(order, args.data_dir, executor=executor, log=log,
-                               progress=not args.no_progress, checkpoint_wall_s=args.checkpoint)
+                               progress=not args.no_progress, checkpoint_wall_s=args.checkpoint,
+                               ranks=args.ranks)
     finally:
         executor.shutdown()
     for i, m in enumerate(args.modes):

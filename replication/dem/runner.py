@@ -36,10 +36,14 @@ import numpy as np
 
 from replication.datasets import code_fingerprint, spec_hash, write_text_atomic
 
-from .specs import kind_on
+from . import lammps_env
+from .specs import ENGINES, kind_on
 from .yade_env import find_yade
 
-SCRIPTS = Path(__file__).resolve().parents[2] / "yade_scripts"
+#: The folder of each engine's scene scripts.
+SCRIPT_DIRS = {name: Path(__file__).resolve().parents[2] / folder
+               for name, folder in ENGINES.items()}
+SCRIPTS = SCRIPT_DIRS["yade"]
 
 #: The scripts each kind of scene runs (its own script, what it imports, and what built its
 #: input bed): their fingerprint is part of the scene's cache key.
@@ -60,22 +64,33 @@ SCENE_CODE = {
     # ladder), "stiff_xi"; on "rest_beds", "rest_xi"
     **{kind_on(bed, "xi"): tuple(dict.fromkeys(files + ("scene_io.py", "xi_calibration.py")))
        for bed, files in _BED_CODE.items()},
+    # LAMMPS (``lammps_scripts/``): a bed, and a run on it
+    "lammps_beds": ("lmp_common.py", "build_bed.py"),
+    "lammps_runs": ("lmp_common.py", "build_bed.py", "bar_wheel.py"),
 }
+
+
+def engine_of(kind: str) -> str:
+    """The engine that runs scenes of ``kind``."""
+    return "lammps" if kind.startswith("lammps_") else "yade"
+
+
+def scene_code(kind: str) -> list[Path]:
+    """The script files whose fingerprint keys a scene of ``kind``."""
+    return [SCRIPT_DIRS[engine_of(kind)] / f for f in SCENE_CODE[kind]]
 
 
 def code_of(specs) -> str:
     """Fingerprint of the scripts a set of ``WheelRunSpec`` runs use (their kinds' union)."""
-    files = sorted({f for r in specs for f in SCENE_CODE[r.scene_kind]})
-    return code_fingerprint(*(SCRIPTS / f for f in files))
+    files = sorted({f for r in specs for f in scene_code(r.scene_kind)})
+    return code_fingerprint(*files)
 
 
 def keyed_spec(kind: str, spec: dict) -> dict:
     """The spec as stored and hashed: the scene's spec plus its scripts' fingerprint."""
-    try:
-        files = SCENE_CODE[kind]
-    except KeyError:
-        raise ValueError(f"kind: {kind!r} is not one of {sorted(SCENE_CODE)}") from None
-    return {"scene": spec, "code": code_fingerprint(*(SCRIPTS / f for f in files))}
+    if kind not in SCENE_CODE:
+        raise ValueError(f"kind: {kind!r} is not one of {sorted(SCENE_CODE)}")
+    return {"scene": spec, "code": code_fingerprint(*scene_code(kind))}
 
 
 class SceneFailed(RuntimeError):
@@ -88,9 +103,11 @@ def cache_dir(data_dir: Path, kind: str, spec: dict) -> Path:
 
 
 #: Arrays every ``result.npz`` of these scenes holds (all of them are written in one ``np.savez``).
-RESULT_KEYS = {"result.npz": ("meta_json",)}
+RESULT_KEYS = {"result.npz": ("meta_json",), "bed.npz": ("x", "z", "r", "meta_json")}
 #: Files written beside a result that its readers need too.
-COMPANIONS = {"bed.yade.gz": ("bed.json",)}
+COMPANIONS = {"bed.yade.gz": ("bed.json",), "bed.npz": ("bed.json",)}
+#: Checkpoint files of either engine (a run resumes from them).
+CHECKPOINTS = ("checkpoint.yade.gz", "checkpoint.npz", "checkpoint.restart")
 #: The exit status of a bed script that wrote its bed without meeting its settling criterion.
 NOT_SETTLED_EXIT = 3
 #: YADE's message when a run was killed between writing its two checkpoint files.
@@ -210,6 +227,8 @@ class Scene:
     needs: tuple[Path, ...] = ()
     force: bool = False
     unsettled_ok: bool = False
+    engine: str = "yade"
+    ranks: int = 1
 
     @property
     def result_path(self) -> Path:
@@ -217,10 +236,29 @@ class Scene:
         return Path(self.folder) / self.result
 
     def command(self, exe: str = "yade") -> list[str]:
-        """The command line that runs the scene (one thread, no GUI, exit when done)."""
+        """The command line that runs the scene: YADE with one thread, no GUI, exiting when
+        done; LAMMPS's Python (``exe``) on ``ranks`` MPI ranks."""
         folder = Path(self.folder)
-        return [exe, "-n", "-j1", "-x", str(SCRIPTS / self.script), str(folder / "input.json"),
+        args = [str(SCRIPT_DIRS[self.engine] / self.script), str(folder / "input.json"),
                 str(folder)]
+        if self.engine == "yade":
+            return [exe, "-n", "-j1", "-x", *args]
+        prefix = [*lammps_env.mpirun(), "-np", str(self.ranks)] if self.ranks > 1 else []
+        return [*prefix, exe, *args]
+
+    def find_engine(self, log) -> str:
+        """The executable that runs it; a LAMMPS release other than the spec's is refused."""
+        if self.engine == "yade":
+            return find_yade(install=False, log=log)
+        python, version = lammps_env.find_lammps()
+        wanted = self.spec["scene"].get("engine", {}).get("version") or \
+            self.spec["scene"].get("bed", {}).get("engine", {}).get("version")
+        if wanted and wanted != version:
+            raise lammps_env.LammpsMissing(
+                f"engine.version: {self.name} is specified for LAMMPS {wanted}, and "
+                f"{python} imports LAMMPS {version}; install {wanted} or set the tier's "
+                "engine_version to the installed release (its results are then new ones)")
+        return python
 
     def prepare(self) -> None:
         """Create the folder and write ``spec.json`` and ``input.json`` (atomically)."""
@@ -364,10 +402,10 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
             log(f"discarding {result}: {why}; recomputing")
             _clear(folder, scene.result)
         if not same_spec:  # a checkpoint of another spec must not be resumed
-            _clear(folder, "checkpoint.yade.gz", "checkpoint.npz")
-    exe = find_yade(log=log)
+            _clear(folder, *CHECKPOINTS)
+    exe = scene.find_engine(log)
     if scene.force:
-        _clear(folder, "checkpoint.yade.gz", "checkpoint.npz", scene.result)
+        _clear(folder, *CHECKPOINTS, scene.result)
     scene.prepare()
     for attempt in (1, 2):
         log(f"computing {scene.name}: {' '.join(scene.command(exe))}")
@@ -381,12 +419,22 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
         if attempt == 1 and any(_CHECKPOINT_MISMATCH in line for line in tail):
             log(f"{scene.name}: its two checkpoint files disagree (killed while writing them); "
                 "restarting from the beginning")
-            _clear(folder, "checkpoint.yade.gz", "checkpoint.npz")
+            _clear(folder, *CHECKPOINTS)
             continue
-        raise SceneFailed(f"{scene.name}: yade exited with {rc} in {folder} (result: "
-                          f"{problem or 'written'}); last output:\n" + "\n".join(tail))
+        raise SceneFailed(f"{scene.name}: {scene.engine} exited with {rc} in {folder} (result: "
+                          f"{problem or 'written'}); last output:\n"
+                          + "\n".join(tail + _engine_errors(folder)))
     log(f"computed {scene.name}: {result}")
     return result
+
+
+def _engine_errors(folder: Path) -> list[str]:
+    """The ERROR lines of a LAMMPS scene's own log (it stops the process on an error)."""
+    try:
+        lines = (Path(folder) / "lammps.log").read_text(errors="replace").splitlines()
+    except OSError:
+        return []
+    return [line for line in lines if line.startswith("ERROR")][-3:]
 
 
 def run_scene(script: str, spec: dict, yade_input: dict, folder: Path, result: str, *,
@@ -660,33 +708,34 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
 
 
 
-def bed_scene(bed, data_dir) -> Scene:
+def bed_scene(bed, data_dir, ranks: int = 1) -> Scene:
     """The scene that makes the bed of a ``BedSpec`` (never forced: beds are shared).
 
     A stiffened bed (``bed.stiffened_from``) needs its soft parent's scene (see
-    :func:`bed_scenes`).
+    :func:`bed_scenes`).  ``ranks``: MPI ranks of a LAMMPS scene (not part of its spec).
     """
     spec = bed.to_json()
     folder = cache_dir(data_dir, bed.scene_kind, spec)
     name = f"bed g={bed.g:g} L={bed.L:g} seed={bed.seed}"
+    engine = {"engine": bed.engine.name, "ranks": ranks if bed.engine.name == "lammps" else 1}
     if bed.parent is None:
         return Scene(bed.builder, keyed_spec(bed.scene_kind, spec), bed.yade_input(), folder,
-                     "bed.yade.gz", name=name)
+                     bed.result_file, name=name, **engine)
     parent = bed_scene(bed.parent, data_dir)
     step = (f"held at rest for {bed.rest_hold:g} sqrt(2 r_min/g)" if bed.rest_hold is not None
             else f"stiffened to f={bed.contact.stiffness_factor:g}")
     return Scene(bed.builder, keyed_spec(bed.scene_kind, spec),
-                 bed.yade_input(str(parent.result_path)), folder, "bed.yade.gz",
-                 name=f"{name} {step}", needs=(parent.folder,))
+                 bed.yade_input(str(parent.result_path)), folder, bed.result_file,
+                 name=f"{name} {step}", needs=(parent.folder,), **engine)
 
 
-def bed_scenes(bed, data_dir) -> list[Scene]:
+def bed_scenes(bed, data_dir, ranks: int = 1) -> list[Scene]:
     """The scenes that make a bed, the ones it needs first (soft parent, then the bed).
 
     The parent of a rest hold is accepted even if its script did not meet its settling
     criterion (``Scene.unsettled_ok``): the hold settles it.
     """
-    out = [bed_scene(bed, data_dir)]
+    out = [bed_scene(bed, data_dir, ranks)]
     while bed.parent is not None:
         held = bed.rest_hold is not None
         bed = bed.parent
@@ -694,11 +743,13 @@ def bed_scenes(bed, data_dir) -> list[Scene]:
     return out
 
 
-def wheel_scene(run, data_dir, checkpoint_wall_s: float = 300.0, force: bool = False) -> Scene:
+def wheel_scene(run, data_dir, checkpoint_wall_s: float = 300.0, force: bool = False,
+                ranks: int = 1) -> Scene:
     """The scene of a ``WheelRunSpec``; it needs ``bed_scene(run.bed, data_dir)``.
 
-    ``checkpoint_wall_s`` (wall seconds between two checkpoints) is not part of the spec: a run
-    checkpointed at any interval is the same run.
+    ``checkpoint_wall_s`` (wall seconds between two checkpoints) and ``ranks`` (MPI ranks of a
+    LAMMPS run) are not part of the spec: a run checkpointed at any interval, or split over
+    any number of ranks, is the same run.
     """
     bed = bed_scene(run.bed, data_dir)
     spec = run.to_json()
@@ -706,7 +757,8 @@ def wheel_scene(run, data_dir, checkpoint_wall_s: float = 300.0, force: bool = F
     return Scene(run.script, keyed_spec(run.scene_kind, spec),
                  run.yade_input(str(bed.result_path), checkpoint_wall_s), folder, "result.npz",
                  name=f"{run.mode} {run.size}" + (f" pull {run.drawbar_ratio:g}" if run.drawbar_force else ""),
-                 needs=(bed.folder,), force=force)
+                 needs=(bed.folder,), force=force, engine=run.engine,
+                 ranks=ranks if run.engine == "lammps" else 1)
 
 
 def build_bed(bed, data_dir, **kw) -> Path:
@@ -723,14 +775,14 @@ def build_bed(bed, data_dir, **kw) -> Path:
 
 def run_wheel(run, data_dir, checkpoint_wall_s=300.0, **kw) -> Path:
     """``result.npz`` of a ``WheelRunSpec`` in this process (builds its bed first if needed)."""
-    build_bed(run.bed, data_dir, **{k: v for k, v in kw.items() if k != "force"})
-    s = wheel_scene(run, data_dir, checkpoint_wall_s)
-    return run_scene(s.script, s.spec, s.yade_input, s.folder, s.result, name=s.name, **kw)
+    force = kw.pop("force", False)
+    build_bed(run.bed, data_dir, **kw)
+    return execute(wheel_scene(run, data_dir, checkpoint_wall_s, force=force), **kw)
 
 
 def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | None = None,
             checkpoint_wall_s: float = 300.0, force: bool = False, log=print,
-            progress: bool = True, progress_file=None) -> list:
+            progress: bool = True, progress_file=None, ranks: int = 1) -> list:
     """Run several ``WheelRunSpec`` (and their beds) through the executor seam; results in order.
 
     Parameters
@@ -749,6 +801,8 @@ def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | 
         Recompute the runs (not their beds) even if current.
     log, progress, progress_file
         See :func:`run_scenes`.
+    ranks : int
+        MPI ranks of each LAMMPS scene (not part of its spec; YADE scenes run on one thread).
 
     Returns
     -------
@@ -756,21 +810,22 @@ def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | 
         Each run's ``result.npz``.
     """
     runs = list(runs)
-    scenes = sweep_scenes(runs, data_dir, checkpoint_wall_s, force)
+    scenes = sweep_scenes(runs, data_dir, checkpoint_wall_s, force, ranks)
     paths = run_scenes(scenes, executor=executor, workers=workers, log=log, progress=progress,
                        progress_file=progress_file)
     return paths[len(paths) - len(runs):]
 
 
 def sweep_scenes(runs, data_dir, checkpoint_wall_s: float = 300.0,
-                 force: bool = False) -> list[Scene]:
+                 force: bool = False, ranks: int = 1) -> list[Scene]:
     """Every scene of a sweep of ``WheelRunSpec``, in the order :func:`run_all` gives them to
     :func:`run_scenes`: each run's bed scenes (parent first), then the runs.  A bed shared by
     several runs appears once per run; ``run_scenes`` runs it once."""
     data_dir = Path(data_dir).resolve()
     runs = list(runs)
-    scenes = [s for r in runs for s in bed_scenes(r.bed, data_dir)]
-    return scenes + [wheel_scene(r, data_dir, checkpoint_wall_s, force=force) for r in runs]
+    scenes = [s for r in runs for s in bed_scenes(r.bed, data_dir, ranks)]
+    return scenes + [wheel_scene(r, data_dir, checkpoint_wall_s, force=force, ranks=ranks)
+                     for r in runs]
 
 
 def _is_locked(folder: Path) -> bool:
@@ -834,6 +889,8 @@ def scene_status(scene: Scene) -> str:
     else:
         where = f"last event {ev.get('event', '?')!r}"
     state = "running" if _is_locked(folder) else "stopped"
-    resume = ", a checkpoint to resume from" if (folder / "checkpoint.yade.gz").is_file() else ""
+    resume = (", a checkpoint to resume from"
+              if any((folder / f).is_file() for f in ("checkpoint.yade.gz", "checkpoint.restart"))
+              else "")
     age = time.time() - log_path.stat().st_mtime
     return f"{state}: {where}{resume} (logged {age / 60:.0f} min ago)"

@@ -129,20 +129,49 @@ class ContactSpec:
                 "r_max": self.r_max}
 
 
+#: The DEM engines a scene can run on, and the folder of each one's scene scripts.
+ENGINES = {"yade": "yade_scripts", "lammps": "lammps_scripts"}
+
+
 @dataclass(frozen=True)
 class EngineOptions:
-    """YADE-only options that change results (hashed with the run).
+    """Which DEM engine runs a scene, and its options that change results (hashed with it).
 
     Attributes
     ----------
+    name : {"yade", "lammps"}
+        ``"yade"``: YADE, the package's first engine (``yade_scripts/``); ``"lammps"``: the
+        paper's engine (``lammps_scripts/``; its ``gran/hooke/history`` is the exact law).
+    version : str or None
+        The LAMMPS release the scene is run with (e.g. ``"20210929"``), part of its identity
+        so that another release never reuses its results; the runner refuses to run it with
+        another.  Required for LAMMPS, unused for YADE.
     n_size_classes : int
-        Grain materials by radius class (placeholder damping close to exact before the fix).
+        YADE only: grain materials by radius class (placeholder damping close to exact before
+        the fix).
     fixer_period : int
-        Steps between exact-damping fixes of grain-grain contacts (wheel contacts: every step).
+        YADE only: steps between exact-damping fixes of grain-grain contacts (wheel contacts:
+        every step).
     """
 
+    name: str = "yade"
+    version: str | None = None
     n_size_classes: int = 8
     fixer_period: int = 5
+
+    def __post_init__(self):
+        if self.name not in ENGINES:
+            raise SpecError(f"engine.name: {self.name!r} is not one of {sorted(ENGINES)}")
+        if self.name == "lammps" and not self.version:
+            raise SpecError("engine.version: a LAMMPS scene needs the release it runs with, "
+                            "e.g. '20210929' (engine_version of its tier)")
+
+    def to_json(self) -> dict:
+        """Its hashed fields: a YADE scene's options as before the engine seam (so every YADE
+        spec keeps its hash), a LAMMPS scene's name and release."""
+        if self.name == "yade":
+            return {"n_size_classes": self.n_size_classes, "fixer_period": self.fixer_period}
+        return {"name": self.name, "version": self.version}
 
 
 @dataclass(frozen=True)
@@ -158,6 +187,8 @@ class BedSpec:
     seed : int
     settle_speed_factor : float  [-], max grain speed at rest / sqrt(g 2 r_min)
     engine : EngineOptions
+        The engine that builds it and runs on it.  A LAMMPS bed settles at its own contacts
+        (no ``stiffened_from``) and holds itself at rest in the same scene.
     stiffened_from : float or None  [-], the bed settled (``build_bed.py``) at this softer
         stiffness factor f_0 and was then stiffened to ``contact.stiffness_factor``
         (``stiffen_bed.py``, ``STIFFEN_STAGE_FACTOR`` per stage); ``None``: settled at its own
@@ -196,6 +227,9 @@ class BedSpec:
         if self.settle_step_factor is not None:
             _positive("bed.settle_step_factor", self.settle_step_factor)
         f0 = self.stiffened_from
+        if f0 is not None and self.engine.name == "lammps":
+            raise SpecError(f"bed.stiffened_from: {f0!r}; a LAMMPS bed settles at its own "
+                            "contacts, drop stiffened_from (settle_stiffness_factor of its tier)")
         if f0 is not None and not (math.isfinite(f0) and 0 < f0 < self.contact.stiffness_factor):
             raise SpecError(f"bed.stiffened_from: {f0!r}; give the softer stiffness factor the "
                             f"bed settled at, 0 < f_0 < {self.contact.stiffness_factor}")
@@ -204,6 +238,7 @@ class BedSpec:
         """Its hashed fields (``stiffened_from``, ``rest_hold`` and ``settle_step_factor`` only
         when set, so other beds keep their hash)."""
         d = asdict(self)
+        d["engine"] = self.engine.to_json()
         for name in ("stiffened_from", "rest_hold", "settle_step_factor"):
             if d[name] is None:
                 del d[name]
@@ -221,22 +256,34 @@ class BedSpec:
     @property
     def parent(self) -> BedSpec | None:
         """The bed its builder starts from: the same bed before its rest hold, or the soft bed
-        a stiffened bed starts from; ``None`` for a bed settled from its fill."""
+        a stiffened bed starts from; ``None`` for a bed settled from its fill, and for a LAMMPS
+        bed (its builder holds it at rest itself)."""
+        if self.engine.name == "lammps":
+            return None
         if self.rest_hold is not None:
             return replace(self, rest_hold=None)
         return None if self.stiffened_from is None else self.settled_at(self.stiffened_from)
 
     @property
     def builder(self) -> str:
-        """The script in ``yade_scripts/`` that makes it."""
+        """The script in its engine's scripts folder that makes it."""
+        if self.engine.name == "lammps":
+            return "build_bed.py"
         if self.rest_hold is not None:
             return "rest_bed.py"
         return "build_bed.py" if self.stiffened_from is None else "stiffen_bed.py"
 
     @property
+    def result_file(self) -> str:
+        """The file its builder writes: YADE's saved scene, or LAMMPS's engine-neutral bed."""
+        return "bed.npz" if self.engine.name == "lammps" else "bed.yade.gz"
+
+    @property
     def scene_kind(self) -> str:
         """Its kind in ``replication.dem.runner.SCENE_CODE``: ``beds`` or ``stiff_beds``, with
-        ``rest_`` before it for a bed held at rest."""
+        ``rest_`` before it for a bed held at rest; ``lammps_beds`` for a LAMMPS bed."""
+        if self.engine.name == "lammps":
+            return "lammps_beds"
         kind = "beds" if self.stiffened_from is None else "stiff_beds"
         return kind if self.rest_hold is None else "rest_" + kind
 
@@ -256,8 +303,15 @@ class BedSpec:
 
     def yade_input(self, parent_file: str | None = None) -> dict:
         """The JSON its builder reads (``parent_file``: the ``bed.yade.gz`` of its ``parent``,
-        the bed before its rest hold or a stiffened bed's soft bed)."""
+        the bed before its rest hold or a stiffened bed's soft bed).  A LAMMPS builder reads
+        the settling spec with its ``hold`` (``lammps_scripts/build_bed.py``)."""
         c = self.contact
+        if self.engine.name == "lammps":
+            return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
+                    "dt": c.dt, "settle_dt": self.settle_dt, "g": self.g, "L": self.L,
+                    "length_L": self.length_L, "depth_L": self.depth_L, "seed": self.seed,
+                    "settle_speed_factor": self.settle_speed_factor, "hold": self.rest_hold,
+                    "max_settle_steps": self.max_settle_steps}
         if self.rest_hold is not None:
             if parent_file is None:
                 raise SpecError("bed.rest_hold: a bed held at rest needs its settled bed's file")
@@ -341,6 +395,9 @@ class WheelRunSpec:
     stop_before_wall_L : float  [-], the run stops when the hub gets this close to the front
         wall (fixed bed only)
     window : BedWindow or None  (None: the fixed bed)
+    frame_interval_t_tilde : float or None  [-], LAMMPS only: record movie frames (every grain
+        and bar sphere) this often beside the result (``frames.npz``).  Left out of the hashed
+        spec when ``None``.
     drawbar_force : float  [N], a constant backward pull on the hub (Eq. 9: F_d / (M g) is held
         across a pair); 0 runs ``bar_wheel.py``, > 0 ``drawbar_wheel.py`` (the same scene plus
         the pull).  Left out of the hashed spec when 0, so runs without a pull keep their hash.
@@ -362,6 +419,7 @@ class WheelRunSpec:
     stop_before_wall_L: float = 0.75
     window: BedWindow | None = None
     drawbar_force: float = 0.0
+    frame_interval_t_tilde: float | None = None
 
     def __post_init__(self):
         for name in ("M", "omega", "sphere_diameter", "duration_t_tilde",
@@ -378,6 +436,11 @@ class WheelRunSpec:
         if not (math.isfinite(self.drawbar_force) and self.drawbar_force >= 0.0):
             raise SpecError(f"run.drawbar_force: {self.drawbar_force!r} N; give the backward "
                             "pull's magnitude, a finite number >= 0")
+        if self.frame_interval_t_tilde is not None:
+            _positive("run.frame_interval_t_tilde", self.frame_interval_t_tilde)
+            if self.bed.engine.name != "lammps":
+                raise SpecError("run.frame_interval_t_tilde: movie frames are recorded by the "
+                                "LAMMPS scene only; drop it for a YADE run")
         if self.hub_height_L * self.bed.L <= 0.5 * self.sphere_diameter:
             raise SpecError(f"run.hub_height_L: {self.hub_height_L} L puts the bar into the bed; "
                             f"use > {0.5 * self.sphere_diameter / self.bed.L:.4f}")
@@ -396,14 +459,23 @@ class WheelRunSpec:
         return int(math.ceil(self.duration_t_tilde * self.t_scale / self.bed.contact.dt))
 
     @property
+    def engine(self) -> str:
+        """The engine that runs it: its bed's."""
+        return self.bed.engine.name
+
+    @property
     def script(self) -> str:
-        """The scene script in ``yade_scripts/`` (a pull needs ``drawbar_wheel.py``)."""
-        return "drawbar_wheel.py" if self.drawbar_force else "bar_wheel.py"
+        """The scene script in its engine's folder (a YADE pull needs ``drawbar_wheel.py``)."""
+        if self.drawbar_force and self.engine == "yade":
+            return "drawbar_wheel.py"
+        return "bar_wheel.py"
 
     @property
     def scene_kind(self) -> str:
         """Its kind in ``replication.dem.runner.SCENE_CODE`` (what its cache key fingerprints:
         its scene script and the scripts that made its bed)."""
+        if self.engine == "lammps":
+            return "lammps_runs"
         kind = "drawbar_runs" if self.drawbar_force else "runs"
         return kind_on(self.bed.scene_kind, kind)
 
@@ -416,6 +488,8 @@ class WheelRunSpec:
         d = asdict(self)
         if not self.drawbar_force:
             del d["drawbar_force"]
+        if self.frame_interval_t_tilde is None:
+            del d["frame_interval_t_tilde"]
         d["bed"] = self.bed.fields_json()
         d["snapshot_t_tilde"] = list(self.snapshot_t_tilde)
         d["kind"] = "dem_bar_wheel"
@@ -442,4 +516,5 @@ class WheelRunSpec:
                 "snapshot_t_tilde": list(self.snapshot_t_tilde),
                 "checkpoint_wall_s": checkpoint_wall_s, "check_torque": False,
                 "conveyor": None if self.window is None else asdict(self.window),
-                "drawbar_force": self.drawbar_force, "bed_file": bed_file}
+                "drawbar_force": self.drawbar_force, "bed_file": bed_file,
+                "frame_interval_t_tilde": self.frame_interval_t_tilde}

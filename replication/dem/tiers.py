@@ -59,7 +59,8 @@ def contact_spec(tables, tier: str, mode: str | None = None) -> ContactSpec:
 def bed_spec(tables, tier: str, g: float, L: float, seed: int, mode: str | None = None) -> BedSpec:
     t = tier_of(tables, tier, mode)
     return BedSpec(contact=contact_spec(tables, tier, mode), g=g, L=L, length_L=t.bed_length_L,
-                   depth_L=t.bed_depth_L, seed=seed, engine=EngineOptions(),
+                   depth_L=t.bed_depth_L, seed=seed,
+                   engine=EngineOptions(name=t.engine, version=t.engine_version),
                    stiffened_from=t.settle_stiffness_factor, rest_hold=t.rest_hold)
 
 
@@ -119,7 +120,8 @@ def run_specs(tables, mode: str, tier: str, seed: int | None = None,
             duration_t_tilde=d, sample_interval_t_tilde=t.sample_interval_t_tilde,
             snapshot_t_tilde=(0.25 * d, 0.5 * d, 0.75 * d, d),
             hub_height_L=HUB_HEIGHT_L, start_x_L=START_X_L, window=WINDOW,
-            drawbar_force=drawbar_ratio * inp.M * inp.g)
+            drawbar_force=drawbar_ratio * inp.M * inp.g,
+            frame_interval_t_tilde=t.frame_interval_t_tilde)
     return out
 
 
