@@ -6,4 +6,7 @@ scaled twins), ``datasets`` (netCDF with provenance), ``pipeline`` and ``cli`` (
 ``runs`` (what produces each dataset), ``figures`` (what draws each figure), ``dem`` (YADE runs).
 """
 
-__version__ = "0.1.0"
+# the distribution's one version (pyproject.toml reads it there too)
+from rft_model import __version__
+
+__all__ = ["__version__"]

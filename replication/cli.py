@@ -29,12 +29,13 @@ import json
 import sys
 from pathlib import Path
 
+from . import __version__
 from .context import TIERS, RunContext
 from .datasets import DatasetError, write_text_atomic
 from .pipeline import STEPS, StepMissing, tables_section, write_report
+from .resources import ResourceMissing, default_data_dir, default_fig_dir
 from .tables import TablesError, load_tables
 
-REPO = Path(__file__).resolve().parent.parent
 EXIT_BAD_INPUT = 2
 EXIT_MISSING = 3
 
@@ -44,18 +45,23 @@ def _parser() -> argparse.ArgumentParser:
         prog="python -m replication",
         description="Replication of Slonaker et al., Phys. Rev. E 95, 052901 (2017).",
     )
+    parser.add_argument("--version", action="version", version=f"replication {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     check = sub.add_parser("check-tables", help="validate the tables and print the scaling report")
     check.add_argument("file", nargs="?", type=Path, default=None,
-                       help="YAML file (default: the repository's paper_tables.yaml)")
+                       help="YAML file (default: the shipped paper_tables.yaml)")
 
     def add_run_options(p):
         p.add_argument("--tier", choices=TIERS, default="quick",
                        help="numerical tier of the DEM runs (default: quick)")
         p.add_argument("--tables", type=Path, default=None, help="paper tables YAML")
-        p.add_argument("--data-dir", type=Path, default=REPO / "data")
-        p.add_argument("--fig-dir", type=Path, default=REPO / "figures")
+        p.add_argument("--data-dir", type=Path, default=default_data_dir(),
+                       help="datasets and the run cache (default: $REPLICATION_DATA_DIR, else "
+                            "./data)")
+        p.add_argument("--fig-dir", type=Path, default=default_fig_dir(),
+                       help="figures and REPORT.md (default: $REPLICATION_FIG_DIR, else "
+                            "./figures)")
         p.add_argument("--workers", type=int, default=None,
                        help="local worker processes for independent runs (default 2)")
         p.add_argument("--scheduler", default=None,
@@ -250,7 +256,7 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_predict(args)
         if args.command == "bench":
             return _cmd_bench(args)
-    except (TablesError, ValueError, TypeError) as exc:
+    except (TablesError, ResourceMissing, ValueError, TypeError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     raise AssertionError(f"unhandled command {args.command!r}")  # argparse guarantees one

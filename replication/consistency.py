@@ -10,8 +10,8 @@ claim, a dimensional power ratio of 2.45 for Pair C, is q^3/2 r^1/2 s with Pair 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
+from .resources import ResourceMissing, tables_path
 from .scaling import Locomotor, check_pair, g_tilde, power_ratio, rho_tilde
 from .tables import PaperTables
 
@@ -104,8 +104,8 @@ def _table(rows: list[Row]) -> list[str]:
 def report_markdown(tables: PaperTables) -> str:
     """The full consistency report as markdown (printed by ``check-tables``, kept in REPORT.md)."""
     try:
-        shown = tables.path.resolve().relative_to(Path(__file__).resolve().parent.parent)
-    except ValueError:  # a file outside the repository: show it as given
+        shown = tables.path.resolve().relative_to(tables_path().parent)
+    except (ValueError, ResourceMissing):  # a file of the user's own: show it as given
         shown = tables.path
     lines = [f"Tables: `{shown}`", "", "### Table I: big wheel against the scaled small wheel", ""]
     lines += _table(table1_rows(tables))

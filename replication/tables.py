@@ -26,7 +26,7 @@ from typing import Any
 
 import yaml
 
-DEFAULT_PATH = Path(__file__).resolve().parent.parent / "paper_tables.yaml"
+from .resources import ResourceMissing, tables_path
 
 CM = 1e-2  # m per cm
 MM = 1e-3  # m per mm
@@ -726,7 +726,8 @@ def load_tables(path: Path | str | None = None) -> PaperTables:
     Parameters
     ----------
     path : path-like, optional
-        The YAML file; defaults to the repository's ``paper_tables.yaml``.
+        The YAML file; defaults to the shipped ``paper_tables.yaml``
+        (:func:`replication.resources.tables_path`: the checkout's, or the wheel's copy).
 
     Returns
     -------
@@ -738,7 +739,12 @@ def load_tables(path: Path | str | None = None) -> PaperTables:
     TablesError
         One line naming the YAML path, the value and what was expected.
     """
-    path = Path(path) if path is not None else DEFAULT_PATH
+    if path is None:
+        try:
+            path = tables_path()
+        except ResourceMissing as exc:
+            raise TablesError(str(exc)) from None
+    path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:

@@ -101,7 +101,9 @@ def test_failed_write_keeps_previous_result(tmp_path, monkeypatch):
 
 def test_dataset_without_provenance_is_rejected(tmp_path):
     path = tmp_path / "plain.nc"
-    _small_dataset().drop_attrs().to_netcdf(path)
+    plain = _small_dataset()
+    plain.attrs = {}
+    plain.to_netcdf(path)
     with pytest.raises(DatasetError, match="missing provenance"):
         read_dataset(path)
 

@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from replication.tables import DEFAULT_PATH, TablesError, load_tables
+from replication.resources import tables_path
+from replication.tables import TablesError, load_tables
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -102,7 +103,7 @@ def test_apparatus_claims_and_modelling(tables):
 # Malformed files: one line naming the YAML path, the value and what was expected
 # ------------------------------------------------------------------------------------------
 
-RAW = yaml.safe_load(DEFAULT_PATH.read_text())
+RAW = yaml.safe_load(tables_path().read_text())
 
 
 def _set(doc, path, value):

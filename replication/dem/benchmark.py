@@ -31,9 +31,9 @@ import numpy as np
 from replication.datasets import DatasetError, read_dataset
 from replication.dem import runner, tiers
 from replication.dem.yade_env import find_yade
+from replication.resources import default_data_dir
 from replication.tables import load_tables
 
-REPO = Path(__file__).resolve().parents[2]
 #: The naive bed's depth [units of L]: the paper tier's.
 NAIVE_DEPTH_L = 2.0
 #: Bed kept ahead of the hub at the end of a naive run [units of L].
@@ -78,8 +78,9 @@ def naive_run(run, speed_L_per_t: float):
     return dataclasses.replace(run, bed=bed, window=None)
 
 
-def run(steps: int = 2000, data_dir: Path = REPO / "data"):
-    """Yield report lines."""
+def run(steps: int = 2000, data_dir: Path | None = None):
+    """Yield report lines (beds are cached under ``data_dir``, default ``./data``)."""
+    data_dir = default_data_dir() if data_dir is None else Path(data_dir)
     tables = load_tables()
     spec = tiers.run_specs(tables, "walking", "smoke")["small"]
     bed = runner.build_bed(spec.bed, data_dir, log=lambda m: None, progress=False)

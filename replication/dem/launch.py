@@ -22,17 +22,16 @@ from pathlib import Path
 from replication.datasets import is_current
 from replication.dem import runner, tiers
 from replication.executor import make_executor
+from replication.resources import default_data_dir
 from replication.runs.dem_pairs import dataset_path, write_pair
 from replication.tables import load_tables
-
-REPO = Path(__file__).resolve().parents[2]
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tier", default="quick", choices=["smoke", "quick", "paper"])
     ap.add_argument("--modes", nargs="+", default=list(tiers.MODES), choices=list(tiers.MODES))
-    ap.add_argument("--data-dir", type=Path, default=REPO / "data")
+    ap.add_argument("--data-dir", type=Path, default=default_data_dir())
     ap.add_argument("--workers", type=int, default=2, help="local worker processes")
     ap.add_argument("--scheduler", default=None,
                     help="Dask scheduler tcp://HOST:PORT: runs go to its workers, which must "

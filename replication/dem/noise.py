@@ -20,9 +20,8 @@ from pathlib import Path
 from replication.dem import runner, tiers
 from replication.dem.agreement import agreement
 from replication.dem.assemble import assemble
+from replication.resources import default_data_dir
 from replication.tables import load_tables
-
-REPO = Path(__file__).resolve().parents[2]
 
 
 def seed_pair_dataset(tables, data_dir, mode, tier, seed_a, seed_b, size):
@@ -43,7 +42,7 @@ def main(argv=None) -> int:
     ap.add_argument("--tier", default="quick")
     ap.add_argument("--modes", nargs="+", default=["walking", "trudging"])
     ap.add_argument("--seeds", nargs=2, type=int, default=[1, 2])
-    ap.add_argument("--data-dir", type=Path, default=REPO / "data")
+    ap.add_argument("--data-dir", type=Path, default=default_data_dir())
     args = ap.parse_args(argv)
     tables = load_tables()
     a, b = args.seeds

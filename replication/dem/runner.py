@@ -35,11 +35,12 @@ from pathlib import Path
 import numpy as np
 
 from replication.datasets import code_fingerprint, spec_hash, write_text_atomic
+from replication.resources import scripts_dir
 
 from .specs import kind_on
 from .yade_env import find_yade
 
-SCRIPTS = Path(__file__).resolve().parents[2] / "yade_scripts"
+SCRIPTS = scripts_dir("yade_scripts")
 
 #: The scripts each kind of scene runs (its own script, what it imports, and what built its
 #: input bed): their fingerprint is part of the scene's cache key.
