@@ -7,17 +7,14 @@ against F~, where the paper's scaling puts small and big on one point at every p
 """
 from __future__ import annotations
 
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from replication.context import Section  # noqa: E402
-from replication.datasets import DatasetError, read_dataset  # noqa: E402
-from replication.dem import tiers  # noqa: E402
-from replication.dem.agreement import agreement, slope_through_origin  # noqa: E402
-from replication.figures.dem_pair_figure import COLOURS  # noqa: E402
-from replication.runs import dem_drawbar, dem_pairs  # noqa: E402
+from replication.context import Section
+from replication.datasets import DatasetError, read_dataset
+from replication.dem import tiers
+from replication.dem.agreement import agreement, slope_through_origin
+from replication.figures.dem_pair_figure import COLOURS
+from replication.runs import dem_drawbar, dem_pairs
 
 TITLE = "Beyond the paper: drawbar-pull scaling in DEM (Eq. 9)"
 
@@ -38,7 +35,7 @@ def _datasets(ctx) -> tuple[dict, list[str]]:
 def draw(sets: dict, path) -> dict:
     """Draw the figure; return ``{F~: agreement}``."""
     pulls = sorted(sets)
-    fig = plt.figure(figsize=(3.2 * len(pulls) + 3.6, 6.0), constrained_layout=True)
+    fig = Figure(figsize=(3.2 * len(pulls) + 3.6, 6.0), constrained_layout=True)
     gs = fig.add_gridspec(2, len(pulls) + 1)
     agr = {r: agreement(sets[r]) for r in pulls}
     for col, r in enumerate(pulls):
@@ -72,7 +69,6 @@ def draw(sets: dict, path) -> dict:
     fig.suptitle(f"Trudging pair pulled back by F_d = F~ M g, DEM (YADE), tier {tier}",
                  fontsize=10)
     fig.savefig(path, dpi=130)
-    plt.close(fig)
     return agr
 
 

@@ -10,17 +10,13 @@ difference of the means over the small curve's RMS is given beside the power's r
 """
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from replication.context import Section  # noqa: E402
-from replication.datasets import DatasetError, read_dataset, spec_of  # noqa: E402
-from replication.dem import tiers  # noqa: E402
-from replication.dem.agreement import CLAIM_TOLERANCE, agreement  # noqa: E402
-from replication.figures.dem_pair_figure import hub_gap  # noqa: E402
-from replication.runs import dem_drawbar, dem_duration, dem_pairs, dem_seeds, dem_stiffness  # noqa: E402
+from replication.context import Section
+from replication.datasets import DatasetError, read_dataset, spec_of
+from replication.dem import tiers
+from replication.dem.agreement import CLAIM_TOLERANCE, agreement
+from replication.figures import subplots
+from replication.figures.dem_pair_figure import hub_gap
+from replication.runs import dem_drawbar, dem_duration, dem_pairs, dem_seeds, dem_stiffness
 
 TITLE = "DEM pairs at a glance: every big/small ratio of the tier (issue 4)"
 
@@ -99,7 +95,7 @@ def _read(ctx) -> tuple[list[dict], list[str]]:
 
 def _draw(rows, path) -> None:
     n = len(rows)
-    fig, axes = plt.subplots(1, 2, figsize=(10.0, 1.2 + 0.32 * n), sharey=True,
+    fig, axes = subplots(1, 2, figsize=(10.0, 1.2 + 0.32 * n), sharey=True,
                              constrained_layout=True)
     y = list(range(n))[::-1]
     lo, hi = RATIO_AXIS
@@ -127,7 +123,6 @@ def _draw(rows, path) -> None:
     axes[0].set_title(f"grey: 1 $\\pm$ {BAND:g}; filled: the tier's pair; circle: beds held at "
                       "rest, square: as built; red: off the axis, with its value", fontsize=8)
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def plot(ctx) -> Section:

@@ -9,17 +9,15 @@ Reads datasets only (made by :mod:`replication.runs.dem_pairs` and
 """
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.collections import EllipseCollection
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection  # noqa: E402
-
-from replication.context import Section  # noqa: E402
-from replication.datasets import DatasetError, read_dataset, spec_of  # noqa: E402
-from replication.dem.agreement import agreement, phase_means  # noqa: E402
-from replication.runs import dem_pairs  # noqa: E402
+from replication.context import Section
+from replication.datasets import DatasetError, read_dataset, spec_of
+from replication.dem.agreement import agreement, phase_means
+from replication.figures import subplots
+from replication.runs import dem_pairs
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
@@ -78,7 +76,7 @@ def _rft_curves(data_dir, mode):
 
 
 def draw(ds, path, mode, fig_label, data_dir=None):
-    fig = plt.figure(figsize=(11, 6.5), constrained_layout=True)
+    fig = Figure(figsize=(11, 6.5), constrained_layout=True)
     gs = fig.add_gridspec(2, 2)
     snaps = ds["snapshot"].values
     j = len(snaps) - 2 if len(snaps) > 1 else 0  # 3/4 of the run: mid-stride, not the last sample
@@ -111,7 +109,6 @@ def draw(ds, path, mode, fig_label, data_dir=None):
                  f"rho~ = {float(ds['rho_tilde'].sel(size='small')):.3g}, "
                  f"g~ = {float(ds['g_tilde'].sel(size='small')):.3g}")
     fig.savefig(path, dpi=130)
-    plt.close(fig)
     return agr
 
 
@@ -304,7 +301,7 @@ def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
     lines.
     """
     modes = list(sets)
-    fig, axes = plt.subplots(2, len(modes), figsize=(max(5.5 * len(modes), 8.0), 8.0), squeeze=False,
+    fig, axes = subplots(2, len(modes), figsize=(max(5.5 * len(modes), 8.0), 8.0), squeeze=False,
                              constrained_layout=True)
     for col, mode in enumerate(modes):
         for row, name in enumerate(("P_tilde", "V_tilde")):
@@ -326,5 +323,4 @@ def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
                 ax.legend(fontsize=7, ncol=2)
     fig.suptitle(title, fontsize=10)
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 

@@ -5,16 +5,13 @@ Reads ``data/drawbar_scaling.nc`` (made by :mod:`replication.runs.drawbar_rft`);
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from replication.context import RunContext, Section  # noqa: E402
-from replication.datasets import read_dataset  # noqa: E402
-from replication.runs import dem_drawbar  # noqa: E402
-from replication.runs.drawbar_rft import OUTPUT  # noqa: E402
+from replication.context import RunContext, Section
+from replication.datasets import read_dataset
+from replication.figures import subplots
+from replication.runs import dem_drawbar
+from replication.runs.drawbar_rft import OUTPUT
 
 TOLERANCE = 0.005  # the issue's 0.5 % agreement between twin and base curves
 
@@ -23,7 +20,7 @@ def plot(ctx: RunContext) -> Section:
     """Draw ``figures/drawbar_scaling.png`` and report the twin's agreement."""
     ds = read_dataset(ctx.data_dir / OUTPUT)
     pull = ds["pull"].values
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
+    fig, axes = subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
     for ax, name, label in ((axes[0], "P_tilde_mean", r"$\langle\tilde P\rangle$"),
                             (axes[1], "V_tilde_mean", r"$\langle\tilde V\rangle$")):
         base, twin = ds[name].sel(size="base").values, ds[name].sel(size="twin").values
@@ -38,7 +35,6 @@ def plot(ctx: RunContext) -> Section:
     out = ctx.fig_dir / "drawbar_scaling.png"
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=130)
-    plt.close(fig)
 
     worst_p = float(np.abs(ds["P_tilde_rel_diff"]).max())
     worst_v = float(np.abs(ds["V_tilde_rel_diff"]).max())

@@ -13,15 +13,10 @@ Reproduce: ``python -m replication figure fidelity``.
 """
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from replication.context import Section  # noqa: E402
-from replication.datasets import DatasetError, read_dataset  # noqa: E402
-from replication.dem import fidelity, overlap  # noqa: E402
-from replication.dem.fidelity_error import (  # noqa: E402
+from replication.context import Section
+from replication.datasets import DatasetError, read_dataset
+from replication.dem import fidelity, overlap
+from replication.dem.fidelity_error import (
     QUANTITIES,
     compare_run,
     has_run,
@@ -29,7 +24,8 @@ from replication.dem.fidelity_error import (  # noqa: E402
     seed_noise,
     table,
 )
-from replication.runs.dem_fidelity import SIZES  # noqa: E402
+from replication.figures import subplots
+from replication.runs.dem_fidelity import SIZES
 
 COMMAND = "python -m replication figure fidelity"
 TITLE = "DEM error against run time (issue 5)"
@@ -40,7 +36,7 @@ MARKERS = {"stiffness": "o", "seed": "x", "bed": "^", "window": "s"}
 
 def _draw(rows, noise, path):
     modes = list(fidelity.STUDY_MODES)
-    fig, axes = plt.subplots(2, len(modes), figsize=(5.2 * len(modes), 7.2),
+    fig, axes = subplots(2, len(modes), figsize=(5.2 * len(modes), 7.2),
                              constrained_layout=True, squeeze=False)
     for j, mode in enumerate(modes):
         for i, (q, label) in enumerate((("P_tilde", r"$\tilde P$"), ("V_tilde", r"$\tilde V$"))):
@@ -82,7 +78,6 @@ def _draw(rows, noise, path):
     fig.suptitle(f"DEM rungs against the reference rung {fidelity.REFERENCE!r} "
                  "(red: small test, blue: big test)", fontsize=10)
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def _noise(ds, t_max: float | None = None) -> dict:

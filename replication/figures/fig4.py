@@ -10,14 +10,11 @@ Reproduce: ``python -m replication figure 4`` (``nox -s fig4``).
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from replication.context import Section  # noqa: E402
-from replication.datasets import DatasetError, read_dataset  # noqa: E402
+from replication.context import Section
+from replication.datasets import DatasetError, read_dataset
+from replication.figures import subplots
 
 COMMAND = "python -m replication figure 4"
 MASS_COLOURS = ("tab:blue", "tab:orange", "tab:green")
@@ -25,7 +22,7 @@ SPEED_MARKERS = ("o", "s", "^", "D")
 
 
 def _draw(ds, path):
-    fig, axes = plt.subplots(2, 3, figsize=(11, 7), constrained_layout=True)
+    fig, axes = subplots(2, 3, figsize=(11, 7), constrained_layout=True)
     for col, pair in enumerate(ds["pair"].values):
         sub = ds.sel(pair=pair)
         for row, (name, label) in enumerate((("P_tilde_mean", r"\tilde P"),
@@ -52,7 +49,6 @@ def _draw(ds, path):
                           title_fontsize=7)
     fig.suptitle(f"Table I in the RFT model (xi = {float(ds.attrs['xi']):.3g} N/m^3)")
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def _slope_table(slope, header):

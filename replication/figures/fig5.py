@@ -9,13 +9,9 @@ Reproduce: ``python -m replication figure 5`` (``nox -s fig5``).
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from replication.context import Section  # noqa: E402
-from replication.datasets import read_dataset  # noqa: E402
+from replication.context import Section
+from replication.datasets import read_dataset
+from replication.figures import subplots
 
 COMMAND = "python -m replication figure 5"
 STYLES = ("-", ":")
@@ -28,7 +24,7 @@ def plot(ctx) -> Section:
     ds = read_dataset(ctx.data_dir / "fig5_pairC_cycles.nc")
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / "fig5.png"
-    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 4.2), constrained_layout=True)
     for k, pair in enumerate(ds["experiment_pair"].values):
         for size in ("big", "small"):
             s = ds.sel(experiment_pair=pair, size=size)
@@ -41,7 +37,6 @@ def plot(ctx) -> Section:
     ax.set_title(f"Pair C, one 90 deg cycle; <P_b>/<P_s> = {ratios}")
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=130)
-    plt.close(fig)
     paper = float(ds.attrs["paper_power_ratio"])
     lines = [
         "Two Pair C experiment pairs, the last 90 degree cycle of each run (lug wheels, RFT). "

@@ -5,15 +5,12 @@ Reads ``data/gravity_transfer_rft.nc`` (made by :mod:`replication.runs.gravity_t
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from replication.context import RunContext, Section  # noqa: E402
-from replication.datasets import read_dataset  # noqa: E402
-from replication.runs.gravity_transfer import OUTPUT  # noqa: E402
+from replication.context import RunContext, Section
+from replication.datasets import read_dataset
+from replication.figures import subplots
+from replication.runs.gravity_transfer import OUTPUT
 
 QUANTITIES = (("sinkage", "sinkage"), ("P", r"$\langle P\rangle$"), ("V", r"$\langle V\rangle$"))
 METHOD_STYLE = {"reduced_weight": ("tab:orange", "reduced weight (same wheel, M g matched)"),
@@ -25,7 +22,7 @@ def plot(ctx: RunContext) -> Section:
     ds = read_dataset(ctx.data_dir / OUTPUT)
     cases = [(w, g) for w in ds["wheel"].values for g in ds["gravity"].values]
     x = np.arange(len(cases))
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.8), constrained_layout=True, sharey=True)
+    fig, axes = subplots(1, 3, figsize=(11, 3.8), constrained_layout=True, sharey=True)
     for ax, (name, label) in zip(axes, QUANTITIES, strict=True):
         for k, (method, (colour, text)) in enumerate(METHOD_STYLE.items()):
             err = [100 * float(ds[f"{name}_error"].sel({"wheel": w, "gravity": g, "method": method}))
@@ -41,7 +38,6 @@ def plot(ctx: RunContext) -> Section:
     out = ctx.fig_dir / "gravity_transfer.png"
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=130)
-    plt.close(fig)
 
     lines = [
         f"Target: a Table I wheel in Mars or Moon gravity, its grains weakened accordingly "

@@ -17,14 +17,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from replication.context import Section  # noqa: E402
-from replication.datasets import DatasetError, read_dataset  # noqa: E402
+from replication.context import Section
+from replication.datasets import DatasetError, read_dataset
+from replication.figures import subplots
 
 COMMAND = "python -m replication figure rft_dem"
 MODES = ("walking", "trudging", "skipping")
@@ -62,7 +59,7 @@ def _draw_ladder(ds, ax):
 
 def _draw_xi(ds, path):
     ladder = "ladder_ratio" in ds
-    fig, axes = plt.subplots(1, 3 if ladder else 2, figsize=(16 if ladder else 11, 4.2),
+    fig, axes = subplots(1, 3 if ladder else 2, figsize=(16 if ladder else 11, 4.2),
                              constrained_layout=True)
     a0, a1 = axes[:2]
     if ladder:
@@ -102,7 +99,6 @@ def _draw_xi(ds, path):
     a1.set_title("F_z/(L D g) against depth; thick: xi depth, fitted range shaded", fontsize=9)
     a1.legend(fontsize=7, ncol=2)
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def _xi_markdown(ds):
@@ -156,7 +152,7 @@ def _dem_means(dem):
 
 
 def _draw_pair(rft, dem, mode, path):
-    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True, constrained_layout=True)
+    fig, axes = subplots(2, 1, figsize=(7, 6), sharex=True, constrained_layout=True)
     for ax, q in zip(axes, ("P_tilde", "V_tilde"), strict=True):
         for s in SIZES:
             r = rft.sel(mode=mode, size=s, xi_model="calibrated")
@@ -173,7 +169,6 @@ def _draw_pair(rft, dem, mode, path):
     fig.suptitle(f"{mode}: RFT (calibrated xi) " + ("and DEM" if dem is not None else
                                                     "(DEM dataset absent)"))
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def _xi_part(ctx):
