@@ -3,9 +3,24 @@
 Every dataset carries CF-style global attributes and its provenance (DESIGN.md, Datasets):
 ``Conventions``, ``title``, ``source`` (engine and version), ``history``, ``references`` (the
 paper's DOI), ``spec_json`` (the whole run spec, canonical JSON), ``spec_hash`` (its sha256),
-``git_commit`` and ``wall_time_s``. Every variable and coordinate must have a ``units``
-attribute ("1" for dimensionless). Writes are atomic: a temporary file in the same folder, then
+``git_commit`` and ``wall_time_s``; a dataset written by this version also names
+``software_versions`` (JSON: Python, numpy, xarray, netCDF4 and its C libraries, matplotlib,
+this package) and, when the code differed from the commit, ``git_dirty_files`` (JSON list).
+Every variable and coordinate must have a ``units`` attribute ("1" for dimensionless, UDUNITS
+syntax such as ``m s-2``). Writes are atomic: a temporary file in the same folder, then
 ``os.replace``, so a reader never sees a half-written result where a finished one would be.
+
+CF: ``history`` is appended to (one line per write), structured attributes are JSON (a dict is
+stored as canonical JSON, a Python-repr dict or list is turned into JSON), xarray writes the
+``coordinates`` attribute of every variable with auxiliary coordinates, and ``time`` [s] gets
+``standard_name = "time"`` (``axis = "T"`` where it is a dimension).  Two points of CF are not
+met, so the files say ``Conventions = "CF-style"`` rather than claiming CF-1.10: times are
+elapsed seconds of a run, not "seconds since" a calendar date, and are often 2-D auxiliary
+coordinates (test, sample) without ``axis``; label coordinates (``size``, ``mode``) carry
+``units = "1"``.
+
+Nothing here enters a spec or its hash: the attributes added are provenance of one write, so a
+dataset written before them is still current.
 
 A finished dataset is reused when its ``spec_hash`` matches the spec of the run that would
 produce it (:func:`is_current`); a truncated or corrupt file is reported as not current.
@@ -13,31 +28,41 @@ produce it (:func:`is_current`); a truncated or corrupt file is reported as not 
 
 from __future__ import annotations
 
+import ast
 import datetime as _dt
 import hashlib
 import json
+import logging
 import math
 import os
+import platform
 import subprocess
 import tempfile
 import time
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
+
+from .resources import checkout
 
 PAPER_DOI = "doi:10.1103/PhysRevE.95.052901"
 REFERENCES = (
     "Slonaker, Motley, Zhang, Townsend, Senatore, Iagnemma, Kamrin, General scaling relations "
     f"for locomotion in granular media, Phys. Rev. E 95, 052901 (2017), {PAPER_DOI}"
 )
-CONVENTIONS = "CF-1.10"
+CONVENTIONS = "CF-style"
 REQUIRED_ATTRS = (
     "Conventions", "title", "source", "history", "references", "spec_json", "spec_hash",
     "git_commit", "wall_time_s",
 )
 _REPO = Path(__file__).resolve().parent.parent
+_LOG = logging.getLogger(__name__)
+#: CF standard names of variables of these datasets, by variable name and units (where the CF
+#: table has one; most quantities here, a wheel's power or slip, have none).
+STANDARD_NAMES = {("time", "s"): "time"}
 
 
 def _umask() -> int:
@@ -98,8 +123,17 @@ def spec_hash(spec: Mapping) -> str:
 _CODE_PATHS = ("replication", "rft_model", "yade_scripts", "paper_tables.yaml", "pyproject.toml")
 
 
-def git_commit() -> str:
-    """HEAD, with ``-dirty`` if the code or tables differ from it; "unknown" outside git."""
+def git_state() -> tuple[str, list[str]]:
+    """HEAD of the checkout the package runs from and the code files that differ from it.
+
+    Returns
+    -------
+    (str, list of str)
+        The commit (``"unknown"`` for an installed wheel or outside git) and the paths under
+        ``_CODE_PATHS`` with uncommitted changes (empty when clean).
+    """
+    if checkout() is None:  # an installed wheel: site-packages may sit in someone's repository
+        return "unknown", []
     try:
         head = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=_REPO, capture_output=True, text=True, timeout=10,
@@ -108,10 +142,35 @@ def git_commit() -> str:
         dirty = subprocess.run(
             ["git", "status", "--porcelain", "--untracked-files=no", "--", *_CODE_PATHS],
             cwd=_REPO, capture_output=True, text=True, timeout=10, check=True,
-        ).stdout.strip()
+        ).stdout
     except (OSError, subprocess.SubprocessError):
-        return "unknown"
+        return "unknown", []
+    return head, sorted(line[3:].strip() for line in dirty.splitlines() if line.strip())
+
+
+def git_commit() -> str:
+    """HEAD, with ``-dirty`` if the code or tables differ from it; "unknown" outside git."""
+    head, dirty = git_state()
     return f"{head}-dirty" if dirty else head
+
+
+def software_versions() -> dict[str, str]:
+    """The versions of Python and of the libraries a dataset's numbers pass through."""
+    from importlib import metadata
+
+    import netCDF4
+
+    from . import __version__
+
+    versions = {"python": platform.python_version(), "replication": __version__}
+    for name in ("numpy", "xarray", "netCDF4", "matplotlib"):
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    versions["netcdf-c"] = str(getattr(netCDF4, "__netcdf4libversion__", "unknown"))
+    versions["hdf5"] = str(getattr(netCDF4, "__hdf5libversion__", "unknown"))
+    return versions
 
 
 def provenance_attrs(*, title: str, source: str, spec: Mapping, wall_time_s: float) -> dict:
@@ -121,7 +180,8 @@ def provenance_attrs(*, title: str, source: str, spec: Mapping, wall_time_s: flo
     if not (isinstance(wall_time_s, int | float) and math.isfinite(wall_time_s) and wall_time_s >= 0):
         raise ValueError(f"wall_time_s: must be a finite number >= 0 s, got {wall_time_s!r}")
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-    return {
+    head, dirty = git_state()
+    attrs = {
         "Conventions": CONVENTIONS,
         "title": title,
         "source": source,
@@ -129,9 +189,13 @@ def provenance_attrs(*, title: str, source: str, spec: Mapping, wall_time_s: flo
         "references": REFERENCES,
         "spec_json": canonical_json(spec),
         "spec_hash": spec_hash(spec),
-        "git_commit": git_commit(),
+        "git_commit": f"{head}-dirty" if dirty else head,
         "wall_time_s": float(wall_time_s),
+        "software_versions": canonical_json(software_versions()),
     }
+    if dirty:
+        attrs["git_dirty_files"] = canonical_json(dirty)
+    return attrs
 
 
 def _check_units(ds: xr.Dataset) -> None:
@@ -143,19 +207,61 @@ def _check_units(ds: xr.Dataset) -> None:
         )
 
 
+def _repr_to_json(text: str) -> str:
+    """A Python-repr dict or list (``"{'periods': 12}"``) as JSON; any other text unchanged."""
+    if (text[:1], text[-1:]) not in (("{", "}"), ("[", "]")):
+        return text
+    try:
+        json.loads(text)
+        return text
+    except ValueError:
+        pass
+    try:
+        value = ast.literal_eval(text)
+    except (ValueError, SyntaxError, MemoryError, RecursionError):
+        return text
+    try:
+        return canonical_json(value)
+    except (TypeError, ValueError):
+        return text
+
+
 def _storable_attrs(attrs: Mapping) -> dict:
-    """netCDF attributes cannot be bool or dict: store those as strings (DESIGN.md)."""
+    """netCDF attributes cannot be bool or dict: store those as strings (DESIGN.md); structured
+    values (dicts, nested lists, Python-repr dicts) as JSON."""
     out = {}
     for key, value in attrs.items():
         if isinstance(value, bool | np.bool_):
             out[key] = str(bool(value)).lower()
         elif isinstance(value, Mapping):
             out[key] = canonical_json(value)
+        elif isinstance(value, list | tuple) and any(
+                isinstance(v, Mapping | list | tuple) for v in value):
+            out[key] = canonical_json(value)  # netCDF holds flat arrays only
         elif value is None:
             out[key] = "none"
+        elif isinstance(value, str):
+            out[key] = _repr_to_json(value)
         else:
             out[key] = value
     return out
+
+
+def _cf_attrs(ds: xr.Dataset) -> None:
+    """Add the CF attributes a variable's name and units determine (in place)."""
+    for name in list(ds.data_vars) + list(ds.coords):
+        attrs = ds[name].attrs
+        standard = STANDARD_NAMES.get((str(name), attrs.get("units")))
+        if standard is not None:
+            attrs.setdefault("standard_name", standard)
+            if standard == "time" and ds[name].dims == (name,):
+                attrs.setdefault("axis", "T")
+
+
+def _history(previous, line: str) -> str:
+    """CF's audit trail: the earlier lines, then this write's."""
+    previous = str(previous or "").rstrip("\n")
+    return f"{previous}\n{line}" if previous else line
 
 
 def write_dataset(
@@ -192,10 +298,18 @@ def write_dataset(
     path = Path(path)
     _check_units(ds)
     out = ds.copy()
-    out.attrs = _storable_attrs({**ds.attrs, **provenance_attrs(
-        title=title, source=source, spec=spec, wall_time_s=wall_time_s)})
+    stamp = provenance_attrs(title=title, source=source, spec=spec, wall_time_s=wall_time_s)
+    stamp["history"] = _history(ds.attrs.get("history"), stamp["history"])
+    if "git_dirty_files" not in stamp:
+        out.attrs.pop("git_dirty_files", None)  # a clean write of a dataset once written dirty
+    out.attrs = _storable_attrs({**out.attrs, **stamp})
     for name in list(out.data_vars) + list(out.coords):
         out[name].attrs = _storable_attrs(out[name].attrs)
+    _cf_attrs(out)
+    if "git_dirty_files" in stamp:
+        _LOG.warning(f"{path.name}: written from a dirty tree ({stamp['git_commit']}; changed: "
+                     f"{', '.join(json.loads(stamp['git_dirty_files']))}); "
+                     "`replication provenance` lists such datasets")
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
@@ -293,3 +407,36 @@ def ensure_dataset(path: Path | str, spec: Mapping, compute, *, force: bool = Fa
 def spec_of(ds: xr.Dataset) -> dict:
     """The run spec a dataset was produced from."""
     return json.loads(ds.attrs["spec_json"])
+
+
+@dataclass(frozen=True)
+class ProvenanceRow:
+    """What one dataset says of the code and software that wrote it."""
+
+    name: str
+    git_commit: str
+    dirty: bool
+    versions: dict
+
+    def line(self) -> str:
+        """``name  commit  [dirty]  python X numpy Y ...`` (or "no software versions")."""
+        versions = " ".join(f"{k} {v}" for k, v in self.versions.items()) or "no software versions"
+        return f"{self.name:<40} {self.git_commit[:12]:<12} {'dirty' if self.dirty else 'clean':<5}  {versions}"
+
+
+def provenance_rows(data_dir: Path | str) -> list[ProvenanceRow]:
+    """One row per dataset in ``data_dir`` (attributes only; an unreadable file is skipped)."""
+    rows = []
+    for path in sorted(Path(data_dir).glob("*.nc")):
+        try:
+            with xr.open_dataset(path, engine="netcdf4") as ds:
+                attrs = dict(ds.attrs)
+        except Exception:  # noqa: BLE001 - a corrupt file is what read_dataset reports
+            continue
+        commit = str(attrs.get("git_commit", "unknown"))
+        try:
+            versions = json.loads(attrs.get("software_versions", "{}"))
+        except ValueError:
+            versions = {}
+        rows.append(ProvenanceRow(path.name, commit, commit.endswith("-dirty"), versions))
+    return rows
