@@ -17,8 +17,19 @@ predict (--plan FILE | the plan options) [--P P_LAB] [--V V_LAB]
 bench
     Print the package's speed benchmarks, each ratio measured side by side in one run.
 
-Exit status: 0 on success, 2 on bad input (one line on stderr naming the field and the fix),
-3 when a requested figure is not implemented in this checkout.
+provenance [--data-dir DIR] [--strict]
+    List the datasets in the data folder with the commit and software versions they name;
+    ``--strict`` exits 1 when one was written from a dirty tree.
+
+Options of every command: ``-v`` (debug records) and ``-q`` (warnings only); log lines go to
+stderr with a timestamp.  Datasets go to ``--data-dir`` (default ``$REPLICATION_DATA_DIR``, else
+``data/`` of the working directory), figures to ``--fig-dir`` (``$REPLICATION_FIG_DIR``, else
+``figures/``).
+
+Exit status: 0 on success, 2 on bad input (one line on stderr naming the field and the fix: a
+malformed table, spec, plan or executor option, a missing engine), 3 when a requested figure is
+not implemented in this checkout, 4 when a run failed (its error on stderr, no traceback).  Any
+other exception is a bug and shows its traceback.
 """
 
 from __future__ import annotations
@@ -29,26 +40,45 @@ import json
 import sys
 from pathlib import Path
 
-from . import __version__
+from . import __version__, logs
 from .context import TIERS, RunContext
 from .datasets import DatasetError, write_text_atomic
+from .dem.runner import SceneFailed
+from .dem.specs import SpecError
+from .dem.yade_env import YadeMissing
+from .executor import ExecutorError
 from .pipeline import STEPS, StepMissing, tables_section, write_report
+from .planner import PlanError
 from .resources import ResourceMissing, default_data_dir, default_fig_dir
+from .scaling import ScalingError
 from .tables import TablesError, load_tables
 
 EXIT_BAD_INPUT = 2
 EXIT_MISSING = 3
+EXIT_FAILED = 4
+#: The project's own validation errors: each is one line naming the field, value and fix.
+INPUT_ERRORS = (TablesError, SpecError, PlanError, ScalingError, ExecutorError, YadeMissing,
+                ResourceMissing)
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="python -m replication",
+        prog="replication",
         description="Replication of Slonaker et al., Phys. Rev. E 95, 052901 (2017).",
     )
-    parser.add_argument("--version", action="version", version=f"replication {__version__}")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    verbosity = argparse.ArgumentParser(add_help=False)
+    loud = verbosity.add_mutually_exclusive_group()
+    loud.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=1,
+                      default=0, help="also log debug records")
+    loud.add_argument("-q", "--quiet", dest="verbosity", action="store_const", const=-1,
+                      help="log warnings only (no reused/computed or progress lines)")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    check = sub.add_parser("check-tables", help="validate the tables and print the scaling report")
+    def command(name, **kw):
+        return sub.add_parser(name, parents=[verbosity], **kw)
+
+    check = command("check-tables", help="validate the tables and print the scaling report")
     check.add_argument("file", nargs="?", type=Path, default=None,
                        help="YAML file (default: the shipped paper_tables.yaml)")
 
@@ -68,12 +98,12 @@ def _parser() -> argparse.ArgumentParser:
                        help="Dask scheduler address tcp://HOST:PORT: runs go to its workers, "
                             "which must see --data-dir at the same path (shared filesystem)")
 
-    fig = sub.add_parser("figure", help="produce and draw a figure (4-8) or all of them")
+    fig = command("figure", help="produce and draw a figure (4-8) or all of them")
     fig.add_argument("which", choices=[*STEPS, "all"])
     fig.add_argument("--force", action="store_true", help="recompute even if datasets are current")
     add_run_options(fig)
 
-    rep = sub.add_parser("report", help="redraw figures from existing datasets and write REPORT.md")
+    rep = command("report", help="redraw figures from existing datasets and write REPORT.md")
     add_run_options(rep)
 
     def add_plan_options(p, required):
@@ -87,17 +117,22 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--fix", action="append", default=[], metavar="NAME=VALUE",
                        help="a lab quantity to hold: L, M, D, omega, F_d (SI) or r, s; give two")
 
-    plan = sub.add_parser("plan", help="plan the scaled lab twin of a target locomotor")
+    plan = command("plan", help="plan the scaled lab twin of a target locomotor")
     add_plan_options(plan, required=True)
     plan.add_argument("--out", type=Path, default=None, help="also write the plan as JSON")
 
-    pred = sub.add_parser("predict", help="predict the target's <P>, <V> from lab measurements")
+    pred = command("predict", help="predict the target's <P>, <V> from lab measurements")
     pred.add_argument("--plan", type=Path, default=None, help="a plan JSON written by `plan --out`")
     add_plan_options(pred, required=False)
     pred.add_argument("--P", dest="P_lab", type=float, default=None, help="lab <P> [W]")
     pred.add_argument("--V", dest="V_lab", type=float, default=None, help="lab <V> [m/s]")
 
-    sub.add_parser("bench", help="print speed benchmarks (ratios measured in one run)")
+    command("bench", help="print speed benchmarks (ratios measured in one run)")
+
+    prov = command("provenance", help="list the datasets' commits and software versions")
+    prov.add_argument("--data-dir", type=Path, default=default_data_dir())
+    prov.add_argument("--strict", action="store_true",
+                      help="exit 1 if a dataset was written from a dirty tree")
     return parser
 
 
@@ -109,7 +144,7 @@ def _context(args, force: bool, executor=None) -> RunContext:
         fig_dir=args.fig_dir.resolve(),
         tables=load_tables(args.tables),
         executor=executor,
-        progress=sys.stderr.isatty(),
+        progress=True,  # bars on a terminal, plain lines in the log otherwise
     )
 
 
@@ -240,9 +275,22 @@ def _cmd_bench(args) -> int:
     return status
 
 
+def _cmd_provenance(args) -> int:
+    from .datasets import provenance_rows
+
+    rows = provenance_rows(args.data_dir)
+    for row in rows:
+        print(row.line())
+    dirty = [r for r in rows if r.dirty]
+    print(f"{len(rows)} datasets in {args.data_dir}; {len(dirty)} written from a dirty tree, "
+          f"{sum(not r.versions for r in rows)} without software versions")
+    return 1 if args.strict and dirty else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     args = _parser().parse_args(argv)
+    logs.configure(args.verbosity)
     try:
         if args.command == "check-tables":
             return _cmd_check_tables(args)
@@ -256,9 +304,14 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_predict(args)
         if args.command == "bench":
             return _cmd_bench(args)
-    except (TablesError, ResourceMissing, ValueError, TypeError) as exc:
+        if args.command == "provenance":
+            return _cmd_provenance(args)
+    except INPUT_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except SceneFailed as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     raise AssertionError(f"unhandled command {args.command!r}")  # argparse guarantees one
 
 

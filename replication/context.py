@@ -2,19 +2,15 @@
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import logs
 from .tables import PaperTables
 
 TIERS = ("smoke", "quick", "paper")
-
-
-def _print_log(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
 
 
 @dataclass(frozen=True)
@@ -36,9 +32,11 @@ class RunContext:
         a Dask cluster's workers sharing ``data_dir``); ``None``: DEM sweeps start two local
         processes of their own, other runs go one after another in this process.
     log : callable
-        Receives one-line messages ("reused ...", "computed ...").
+        Receives one-line messages ("reused ...", "computed ..."); default: INFO records of
+        the ``replication`` logger (:mod:`replication.logs`).
     progress : bool
-        Show progress bars (off when not attached to a terminal).
+        Report the progress of DEM sweeps: bars on a terminal, plain lines in the log otherwise
+        (``replication.dem.runner.SweepProgress``).
     """
 
     tier: str
@@ -47,7 +45,7 @@ class RunContext:
     fig_dir: Path
     tables: PaperTables
     executor: Executor | None = None
-    log: Callable[[str], None] = field(default=_print_log)
+    log: Callable[[str], None] = field(default=logs.info)
     progress: bool = False
 
     def __post_init__(self):

@@ -13,13 +13,22 @@ needs this package and the ``yade`` executable installed.  See README, "Running 
 
 from __future__ import annotations
 
+import logging
 import os
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
+_LOG = logging.getLogger(__name__)
+
 DEFAULT_WORKERS = 2
 #: Seconds to wait for a Dask scheduler to answer before giving up.
 CONNECT_TIMEOUT_S = 20
+#: The extra that brings Dask (``pip install 'granular-scaling-replication[cluster]'``).
+CLUSTER_EXTRA = "granular-scaling-replication[cluster]"
+
+
+class ExecutorError(ValueError):
+    """Bad executor options (workers, scheduler address) or no scheduler there; one line."""
 
 
 class DaskExecutor(Executor):
@@ -58,7 +67,7 @@ def _check_address(scheduler: str) -> str:
     rest = address.split("://", 1)[-1]
     host, _, port = rest.rpartition(":")
     if not host or not port.isdigit():
-        raise ValueError(f"scheduler: {scheduler!r} is not an address like tcp://HOST:PORT "
+        raise ExecutorError(f"scheduler: {scheduler!r} is not an address like tcp://HOST:PORT "
                          "(the one `dask scheduler` prints, default port 8786)")
     return address
 
@@ -81,28 +90,31 @@ def make_executor(workers: int | None = None, scheduler: str | None = None) -> E
 
     Raises
     ------
-    ValueError
-        ``workers`` below 1, a malformed ``scheduler`` address, or no scheduler answering there.
+    ExecutorError
+        ``workers`` below 1, a malformed ``scheduler`` address, no scheduler answering there, or
+        Dask not installed (it comes with the ``cluster`` extra).
     """
     if scheduler:
         address = _check_address(scheduler)
         try:
             from distributed import Client
-        except ImportError as exc:  # pragma: no cover - dask is a declared dependency
-            raise RuntimeError(
-                "--scheduler needs dask.distributed: pip install 'dask[distributed]'"
-            ) from exc
+        except ImportError:
+            raise ExecutorError(f"scheduler: --scheduler needs Dask, which is not installed; "
+                                f"pip install '{CLUSTER_EXTRA}'") from None
         try:
             client = Client(address, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError) as exc:
-            raise ValueError(f"scheduler: no Dask scheduler answered at {address!r} within "
+            raise ExecutorError(f"scheduler: no Dask scheduler answered at {address!r} within "
                              f"{CONNECT_TIMEOUT_S} s ({exc}); start one with `dask scheduler` "
                              "and its workers with `dask worker ADDRESS`") from None
+        workers_now = len(client.scheduler_info().get("workers", {}))
+        _LOG.info(f"connected to the Dask scheduler at {address} ({workers_now} workers now); "
+                  f"dashboard: {client.dashboard_link}")
         return DaskExecutor(client)
     if workers is None:
         workers = min(DEFAULT_WORKERS, os.cpu_count() or 1)
     if not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers: must be a whole number >= 1, got {workers!r}")
+        raise ExecutorError(f"workers: must be a whole number >= 1, got {workers!r}")
     return ProcessPoolExecutor(max_workers=workers)
 
 

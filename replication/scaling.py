@@ -24,6 +24,10 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+
+class ScalingError(ValueError):
+    """A locomotor or twin factor that breaks the scaling's domain (one line: field, value)."""
+
 # --------------------------------------------------------------------------------------------
 # Dimensionless groups (array-friendly)
 # --------------------------------------------------------------------------------------------
@@ -85,7 +89,7 @@ def effective_gravity(M_T, M_p, F_c, g_e):
         The gravity [m/s^2] of a free wheel of mass M_T + M_p with the same translational motion.
     """
     if M_T <= 0 or M_p < 0:
-        raise ValueError(f"M_T must be > 0 kg and M_p >= 0 kg, got M_T={M_T!r}, M_p={M_p!r}")
+        raise ScalingError(f"M_T must be > 0 kg and M_p >= 0 kg, got M_T={M_T!r}, M_p={M_p!r}")
     return (M_T * g_e - M_p * g_e - F_c) / (M_T + M_p)
 
 
@@ -142,14 +146,14 @@ class Locomotor:
             if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
                 raise TypeError(f"Locomotor.{f.name}: must be a number, got {value!r}")
             if not math.isfinite(value):
-                raise ValueError(f"Locomotor.{f.name}: must be finite, got {value!r}")
+                raise ScalingError(f"Locomotor.{f.name}: must be finite, got {value!r}")
             if f.name == "F_d":
                 if value < 0:
-                    raise ValueError(
+                    raise ScalingError(
                         f"Locomotor.F_d: must be >= 0 N (a backward pull), got {value!r}"
                     )
             elif value <= 0:
-                raise ValueError(f"Locomotor.{f.name}: must be > 0, got {value!r}")
+                raise ScalingError(f"Locomotor.{f.name}: must be > 0, got {value!r}")
 
     def __getitem__(self, name: str):
         return getattr(self, name)
@@ -177,7 +181,7 @@ class Locomotor:
         """This test's (q, r, s) twin; see :func:`scaled_twin`."""
         for name, value in (("q", q), ("r", r), ("s", s)):
             if not (isinstance(value, int | float | np.floating) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
+                raise ScalingError(f"{name}: must be a finite number > 0, got {value!r}")
         return replace(
             self,
             g=q * self.g,

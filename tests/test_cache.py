@@ -236,6 +236,33 @@ def test_progress_bars_follow_the_logs_and_stay_quiet_off_a_terminal(tmp_path):
             assert out == ""
 
 
+def test_off_a_terminal_the_sweep_logs_plain_progress_lines(tmp_path):
+    s = scene(tmp_path / "data", 1.0)
+    Path(s.folder).mkdir(parents=True)
+    lines, stream = [], io.StringIO()
+    watch = runner.SweepProgress(4, enabled=True, file=stream, log=lines.append)
+    watch.line_s = 0.0  # a line at every update
+    watch.start("a", s)
+    watch.started -= 3600.0  # the sweep has run an hour
+    _write_log(Path(s.folder), {"event": "start", "resumed": False},
+               {"event": "progress", "iter": 60, "n_total": 120, "t_tilde": 8.0,
+                "duration_t_tilde": 16.0},
+               {"event": "warning", "message": "bed saved with another dt"})
+    watch.update()
+    watch.close()
+    assert stream.getvalue() == ""  # nothing drawn off a terminal
+    assert lines[0] == "fake 1.0: warning: bed saved with another dt"
+    assert lines[1] == ("sweep: 0.50/4 jobs (12 %), 0.5 jobs/h, ETA 7 h 00 min; "
+                        "fake 1.0 50 % t~ 8.00/16")
+
+
+def test_a_scene_progress_line_names_fraction_t_tilde_rate_and_eta():
+    ev = {"iter": 300, "n_total": 1200, "t_tilde": 4.0, "duration_t_tilde": 16.0,
+          "steps_per_s": 10.0, "eta_s": 90.0}
+    assert runner._scene_line("walking small", ev) == (
+        "walking small: 25 % (300/1200 steps), t~ 4.00/16, 10 steps/s, ETA 2 min")
+
+
 def test_a_second_launch_waits_for_the_running_one_then_reuses(fake_yade, tmp_path):
     """While another process holds the scene's lock (a run in progress, maybe one whose
     launcher died), a launch waits, then reuses what that run wrote, and never starts YADE."""

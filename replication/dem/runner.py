@@ -13,7 +13,8 @@ Sweeps (:func:`run_all`, :func:`run_scenes`) go through the executor seam
 (``replication.executor``): two local processes by default, or the workers of a Dask cluster.
 A worker runs YADE as a subprocess and returns the path of the finished result; the host draws
 one progress bar per running scene and one for the sweep from the scenes' ``log.jsonl``
-(:class:`SweepProgress`), which works the same for remote workers on a shared filesystem.  Two
+(:class:`SweepProgress`), which works the same for remote workers on a shared filesystem; off a
+terminal (``nohup``, a batch job) it logs a plain progress line every ``line_s`` seconds instead.  Two
 runs side by side by default: two single-thread runs use two cores better than one two-thread
 run (``../shared/reference/dem.md``: 1.25-1.4x for two threads).
 """
@@ -22,6 +23,7 @@ from __future__ import annotations
 import fcntl
 import gzip
 import json
+import logging
 import os
 import subprocess
 import sys
@@ -41,6 +43,31 @@ from .specs import kind_on
 from .yade_env import find_yade
 
 SCRIPTS = scripts_dir("yade_scripts")
+_LOG = logging.getLogger(__name__)
+#: Seconds between two plain progress lines off a terminal (a sweep's, or one scene's).
+PROGRESS_LINE_S = 60.0
+
+
+def _duration(seconds: float) -> str:
+    """``"1 h 05 min"``, ``"12 min"``, ``"40 s"``."""
+    seconds = max(0.0, float(seconds))
+    if seconds >= 3600:
+        return f"{int(seconds // 3600)} h {int(seconds % 3600 // 60):02d} min"
+    return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
+
+
+def _scene_line(name: str, ev: dict) -> str:
+    """A plain progress line from a scene's JSON progress event (fraction, t~, rate, ETA)."""
+    parts = [f"{name}: {100 * min(1.0, ev['iter'] / ev['n_total']):.0f} % "
+             f"({ev['iter']}/{ev['n_total']} steps)"]
+    if "t_tilde" in ev:
+        parts.append(f"t~ {ev['t_tilde']:.2f}" + (f"/{ev['duration_t_tilde']:g}"
+                                                  if "duration_t_tilde" in ev else ""))
+    if ev.get("steps_per_s"):
+        parts.append(f"{ev['steps_per_s']:.0f} steps/s")
+        eta = ev.get("eta_s", (ev["n_total"] - ev["iter"]) / ev["steps_per_s"])
+        parts.append(f"ETA {_duration(eta)}")
+    return ", ".join(parts)
 
 #: The scripts each kind of scene runs (its own script, what it imports, and what built its
 #: input bed): their fingerprint is part of the scene's cache key.
@@ -274,8 +301,13 @@ def _locked(folder: Path, name: str, log):
         os.close(fd)
 
 
-def _launch(scene: Scene, exe: str, progress: bool, lock_fd: int) -> tuple[int, list[str]]:
-    """Run the scene's YADE process to its end; stream its JSON lines into ``log.jsonl``."""
+def _launch(scene: Scene, exe: str, progress: bool, lock_fd: int,
+            log=_LOG.info) -> tuple[int, list[str]]:
+    """Run the scene's YADE process to its end; stream its JSON lines into ``log.jsonl``.
+
+    With ``progress``: a bar on a terminal, else a plain line to ``log`` every
+    ``PROGRESS_LINE_S`` seconds (and the script's warnings as they come).
+    """
     folder = Path(scene.folder)
     bar = None
     slot = _slot()
@@ -284,6 +316,8 @@ def _launch(scene: Scene, exe: str, progress: bool, lock_fd: int) -> tuple[int, 
 
         bar = tqdm(total=1.0, desc=scene.name, position=slot, leave=True, disable=None,
                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
+    plain = progress and bar.disable
+    last_line = time.monotonic()
     tail = []
     try:
         with open(folder / "log.jsonl", "a") as jl, subprocess.Popen(
@@ -301,7 +335,12 @@ def _launch(scene: Scene, exe: str, progress: bool, lock_fd: int) -> tuple[int, 
                     ev = json.loads(line)
                 except ValueError:
                     continue
+                if plain and ev.get("event") == "warning":
+                    log(f"{scene.name}: warning: {ev.get('message', ev)}")
                 if ev.get("event") == "progress" and ev.get("n_total"):
+                    if plain and time.monotonic() - last_line >= PROGRESS_LINE_S:
+                        last_line = time.monotonic()
+                        log(_scene_line(scene.name, ev))
                     bar.n = min(1.0, ev["iter"] / ev["n_total"])
                     bar.refresh()
             rc = proc.wait()
@@ -312,7 +351,7 @@ def _launch(scene: Scene, exe: str, progress: bool, lock_fd: int) -> tuple[int, 
     return rc, tail
 
 
-def execute(scene: Scene, *, log=print, progress: bool = False) -> Path:
+def execute(scene: Scene, *, log=_LOG.info, progress: bool = False) -> Path:
     """Run one scene in this process unless its result is current; return the result file.
 
     A current result (same ``spec.json`` hash, readable, see :func:`result_problem`) is reused
@@ -330,7 +369,8 @@ def execute(scene: Scene, *, log=print, progress: bool = False) -> Path:
     log : callable
         Receives one-line messages ("reused ...", "computing ...", "computed ...").
     progress : bool
-        Show a progress bar for this run (on stderr, only if it is a terminal).
+        Show a progress bar for this run on stderr if it is a terminal, else log a plain
+        progress line every ``PROGRESS_LINE_S`` seconds.
 
     Returns
     -------
@@ -372,7 +412,7 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
     scene.prepare()
     for attempt in (1, 2):
         log(f"computing {scene.name}: {' '.join(scene.command(exe))}")
-        rc, tail = _launch(scene, exe, progress, lock_fd)
+        rc, tail = _launch(scene, exe, progress, lock_fd, log)
         problem = result_problem(result, scene.unsettled_ok)
         if problem is None and (rc == 0 or (rc == NOT_SETTLED_EXIT and scene.unsettled_ok)):
             if rc:
@@ -391,7 +431,7 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
 
 
 def run_scene(script: str, spec: dict, yade_input: dict, folder: Path, result: str, *,
-              name: str, force: bool = False, log=print, progress: bool = True) -> Path:
+              name: str, force: bool = False, log=_LOG.info, progress: bool = True) -> Path:
     """Run one scene in this process unless its result is current; return the result file.
 
     Parameters
@@ -441,6 +481,8 @@ class _Tail:
         self.started = False
         self.fraction = 0.0
         self.resumed = False
+        self.last: dict = {}  # the last progress event (t~, steps/s, ETA)
+        self.warnings: list[str] = []  # the script's warnings not yet logged
 
     def poll(self) -> None:
         try:
@@ -463,18 +505,29 @@ class _Tail:
                 self.resumed = bool(ev.get("resumed"))
             if ev.get("n_total") and "iter" in ev:
                 self.fraction = min(1.0, max(0.0, ev["iter"] / ev["n_total"]))
+            if kind == "progress" and ev.get("n_total"):
+                self.last = ev
+            if kind == "warning":
+                self.warnings.append(str(ev.get("message", ev)))
             if kind == "done":
                 self.fraction = 1.0
 
 
 class SweepProgress:
-    """One bar for the whole sweep and one per running job, with ETA, from the jobs' logs.
+    """The sweep's progress, with ETA, from the jobs' logs: bars on a terminal, lines elsewhere.
 
     The host reads each submitted job's ``log.jsonl`` in its cache folder (the YADE script's
-    JSON progress lines), so the bars work the same whether the job runs in a local process or
-    on a Dask worker that writes to the shared data folder.  A job's bar appears when its log
-    grows (the job started, not merely queued) and closes when it finishes.  Bars go to
-    ``file`` (default stderr) and only if it is a terminal: CI logs stay readable.
+    JSON progress lines), so this works the same whether the job runs in a local process or
+    on a Dask worker that writes to the shared data folder.  When ``file`` (default stderr) is
+    a terminal, one bar for the sweep and one per running job: a job's bar appears when its log
+    grows (the job started, not merely queued) and closes when it finishes.  Otherwise (a
+    ``nohup`` run, a batch job, CI) nothing is drawn on ``file``; every ``line_s`` seconds one
+    plain line goes to ``log`` instead, e.g.::
+
+        sweep: 1.43/6 jobs (24 %), 0.52 jobs/h, ETA 8 h 47 min; walking small 31 % t~ 4.97/16
+
+    (jobs done counting the running ones' fractions; the rate since this sweep started), and a
+    job's warnings are logged as they appear in its log.
 
     Parameters
     ----------
@@ -484,20 +537,28 @@ class SweepProgress:
         ``False`` shows nothing and reads no logs.
     file : file-like, optional
         Where bars are drawn (default ``sys.stderr``).
+    log : callable, optional
+        Receives the plain lines (default: INFO records of this module's logger).
     """
 
     #: Seconds between two reads of the logs while jobs run.
     poll_s = 1.0
+    #: Seconds between two plain progress lines (off a terminal).
+    line_s = PROGRESS_LINE_S
 
-    def __init__(self, total: int, enabled: bool = True, file=None):
+    def __init__(self, total: int, enabled: bool = True, file=None, log=None):
         self.file = sys.stderr if file is None else file
-        self.enabled = bool(enabled) and bool(getattr(self.file, "isatty", lambda: False)())
+        self.enabled = bool(enabled)
+        self.bars_on = self.enabled and bool(getattr(self.file, "isatty", lambda: False)())
+        self.log = _LOG.info if log is None else log
+        self.total = total
         self.jobs: dict[str, tuple[str, _Tail]] = {}
         self.bars: dict[str, object] = {}
         self.slots: dict[str, int] = {}
         self.finished = 0
         self.sweep = None
-        if self.enabled:
+        self.started = self.last_line = time.monotonic()
+        if self.bars_on:
             from tqdm import tqdm
 
             self._tqdm = tqdm
@@ -515,9 +576,44 @@ class SweepProgress:
         if self.enabled:
             self.jobs[key] = (scene.name, _Tail(Path(scene.folder) / "log.jsonl"))
 
+    def done(self) -> float:
+        """Jobs done, counting each running job's fraction."""
+        return self.finished + sum(t.fraction for _, t in self.jobs.values())
+
+    def line(self, now: float | None = None) -> str:
+        """The plain progress line: done/total, fraction, rate, ETA, each running job's t~."""
+        now = time.monotonic() if now is None else now
+        done = self.done()
+        head = f"sweep: {done:.2f}/{self.total} jobs ({100 * done / max(self.total, 1):.0f} %)"
+        rate = done / max(now - self.started, 1e-9)
+        if done > 0:
+            head += (f", {3600 * rate:.2g} jobs/h, "
+                     f"ETA {_duration((self.total - done) / rate)}")
+        running = []
+        for name, tail in self.jobs.values():
+            if tail.started:
+                job = f"{name} {100 * tail.fraction:.0f} %"
+                if "t_tilde" in tail.last:
+                    job += f" t~ {tail.last['t_tilde']:.2f}" + (
+                        f"/{tail.last['duration_t_tilde']:g}" if "duration_t_tilde" in tail.last
+                        else "")
+                running.append(job)
+        return head + ("; " + ", ".join(running) if running else "")
+
     def update(self) -> None:
-        """Read what the running jobs logged and redraw."""
+        """Read what the running jobs logged and redraw (or, off a terminal, log a line)."""
         if not self.enabled:
+            return
+        if not self.bars_on:
+            for name, tail in self.jobs.values():
+                tail.poll()
+                for warning in tail.warnings:
+                    self.log(f"{name}: warning: {warning}")
+                tail.warnings.clear()
+            now = time.monotonic()
+            if now - self.last_line >= self.line_s:
+                self.last_line = now
+                self.log(self.line(now))
             return
         for key, (name, tail) in self.jobs.items():
             tail.poll()
@@ -532,8 +628,7 @@ class SweepProgress:
             if bar is not None:
                 bar.n = tail.fraction
                 bar.refresh()
-        running = sum(t.fraction for _, t in self.jobs.values())
-        self.sweep.n = self.finished + running
+        self.sweep.n = self.done()
         self.sweep.refresh()
 
     def finish(self, key: str) -> None:
@@ -563,7 +658,7 @@ def _key(folder) -> str:
 
 
 def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None = None,
-               log=print, progress: bool = True, progress_file=None) -> list[Path]:
+               log=_LOG.info, progress: bool = True, progress_file=None) -> list[Path]:
     """Run scenes through the executor seam, each after the scenes it needs; results in order.
 
     Scenes with the same folder run once (two runs on one bed build it once; a bed that one of
@@ -585,7 +680,8 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
     log : callable
         Receives one-line messages; a worker's messages are logged when its scene ends.
     progress : bool
-        Draw a bar for the sweep and one per running scene (see :class:`SweepProgress`).
+        Draw a bar for the sweep and one per running scene, or off a terminal log a plain
+        progress line now and then (see :class:`SweepProgress`).
     progress_file : file-like, optional
         Where bars go (default stderr); nothing is drawn unless it is a terminal.
 
@@ -614,7 +710,7 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
     own = executor is None
     if own:
         executor = make_executor(workers)
-    watch = SweepProgress(len(todo), enabled=progress, file=progress_file)
+    watch = SweepProgress(len(todo), enabled=progress, file=progress_file, log=log)
     running: dict = {}
     try:
         while todo or running:
@@ -730,7 +826,7 @@ def run_wheel(run, data_dir, checkpoint_wall_s=300.0, **kw) -> Path:
 
 
 def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | None = None,
-            checkpoint_wall_s: float = 300.0, force: bool = False, log=print,
+            checkpoint_wall_s: float = 300.0, force: bool = False, log=_LOG.info,
             progress: bool = True, progress_file=None) -> list:
     """Run several ``WheelRunSpec`` (and their beds) through the executor seam; results in order.
 
