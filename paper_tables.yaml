@@ -210,7 +210,7 @@ modelling:
       engine: lammps
       engine_version: "20210929"
       stiffness_factor: 1.0
-      dt_factor: 0.05
+      dt_factor: 0.025
       bed_length_L: 3.0
       bed_depth_L: 1.0
       rest_hold: 5.0

@@ -154,9 +154,11 @@ class Recorder:
         self.removed, self.wall_before = int(s[2]), float(s[3])
 
     def angle(self, a):
-        """Unwrapped rotation angle [rad] from the bar's current angle ``a``."""
+        """Unwrapped rotation angle [rad] from the bar's current angle ``a`` (the first sample
+        counts from the run's initial angle, less than half a turn away)."""
         if self.last_angle is None:
-            self.turns = self.run["initial_angle"]
+            a0 = self.run["initial_angle"]
+            self.turns = a0 + (a - a0) - 2 * math.pi * round((a - a0) / (2 * math.pi))
         else:
             d = a - self.last_angle
             self.turns += d - 2 * math.pi * round(d / (2 * math.pi))
@@ -259,10 +261,12 @@ def main(run_path, out_dir):
     top, stop_reason, pre = win.top, None, "yes"
     snap_t = [float(t) for t in run.get("snapshot_t_tilde", [])]
     step = step0
+    n_atoms = int(lmp.get_natoms())
     while step < n_total:
         lmp.command(f"run {every} pre {pre} post no")
         pre = "no"
         step = int(lmp.extract_global("ntimestep"))
+        rec.removed += n_atoms - int(lmp.get_natoms())  # lost through the box (none expected)
         t = step * dt
         T_z = lmp.extract_fix("sample", 0, 1, 0)
         V_mean = lmp.extract_fix("sample", 0, 1, 1)
@@ -295,6 +299,7 @@ def main(run_path, out_dir):
             rec.frames["bar"].append(np.stack([wx, wz]).astype(np.float32))
         if win.update(hub_x):
             pre = "yes"
+        n_atoms = int(lmp.get_natoms())
         elif seg_L is None and hub_x > win.front - run["stop_before_wall_L"] * L:
             stop_reason = "reached_end_of_bed"
         if not (math.isfinite(hub_x) and math.isfinite(T_z)):

@@ -38,7 +38,7 @@ OVERFILL = 0.25
 #: Steps between checks of the settling criterion.
 CHECK_EVERY = 1000
 #: Viscous settling damping per unit mass, in units of sqrt(g / (2 r_min)) [-].
-SETTLE_DAMPING_RATE = 2.0
+SETTLE_DAMPING_RATE = 0.2
 #: Exit status of a bed written without meeting its settling criterion.
 NOT_SETTLED_EXIT = 3
 

@@ -3,9 +3,10 @@
 Usage::
 
     python -m replication.dem.collision_check --tier quick
+    python -m replication.dem.collision_check --tier paper --ladder 0.025 0.05 0.06 0.07
 
-Runs ``yade_scripts/collision.py`` with the tier's stiffness factor, time step, size classes
-and damping-fix period, and prints, per pair, the measured restitution, the analytic value of
+Runs the tier's engine's ``collision.py`` (``yade_scripts/`` or ``lammps_scripts/``) with the
+tier's stiffness factor, time step, size classes and damping-fix period, and prints, per pair, the measured restitution, the analytic value of
 the unclipped linear spring-dashpot (``../shared/reference/dem.md``:
 t_c = pi / sqrt(k_n / m_eff - gamma_n^2 / 4), e_n = exp(-gamma_n t_c / 2)) and the error.
 """
@@ -19,7 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from replication.dem import runner, tiers
+from replication.dem import lammps_env, runner, tiers
 from replication.dem.yade_env import find_yade
 from replication.tables import DEM_TIERS, load_tables
 
@@ -35,27 +36,99 @@ PAIRS = (
 )
 
 
-def check(tier: str, **extra) -> list[dict]:
-    """Per-pair results of ``collision.py`` at ``tier`` (``extra`` overrides spec fields)."""
+#: Initial gaps (fractions of the smaller radius) of the ladder: each starts the contact at
+#: another phase within a step, the source of the leapfrog / Verlet dashpot error.
+GAP_FRACTIONS = (1e-3, 0.0137, 0.0391)
+#: The accuracy the check asks of every pair [-].
+TOLERANCE = 0.02
+
+
+def _spec(tier: str, dt_factor: float | None = None, **extra) -> tuple[dict, str]:
+    """The collision spec at ``tier`` (its contacts, its step or ``dt_factor``), its engine."""
     run = tiers.run_specs(load_tables(), "walking", tier)["small"]
     c = run.bed.contact
-    spec = {"material": c.material_json(), "stiffness_factor": c.stiffness_factor, "dt": c.dt,
+    dt = c.dt if dt_factor is None else dt_factor * c.time_unit
+    spec = {"material": c.material_json(), "stiffness_factor": c.stiffness_factor, "dt": dt,
             "n_size_classes": run.bed.engine.n_size_classes,
             "fixer_period": run.bed.engine.fixer_period, "pairs": list(PAIRS)}
     spec.update(extra)
+    return spec, run.engine
+
+
+def command(engine: str, spec_path: Path, out_dir: Path) -> list[str]:
+    """The command that runs the collision scene of ``engine``."""
+    script = str(runner.SCRIPT_DIRS[engine] / "collision.py")
+    if engine == "yade":
+        return [find_yade(install=False), "-n", "-x", script, str(spec_path), str(out_dir)]
+    python, _ = lammps_env.find_lammps()
+    return [python, script, str(spec_path), str(out_dir)]
+
+
+def run_spec(spec: dict, engine: str) -> list[dict]:
+    """Per-pair results of one collision spec in ``engine``."""
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "spec.json").write_text(json.dumps(spec))
-        subprocess.run([find_yade(), "-n", "-x", str(runner.SCRIPTS / "collision.py"),
-                        str(Path(tmp) / "spec.json"), tmp], check=True, capture_output=True,
-                       timeout=600)
+        subprocess.run(command(engine, Path(tmp) / "spec.json", Path(tmp)), check=True,
+                       capture_output=True, timeout=600)
         return json.loads((Path(tmp) / "collision.json").read_text())["results"]
+
+
+def check(tier: str, engine: str | None = None, **extra) -> list[dict]:
+    """Per-pair results of the collision scene at ``tier`` (``extra`` overrides spec fields),
+    in ``engine`` (default: the tier's)."""
+    spec, tier_engine = _spec(tier, **extra)
+    return run_spec(spec, engine or tier_engine)
+
+
+def ladder(tier: str, dt_factors, engine: str | None = None,
+           gap_fractions=GAP_FRACTIONS) -> list[dict]:
+    """The restitution error against the step: one row per (dt_factor, gap, pair).
+
+    Each row: ``dt_factor``, ``gap_fraction``, the pair's ``name``, ``e_measured``,
+    ``e_analytic``, ``e_relative_error``.
+    """
+    rows = []
+    for f in dt_factors:
+        for gap in gap_fractions:
+            spec, tier_engine = _spec(tier, dt_factor=f, gap_fraction=gap)
+            for r in run_spec(spec, engine or tier_engine):
+                rows.append({"dt_factor": f, "gap_fraction": gap, **r})
+    return rows
+
+
+def largest_passing(rows, tolerance: float = TOLERANCE) -> float | None:
+    """The largest dt_factor of the ladder whose every pair and phase is within
+    ``tolerance`` and every smaller one too (None if the smallest fails)."""
+    best = None
+    for f in sorted({r["dt_factor"] for r in rows}):
+        worst = max(abs(r["e_relative_error"]) for r in rows if r["dt_factor"] == f)
+        if not (math.isfinite(worst) and worst <= tolerance):
+            break
+        best = f
+    return best
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tier", default="quick", choices=DEM_TIERS)
+    ap.add_argument("--engine", default=None, choices=sorted(runner.SCRIPT_DIRS),
+                    help="the engine to check (default: the tier's)")
+    ap.add_argument("--ladder", type=float, nargs="+", default=None, metavar="DT_FACTOR",
+                    help="check these dt_factors at three contact-start phases each and name "
+                         "the largest that keeps every pair within 2 %%")
     args = ap.parse_args(argv)
-    res = check(args.tier)
+    if args.ladder:
+        rows = ladder(args.tier, args.ladder, args.engine)
+        print("| dt_factor | worst |error| over pairs and phases | worst pair |")
+        print("|---|---|---|")
+        for f in sorted({r["dt_factor"] for r in rows}):
+            sel = [r for r in rows if r["dt_factor"] == f]
+            w = max(sel, key=lambda r: abs(r["e_relative_error"]))
+            print(f"| {f:g} | {100 * abs(w['e_relative_error']):.2f} % | {w['name']} |")
+        best = largest_passing(rows)
+        print(f"largest dt_factor within 2 %: {best}")
+        return 0 if best is not None else 1
+    res = check(args.tier, args.engine)
     print(f"tier {args.tier}: dt = {res[0]['dt_s']:.3e} s")
     print("| pair | m_eff [kg] | e measured | e analytic | error | steps per contact |")
     print("|---|---|---|---|---|---|")
