@@ -299,9 +299,9 @@ def main(run_path, out_dir):
             rec.frames["bar"].append(np.stack([wx, wz]).astype(np.float32))
         if win.update(hub_x):
             pre = "yes"
-        n_atoms = int(lmp.get_natoms())
         elif seg_L is None and hub_x > win.front - run["stop_before_wall_L"] * L:
             stop_reason = "reached_end_of_bed"
+        n_atoms = int(lmp.get_natoms())
         if not (math.isfinite(hub_x) and math.isfinite(T_z)):
             stop_reason = "non_finite"
         if hub_z > top:
