@@ -110,3 +110,26 @@ def test_lammps_run_is_reused_and_a_result_of_another_release_is_refused(smoke_l
         runs["small"].bed, engine=EngineOptions(name="lammps", version="19990101")))
     with pytest.raises(runner.SceneFailed, match="engine.version"):
         runner.run_all([other], data, workers=1, progress=False, log=lambda m: None)
+
+
+@pytest.mark.yade
+def test_yade_on_the_lammps_bed_starts_from_the_same_state(smoke_lammps_pair):
+    """A YADE run on the LAMMPS bed read from its bed.npz places its bar where LAMMPS did: the
+    same grains under it, so the same hub height to the last digit."""
+    import shutil
+
+    if shutil.which("yade") is None:
+        pytest.skip("yade not installed")
+    runs, paths, data = smoke_lammps_pair
+    lam = runs["small"]
+    yade_bed = dataclasses.replace(lam.bed, engine=EngineOptions(), imported_from=lam.bed.engine)
+    yade_run = dataclasses.replace(lam, bed=yade_bed, frame_interval_t_tilde=None)
+    assert yade_run.scene_kind == "imported_runs" and yade_bed.parent == lam.bed
+    logs = []
+    (path,) = runner.run_all([yade_run], data, workers=1, progress=False, log=logs.append)
+    assert any(m.startswith("reused bed") and "(lammps)" in m for m in logs)  # not rebuilt
+    y, lm = load_result(path), load_result(paths["small"])
+    assert y["meta"]["z0"] == pytest.approx(lm["meta"]["z0"], rel=1e-12)
+    assert y["meta"]["n_grains_end"] + y["meta"]["removed_grains"] == \
+        lm["meta"]["n_grains_end"] + lm["meta"]["removed_grains"]
+    assert np.all(np.isfinite(y["P"]))

@@ -24,7 +24,7 @@ class LammpsMissing(RuntimeError):
     """LAMMPS or its Python module is not installed; the message names the command."""
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _probe(python: str) -> str | None:
     """The LAMMPS release ``python`` imports (e.g. ``"20210929"``), or None."""
     code = ("import lammps; l = lammps.lammps(cmdargs=['-screen', 'none', '-log', 'none']); "

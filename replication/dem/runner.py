@@ -94,7 +94,12 @@ SCENE_CODE = {
     # LAMMPS (``lammps_scripts/``): a bed, and a run on it
     "lammps_beds": ("lmp_common.py", "build_bed.py"),
     "lammps_runs": ("lmp_common.py", "build_bed.py", "bar_wheel.py"),
+    # YADE on a LAMMPS bed read from its bed.npz (``BedSpec.imported_from``)
+    "imported_beds": ("contact_law.py", "scene_io.py", "import_bed.py"),
+    "imported_runs": ("contact_law.py", "scene_io.py", "import_bed.py", "bar_wheel.py"),
 }
+#: Kinds whose key also fingerprints the LAMMPS scene that made their bed.
+_ON_LAMMPS_BEDS = ("imported_beds", "imported_runs")
 
 
 def engine_of(kind: str) -> str:
@@ -104,7 +109,10 @@ def engine_of(kind: str) -> str:
 
 def scene_code(kind: str) -> list[Path]:
     """The script files whose fingerprint keys a scene of ``kind``."""
-    return [SCRIPT_DIRS[engine_of(kind)] / f for f in SCENE_CODE[kind]]
+    files = [SCRIPT_DIRS[engine_of(kind)] / f for f in SCENE_CODE[kind]]
+    if kind in _ON_LAMMPS_BEDS:
+        files = [SCRIPT_DIRS["lammps"] / f for f in SCENE_CODE["lammps_beds"]] + files
+    return files
 
 
 def code_of(specs) -> str:
@@ -816,10 +824,15 @@ def bed_scene(bed, data_dir, ranks: int = 1) -> Scene:
     engine = {"engine": bed.engine.name, "ranks": ranks if bed.engine.name == "lammps" else 1}
     if bed.parent is None:
         return Scene(bed.builder, keyed_spec(bed.scene_kind, spec), bed.yade_input(), folder,
-                     bed.result_file, name=name, **engine)
-    parent = bed_scene(bed.parent, data_dir)
-    step = (f"held at rest for {bed.rest_hold:g} sqrt(2 r_min/g)" if bed.rest_hold is not None
-            else f"stiffened to f={bed.contact.stiffness_factor:g}")
+                     bed.result_file, name=name if bed.engine.name == "yade" else f"{name} (lammps)",
+                     **engine)
+    parent = bed_scene(bed.parent, data_dir, ranks)
+    if bed.imported_from is not None:
+        step = f"read into YADE from {bed.imported_from.name}"
+    elif bed.rest_hold is not None:
+        step = f"held at rest for {bed.rest_hold:g} sqrt(2 r_min/g)"
+    else:
+        step = f"stiffened to f={bed.contact.stiffness_factor:g}"
     return Scene(bed.builder, keyed_spec(bed.scene_kind, spec),
                  bed.yade_input(str(parent.result_path)), folder, bed.result_file,
                  name=f"{name} {step}", needs=(parent.folder,), **engine)
@@ -833,7 +846,7 @@ def bed_scenes(bed, data_dir, ranks: int = 1) -> list[Scene]:
     """
     out = [bed_scene(bed, data_dir, ranks)]
     while bed.parent is not None:
-        held = bed.rest_hold is not None
+        held = bed.rest_hold is not None and bed.imported_from is None
         bed = bed.parent
         out.insert(0, replace(bed_scene(bed, data_dir), unsettled_ok=held))
     return out

@@ -205,6 +205,11 @@ class BedSpec:
         fidelity bed stiffened from f = 0.1 does not settle in its 0.8 stage at 0.15 (bursts
         to 93 mm/s over 1.3e5 steps; README, Known problems) and settled in 36,000 steps at
         half of it (0.0707).
+    imported_from : EngineOptions or None
+        A YADE bed that is another engine's bed, read from its engine-neutral ``bed.npz``
+        (``yade_scripts/import_bed.py``): the same grains, walls and velocities, so runs in
+        both engines start from one state.  Its ``parent`` is that engine's bed of the same
+        fields.  Left out of the hashed spec when ``None``.
     """
 
     contact: ContactSpec
@@ -218,6 +223,7 @@ class BedSpec:
     stiffened_from: float | None = None
     rest_hold: float | None = None
     settle_step_factor: float | None = None
+    imported_from: EngineOptions | None = None
 
     def __post_init__(self):
         for name in ("g", "L", "length_L", "depth_L", "settle_speed_factor"):
@@ -226,6 +232,11 @@ class BedSpec:
             _positive("bed.rest_hold", self.rest_hold)
         if self.settle_step_factor is not None:
             _positive("bed.settle_step_factor", self.settle_step_factor)
+        if self.imported_from is not None and not (
+                self.engine.name == "yade" and self.imported_from.name == "lammps"
+                and self.stiffened_from is None):
+            raise SpecError(f"bed.imported_from: {self.imported_from.name!r}; a YADE bed can be "
+                            "imported from a LAMMPS bed of the same fields only")
         f0 = self.stiffened_from
         if f0 is not None and self.engine.name == "lammps":
             raise SpecError(f"bed.stiffened_from: {f0!r}; a LAMMPS bed settles at its own "
@@ -239,7 +250,9 @@ class BedSpec:
         when set, so other beds keep their hash)."""
         d = asdict(self)
         d["engine"] = self.engine.to_json()
-        for name in ("stiffened_from", "rest_hold", "settle_step_factor"):
+        if self.imported_from is not None:
+            d["imported_from"] = self.imported_from.to_json()
+        for name in ("stiffened_from", "rest_hold", "settle_step_factor", "imported_from"):
             if d[name] is None:
                 del d[name]
         return d
@@ -257,7 +270,9 @@ class BedSpec:
     def parent(self) -> BedSpec | None:
         """The bed its builder starts from: the same bed before its rest hold, or the soft bed
         a stiffened bed starts from; ``None`` for a bed settled from its fill, and for a LAMMPS
-        bed (its builder holds it at rest itself)."""
+        bed (its builder holds it at rest itself); for an imported bed, the bed it was read from."""
+        if self.imported_from is not None:
+            return replace(self, engine=self.imported_from, imported_from=None)
         if self.engine.name == "lammps":
             return None
         if self.rest_hold is not None:
@@ -269,6 +284,8 @@ class BedSpec:
         """The script in its engine's scripts folder that makes it."""
         if self.engine.name == "lammps":
             return "build_bed.py"
+        if self.imported_from is not None:
+            return "import_bed.py"
         if self.rest_hold is not None:
             return "rest_bed.py"
         return "build_bed.py" if self.stiffened_from is None else "stiffen_bed.py"
@@ -281,9 +298,12 @@ class BedSpec:
     @property
     def scene_kind(self) -> str:
         """Its kind in ``replication.dem.runner.SCENE_CODE``: ``beds`` or ``stiff_beds``, with
-        ``rest_`` before it for a bed held at rest; ``lammps_beds`` for a LAMMPS bed."""
+        ``rest_`` before it for a bed held at rest; ``lammps_beds`` for a LAMMPS bed,
+        ``imported_beds`` for a YADE bed read from one."""
         if self.engine.name == "lammps":
             return "lammps_beds"
+        if self.imported_from is not None:
+            return "imported_beds"
         kind = "beds" if self.stiffened_from is None else "stiff_beds"
         return kind if self.rest_hold is None else "rest_" + kind
 
@@ -306,6 +326,12 @@ class BedSpec:
         the bed before its rest hold or a stiffened bed's soft bed).  A LAMMPS builder reads
         the settling spec with its ``hold`` (``lammps_scripts/build_bed.py``)."""
         c = self.contact
+        if self.imported_from is not None:
+            if parent_file is None:
+                raise SpecError("bed.imported_from: an imported bed needs its bed.npz")
+            return {"bed_file": parent_file, "material": c.material_json(),
+                    "stiffness_factor": c.stiffness_factor, "dt": c.dt, "g": self.g,
+                    "n_size_classes": self.engine.n_size_classes}
         if self.engine.name == "lammps":
             return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
                     "dt": c.dt, "settle_dt": self.settle_dt, "g": self.g, "L": self.L,
@@ -476,6 +502,8 @@ class WheelRunSpec:
         its scene script and the scripts that made its bed)."""
         if self.engine == "lammps":
             return "lammps_runs"
+        if self.bed.imported_from is not None:
+            return "imported_runs"
         kind = "drawbar_runs" if self.drawbar_force else "runs"
         return kind_on(self.bed.scene_kind, kind)
 
