@@ -7,8 +7,10 @@ paper's DOI), ``spec_json`` (the whole run spec, canonical JSON), ``spec_hash`` 
 ``software_versions`` (JSON: Python, numpy, xarray, netCDF4 and its C libraries, matplotlib,
 this package) and, when the code differed from the commit, ``git_dirty_files`` (JSON list).
 Every variable and coordinate must have a ``units`` attribute ("1" for dimensionless, UDUNITS
-syntax such as ``m s-2``). Writes are atomic: a temporary file in the same folder, then
-``os.replace``, so a reader never sees a half-written result where a finished one would be.
+syntax such as ``m s-2``). Writes are atomic (:func:`write_atomic`): a unique temporary file in
+the same folder, fsynced, then ``os.replace``, so a reader never sees a half-written result where
+a finished one would be; a path holding a folder, device or pipe is refused, and a symlink's
+target is written.
 
 CF: ``history`` is appended to (one line per write), structured attributes are JSON (a dict is
 stored as canonical JSON, a Python-repr dict or list is turned into JSON), xarray writes the
@@ -22,20 +24,28 @@ coordinates (test, sample) without ``axis``; label coordinates (``size``, ``mode
 Nothing here enters a spec or its hash: the attributes added are provenance of one write, so a
 dataset written before them is still current.
 
-A finished dataset is reused when its ``spec_hash`` matches the spec of the run that would
-produce it (:func:`is_current`); a truncated or corrupt file is reported as not current.
+Each dataset written here also stores ``data_sha256``, a checksum of its encoded contents
+(:func:`content_checksum`). A finished dataset is reused when its ``spec_hash`` matches the spec
+of the run that would produce it and its contents still match that checksum (:func:`is_current`;
+datasets written before checksums existed have none and are reused on the spec hash alone); a
+truncated, corrupt or altered file is reported as not current, with the reason.
 """
 
 from __future__ import annotations
 
 import ast
 import datetime as _dt
+import errno
 import hashlib
 import json
 import logging
 import math
 import os
 import platform
+import re
+import shutil
+import socket
+import stat
 import subprocess
 import tempfile
 import time
@@ -78,18 +88,208 @@ class DatasetError(RuntimeError):
     """A dataset that is missing, unreadable, truncated or lacks the required attributes."""
 
 
-def write_text_atomic(path: Path | str, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never half-written)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
+class OutputError(ValueError):
+    """An output path that cannot take a file (a folder, a device, a pipe, unwritable, full).
+
+    The message is one line naming the path, what is wrong and the fix; the CLI exits 2.
+    """
+
+
+#: The room a folder must have before a step computes anything into it.
+MIN_FREE_BYTES = 64 * 2**20
+_HOST = socket.gethostname().replace(".", "_") or "host"
+_KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a named pipe"),
+          (stat.S_ISSOCK, "a socket"))
+#: A temporary file older than this, of a process this host cannot check, is left behind.
+_STALE_AGE_S = 24 * 3600
+
+
+def _destination(path: Path) -> Path:
+    """The regular file a write to ``path`` replaces.
+
+    A symlink is followed: its target is written (atomically), the link itself stays. Anything
+    at the path that is not a regular file (a folder, a device node such as /dev/full, a named
+    pipe, a socket) is refused, never replaced.
+    """
+    dest = Path(os.path.realpath(path)) if path.is_symlink() else path
     try:
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
+        mode = dest.stat().st_mode
+    except (FileNotFoundError, NotADirectoryError):  # a new file, or a file in the folder's way
+        return dest
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot be inspected ({exc.strerror}); choose another path") from None
+    if not stat.S_ISREG(mode):
+        kind = next((name for test, name in _KINDS if test(mode)), "not a regular file")
+        via = f" (the target of the link {path})" if dest != path else ""
+        raise OutputError(f"{dest}{via}: is {kind}, which a write would destroy; give the path "
+                          "of a regular file to write")
+    return dest
+
+
+def _make_folder(folder: Path, what: str = "folder") -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise OutputError(f"{what} {folder}: a file is in the way (a folder is needed there); "
+                          "give a folder path") from None
+    except OSError as exc:
+        raise OutputError(f"{what} {folder}: cannot be created ({exc.strerror}); give a "
+                          "writable folder") from None
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # it exists, owned by another user
+        return True
+    return True
+
+
+def remove_stale_temporaries(dest: Path) -> list[Path]:
+    """Delete the temporary files that killed writers of ``dest`` left beside it.
+
+    A temporary file is named ``.NAME.HOST.PID.XXXXXXXX.tmp``; one of this host whose process is
+    gone is removed, and one of an older naming (no host and pid) once it is a day old. Those of
+    other hosts (a cluster sharing the folder) are left to their own host.
+    """
+    pattern = re.compile(rf"^\.{re.escape(dest.name)}\.(?:(?P<host>[^.]+)\.(?P<pid>\d+)\.)?"
+                         r"[^.]+\.tmp$")
+    removed = []
+    try:
+        entries = list(os.scandir(dest.parent))
+    except OSError:
+        return removed
+    for entry in entries:
+        match = pattern.match(entry.name)
+        if match is None or not entry.is_file(follow_symlinks=False):
+            continue
+        if match["host"] is None:
+            try:
+                stale = time.time() - entry.stat(follow_symlinks=False).st_mtime > _STALE_AGE_S
+            except OSError:
+                continue
+        else:
+            stale = match["host"] == _HOST and not _pid_alive(int(match["pid"]))
+        if stale:
+            try:
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+            except OSError:
+                pass
+    return removed
+
+
+def _fsync(path, flags=os.O_RDONLY) -> None:
+    fd = os.open(path, flags)
+    try:
+        os.fsync(fd)
+    except OSError:  # some filesystems cannot fsync a folder
+        pass
+    finally:
+        os.close(fd)
+
+
+def _write_failure(exc: BaseException, dest: Path, need_bytes: int) -> OutputError | None:
+    """The one-line reason a write to ``dest`` failed, if it is the folder's fault."""
+    try:
+        free = shutil.disk_usage(dest.parent).free
+    except OSError:
+        free = None
+    if (isinstance(exc, OSError) and exc.errno == errno.ENOSPC) or (
+            free is not None and free < need_bytes):
+        return OutputError(f"{dest}: no room left on its device ({free or 0} bytes free, about "
+                           f"{need_bytes} needed); free some space or write elsewhere")
+    if isinstance(exc, OSError):
+        return OutputError(f"{dest}: cannot be written ({exc.strerror or exc}); choose a "
+                           "writable path")
+    return None
+
+
+def write_atomic(path: Path | str, write, *, need_bytes: int = 0) -> Path:
+    """Create ``path`` through ``write(tmp)`` on a temporary file, then a rename.
+
+    The temporary file is unique (``tempfile.mkstemp`` in the same folder, named for this host
+    and process), fsynced before the rename, and removed on any failure; temporaries that
+    killed writers left are removed first (:func:`remove_stale_temporaries`). A symlink's target
+    is written; a path that holds anything but a regular file is refused (:func:`_destination`).
+    An existing file keeps its permission bits; a new one gets what ``open()`` would give it.
+
+    Raises
+    ------
+    OutputError
+        The path is a folder, device, pipe or socket, its folder cannot be made or written,
+        or its device is full.
+    """
+    path = Path(path)
+    dest = _destination(path)
+    _make_folder(dest.parent)
+    remove_stale_temporaries(dest)
+    try:
+        mode = stat.S_IMODE(dest.stat().st_mode)
+    except OSError:
+        mode = _READABLE
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.{_HOST}.{os.getpid()}.", suffix=".tmp",
+                                   dir=dest.parent)
+    except OSError as exc:
+        raise _write_failure(exc, dest, need_bytes) from None
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, mode)  # mkstemp makes 0600; a shared data/ folder needs readers
+        _fsync(tmp)
+        os.replace(tmp, dest)
+        _fsync(dest.parent)
+    except BaseException as exc:
+        Path(tmp).unlink(missing_ok=True)
+        reason = _write_failure(exc, dest, need_bytes) if isinstance(exc, Exception) else None
+        if reason is not None:
+            raise reason from None
         raise
     return path
+
+
+def write_text_atomic(path: Path | str, text: str) -> Path:
+    """Write ``text`` to ``path`` atomically (:func:`write_atomic`; never half-written)."""
+    data = text.encode("utf-8")
+    return write_atomic(path, lambda tmp: Path(tmp).write_bytes(data), need_bytes=len(data))
+
+
+def check_output_dir(folder: Path | str, what: str = "folder",
+                     need_bytes: int = MIN_FREE_BYTES) -> Path:
+    """Fail fast, before any compute: ``folder`` must be (or become) a writable folder with room.
+
+    Parameters
+    ----------
+    folder : path-like
+        Where results will be written; created if missing.
+    what : str
+        How the message names it, e.g. ``"--data-dir"``.
+    need_bytes : int
+        Free space required [bytes].
+
+    Raises
+    ------
+    OutputError
+        It is a file, cannot be created or written, or has less than ``need_bytes`` free.
+    """
+    folder = Path(folder)
+    _make_folder(folder, what)
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".write-probe.{_HOST}.{os.getpid()}.", dir=folder)
+    except OSError as exc:
+        raise OutputError(f"{what} {folder}: not writable ({exc.strerror}); give a writable "
+                          "folder") from None
+    os.close(fd)
+    os.unlink(probe)
+    free = shutil.disk_usage(folder).free
+    if free < need_bytes:
+        raise OutputError(f"{what} {folder}: only {free} bytes free, {need_bytes} needed; free "
+                          "some space or write elsewhere")
+    return folder
 
 
 def _jsonable(value):
@@ -306,30 +506,85 @@ def write_dataset(
     for name in list(out.data_vars) + list(out.coords):
         out[name].attrs = _storable_attrs(out[name].attrs)
     _cf_attrs(out)
+    out.attrs.pop(CHECKSUM_ATTR, None)
     if "git_dirty_files" in stamp:
         _LOG.warning(f"{path.name}: written from a dirty tree ({stamp['git_commit']}; changed: "
                      f"{', '.join(json.loads(stamp['git_dirty_files']))}); "
                      "`replication provenance` lists such datasets")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+
+    def write(tmp):
         out.to_netcdf(tmp, engine="netcdf4")
-        os.chmod(tmp, _READABLE)  # mkstemp makes 0600; a shared data/ folder needs readers
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        _store_checksum(tmp)
+
+    write_atomic(path, write, need_bytes=2 * out.nbytes + 2**20)
     return path
 
 
+#: The global attribute that holds :func:`content_checksum` of the file, set at write time.
+CHECKSUM_ATTR = "data_sha256"
+
+
+def _feed(digest, *items) -> None:
+    """Add each item to ``digest``, length-prefixed, so that no two sequences collide."""
+    for item in items:
+        if isinstance(item, str):
+            data = b"s" + item.encode("utf-8", "surrogatepass")
+        elif isinstance(item, bytes):
+            data = b"b" + item
+        else:
+            arr = np.asarray(item)
+            if arr.dtype.kind == "O":
+                data = b"o" + "\0".join(map(str, arr.ravel().tolist())).encode("utf-8", "surrogatepass")
+            else:
+                data = f"a{arr.dtype.str}{arr.shape}".encode() + np.ascontiguousarray(arr).tobytes()
+        digest.update(len(data).to_bytes(8, "little"))
+        digest.update(data)
+
+
+def content_checksum(path: Path | str) -> str:
+    """sha256 (hex) of a netCDF file's encoded contents, as the file stores them.
+
+    Covers every variable's name, type, dimensions, attributes and raw (not unpacked) values,
+    and every global attribute but :data:`CHECKSUM_ATTR` itself; not the HDF5 layout, so the
+    same contents always give the same checksum.
+    """
+    import netCDF4
+
+    digest = hashlib.sha256()
+    with netCDF4.Dataset(path) as nc:
+        nc.set_auto_maskandscale(False)
+        nc.set_auto_chartostring(False)
+        for name in sorted(nc.ncattrs()):
+            if name != CHECKSUM_ATTR:
+                _feed(digest, "global", name, nc.getncattr(name))
+        for name in sorted(nc.variables):
+            var = nc.variables[name]
+            _feed(digest, "variable", name, str(var.dtype), "/".join(var.dimensions))
+            for attr in sorted(var.ncattrs()):
+                _feed(digest, attr, var.getncattr(attr))
+            _feed(digest, var[...])
+    return digest.hexdigest()
+
+
+def _store_checksum(path: Path | str) -> None:
+    import netCDF4
+
+    checksum = content_checksum(path)
+    with netCDF4.Dataset(path, "r+") as nc:
+        nc.setncattr(CHECKSUM_ATTR, checksum)
+
+
 def read_dataset(path: Path | str) -> xr.Dataset:
-    """Read a dataset fully into memory and close the file.
+    """Read a dataset fully into memory, check its contents and close the file.
+
+    A dataset written with a :data:`CHECKSUM_ATTR` (every one :func:`write_dataset` writes) must
+    still match it; one written before checksums existed is read as it is.
 
     Raises
     ------
     DatasetError
-        If the file is missing, unreadable (truncated, corrupt) or lacks a required attribute.
+        If the file is missing, unreadable (truncated, corrupt), its contents differ from the
+        checksum stored when it was written, or it lacks a required attribute.
     """
     path = Path(path)
     if not path.is_file():
@@ -337,21 +592,38 @@ def read_dataset(path: Path | str) -> xr.Dataset:
     try:
         with xr.open_dataset(path, engine="netcdf4") as ds:
             loaded = ds.load()
+        stored = loaded.attrs.pop(CHECKSUM_ATTR, None)
+        actual = None if stored is None else content_checksum(path)
     except Exception as exc:  # netCDF4 raises OSError, RuntimeError or ValueError by cause
         raise DatasetError(f"{path}: unreadable ({type(exc).__name__}: {exc}); delete it and rerun") from None
+    if stored is not None and stored != actual:
+        raise DatasetError(f"{path}: corrupted: its contents no longer match the {CHECKSUM_ATTR} "
+                           "stored when it was written; delete it and rerun what produces it")
     missing = [a for a in REQUIRED_ATTRS if a not in loaded.attrs]
     if missing:
         raise DatasetError(f"{path}: missing provenance attributes {missing}; rerun to regenerate it")
     return loaded
 
 
-def is_current(path: Path | str, spec: Mapping) -> bool:
-    """True when ``path`` is a readable dataset produced from exactly this spec."""
+def dataset_problem(path: Path | str, spec: Mapping) -> str | None:
+    """Why ``path`` is not a current result of ``spec`` (``None`` when it is).
+
+    "absent" when there is no file; otherwise the reason (unreadable, corrupted, other spec).
+    """
+    if not Path(path).exists():
+        return "absent"
     try:
         ds = read_dataset(path)
-    except DatasetError:
-        return False
-    return ds.attrs.get("spec_hash") == spec_hash(spec)
+    except DatasetError as exc:
+        return str(exc)
+    if ds.attrs.get("spec_hash") != spec_hash(spec):
+        return f"{path}: produced from another spec (spec_hash {str(ds.attrs.get('spec_hash'))[:12]})"
+    return None
+
+
+def is_current(path: Path | str, spec: Mapping) -> bool:
+    """True when ``path`` is a readable, intact dataset produced from exactly this spec."""
+    return dataset_problem(path, spec) is None
 
 
 def code_fingerprint(*roots: Path | str) -> str:
@@ -390,12 +662,15 @@ def ensure_dataset(path: Path | str, spec: Mapping, compute, *, force: bool = Fa
     force : bool
         Recompute even when the file is current.
     log : callable
-        Receives "reused PATH" or "computed PATH (N s)".
+        Receives "reused PATH", or why it recomputes and then "computed PATH (N s)".
     """
     path = Path(path)
-    if not force and is_current(path, spec):
+    problem = "recompute forced (--force)" if force else dataset_problem(path, spec)
+    if problem is None:
         log(f"reused {path}")
         return path
+    if problem != "absent":
+        log(f"recomputing {path}: {problem}")
     start = time.perf_counter()
     ds, title, source = compute()
     wall = time.perf_counter() - start

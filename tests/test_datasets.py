@@ -10,6 +10,7 @@ import xarray as xr
 from replication.datasets import (
     REQUIRED_ATTRS,
     DatasetError,
+    OutputError,
     canonical_json,
     ensure_dataset,
     is_current,
@@ -92,7 +93,7 @@ def test_failed_write_keeps_previous_result(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(xr.Dataset, "to_netcdf", boom)
-    with pytest.raises(OSError, match="disk full"):
+    with pytest.raises(OutputError, match="cannot be written \\(disk full\\)"):
         write_dataset(_small_dataset(), path, title="t", source="s",
                       spec={**SPEC, "L": 1.0}, wall_time_s=0.0)
     assert path.read_bytes() == before
@@ -121,11 +122,14 @@ def test_ensure_dataset_reuses_forces_and_recomputes_on_change(tmp_path):
     ensure_dataset(path, SPEC, compute, force=True, log=messages.append)
     ensure_dataset(path, {**SPEC, "L": 1.0}, compute, log=messages.append)
     assert len(calls) == 3
-    assert [m.split()[0] for m in messages] == ["computed", "reused", "computed", "computed"]
+    assert [m.split()[0] for m in messages] == [
+        "computed", "reused", "recomputing", "computed", "recomputing", "computed"]
+    assert "forced" in messages[2] and "another spec" in messages[4]   # a recompute says why
     with open(path, "r+b") as fh:        # a truncated file is recomputed, never read
         fh.truncate(64)
     ensure_dataset(path, {**SPEC, "L": 1.0}, compute, log=messages.append)
     assert len(calls) == 4 and messages[-1].startswith("computed")
+    assert "unreadable" in messages[-2]
 
 
 def test_code_fingerprint_tracks_source(tmp_path):
