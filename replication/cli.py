@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import sys
 from pathlib import Path
 
@@ -46,6 +45,7 @@ from .datasets import DatasetError, write_text_atomic
 from .dem.runner import SceneFailed
 from .dem.specs import SpecError
 from .dem.yade_env import YadeMissing
+from .excerpt import excerpt
 from .executor import ExecutorError
 from .pipeline import STEPS, StepMissing, tables_section, write_report
 from .planner import PlanError
@@ -197,29 +197,51 @@ def _cmd_figures(args, *, produce: bool) -> int:
     return EXIT_MISSING if missing else 0
 
 
+#: The largest plan file ``predict --plan`` reads (a plan is about 600 bytes).
+MAX_PLAN_BYTES = 2**16
+_PLAN_OPTIONS = ("g", "L", "M", "D", "omega", "lab_g")
+
+
 def _plan(args):
     from .planner import PlanError, plan_from_json, plan_lab_test
     from .scaling import Locomotor
 
     if getattr(args, "plan", None) is not None:
+        beside = [f"--{n.replace('_', '-')}" for n in _PLAN_OPTIONS if getattr(args, n) is not None]
+        beside += ["--F-d"] * (args.F_d != 0.0) + ["--fix"] * bool(args.fix)
+        if beside:
+            raise PlanError(f"--plan {args.plan}: given with {', '.join(beside)}, which it would "
+                            "ignore; give either --plan FILE or the target and --fix options")
         try:
-            return plan_from_json(args.plan.read_text(encoding="utf-8"))
-        except (OSError, KeyError, TypeError, json.JSONDecodeError) as exc:
-            raise PlanError(f"--plan {args.plan}: not a plan written by `plan --out` ({exc})") from None
+            with open(args.plan, "rb") as fh:
+                data = fh.read(MAX_PLAN_BYTES + 1)
+        except OSError as exc:
+            raise PlanError(f"--plan {args.plan}: cannot be read ({exc.strerror}); give the file "
+                            "`plan --out` wrote") from None
+        if len(data) > MAX_PLAN_BYTES:
+            raise PlanError(f"--plan {args.plan}: larger than {MAX_PLAN_BYTES} bytes, so not a plan "
+                            "written by `plan --out`")
+        try:
+            return plan_from_json(data.decode("utf-8"))
+        except UnicodeDecodeError as exc:
+            raise PlanError(f"--plan {args.plan}: not UTF-8 text (byte {exc.start}); give the file "
+                            "`plan --out` wrote") from None
+        except PlanError as exc:
+            raise PlanError(f"--plan {args.plan}: {exc}") from None
     missing = [f"--{n}" for n in ("g", "L", "M", "D", "omega") if getattr(args, n) is None]
     if args.lab_g is None:
         missing.append("--lab-g")
     if missing:
         raise PlanError(f"missing {', '.join(missing)}: give the target and lab gravity, or --plan FILE")
-    fixed = {}
+    fixed = []
     for item in args.fix:
         name, sep, value = item.partition("=")
         try:
-            fixed[name.strip()] = float(value)
+            fixed.append((name.strip(), float(value)))
         except ValueError:
             sep = ""
         if not sep:
-            raise PlanError(f"--fix {item!r}: write NAME=VALUE, e.g. --fix L=0.1 (SI units)")
+            raise PlanError(f"--fix {excerpt(item)}: write NAME=VALUE, e.g. --fix L=0.1 (SI units)")
     target = Locomotor(g=args.g, L=args.L, M=args.M, D=args.D, omega=args.omega, F_d=args.F_d)
     return plan_lab_test(target, args.lab_g, fixed)
 

@@ -24,6 +24,8 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from .excerpt import excerpt
+
 
 class ScalingError(ValueError):
     """A locomotor or twin factor that breaks the scaling's domain (one line: field, value)."""
@@ -144,9 +146,13 @@ class Locomotor:
             if value is None:
                 continue
             if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
-                raise TypeError(f"Locomotor.{f.name}: must be a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ScalingError(f"Locomotor.{f.name}: must be finite, got {value!r}")
+                raise TypeError(f"Locomotor.{f.name}: must be a number, got {excerpt(value)}")
+            try:
+                finite = math.isfinite(value)
+            except OverflowError:  # an int past the float range
+                finite = False
+            if not finite:
+                raise ScalingError(f"Locomotor.{f.name}: must be finite, got {excerpt(value)}")
             if f.name == "F_d":
                 if value < 0:
                     raise ScalingError(
