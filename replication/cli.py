@@ -309,6 +309,16 @@ def _cmd_provenance(args) -> int:
     return 1 if args.strict and dirty else 0
 
 
+#: The longest error line printed; the messages quote excerpts, this is the backstop.
+MAX_ERROR_CHARS = 600
+
+
+def one_line(exc: BaseException) -> str:
+    """An error's message on one line of at most :data:`MAX_ERROR_CHARS` characters."""
+    text = " ".join(str(exc).split())
+    return text if len(text) <= MAX_ERROR_CHARS else text[:MAX_ERROR_CHARS] + " [...]"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -329,7 +339,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "provenance":
             return _cmd_provenance(args)
     except INPUT_ERRORS as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SceneFailed as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -26,6 +26,7 @@ from typing import Any
 
 import yaml
 
+from .excerpt import excerpt
 from .resources import ResourceMissing, tables_path
 
 CM = 1e-2  # m per cm
@@ -53,6 +54,18 @@ DEM_ENGINES = ("yade", "lammps")
 DEM_MODE_CHOICES = {"stiffness_factor": "(k used / k paper)", "bed_depth_L": "L",
                     "bed_length_L": "L", "rest_hold": "sqrt(2 r_min / g)"}
 TOP = "<top level>"  # the path of the document itself in error messages
+
+#: Bounds checked before the YAML is built, so that a hostile file is refused in one line, fast:
+#: its size, how deep it nests, how many values its aliases expand to, and the longest value.
+#: The shipped file is 11 kB, 6 levels deep, about 550 values, its longest text 367 characters.
+MAX_YAML_BYTES = 2**20
+MAX_YAML_DEPTH = 32
+MAX_YAML_NODES = 100_000
+MAX_YAML_SCALAR = 4000
+#: Every number of the tables lies within these magnitudes (the widest, k_n and mm radii, span
+#: about 1e-2 to 1e7); beyond them a value is a typo or a unit slip, and products of such
+#: values overflow (a pair factor of 1e400 became inf and a "-100 %" row that passed as valid).
+MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-12, 1e12
 
 
 class TablesError(ValueError):
@@ -354,9 +367,14 @@ def _construct_unique_mapping(loader, node, deep=False):
     seen = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
+        if not isinstance(key, str | int | float | bool | type(None)):
+            raise TablesError(
+                f"line {key_node.start_mark.line + 1}: a key must be a plain name, got a "
+                f"{type(key).__name__} {excerpt(key)}; write the key as text"
+            )
         if key in seen:
             raise TablesError(
-                f"line {key_node.start_mark.line + 1}: duplicate key {key!r}; keep only one"
+                f"line {key_node.start_mark.line + 1}: duplicate key {excerpt(key)}; keep only one"
             )
         seen.add(key)
     return loader.construct_mapping(node, deep=deep)
@@ -365,6 +383,58 @@ def _construct_unique_mapping(loader, node, deep=False):
 _UniqueKeyLoader.add_constructor(
     yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping
 )
+# YAML 1.1 (PyYAML) reads 1.6411e4 as a string: it wants a dot and a signed exponent. Read every
+# plain decimal with an exponent as a number, as YAML 1.2 and every other reader do.
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def _check_shape(text: str, path) -> None:
+    """Refuse, before building anything, YAML too deep, too long a value, or an alias bomb.
+
+    Walks the parser's events (which neither recurse nor expand aliases) counting the values
+    each anchor stands for, so a 400-byte file whose aliases expand to 10^9 values is refused
+    in milliseconds instead of taking minutes and gigabytes.
+    """
+    sizes: dict[str, int] = {}
+    stack: list[list] = []  # [anchor, values so far] of each open mapping or sequence
+    total = 0
+
+    def add(n, mark):
+        nonlocal total
+        total += n
+        if stack:
+            stack[-1][1] += n
+        if total > MAX_YAML_NODES:
+            raise TablesError(f"{path}: line {mark.line + 1}: aliases expand to more than "
+                              f"{MAX_YAML_NODES} values (an alias bomb?); write the values out")
+
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        mark = event.start_mark
+        if isinstance(event, yaml.CollectionStartEvent):
+            if len(stack) >= MAX_YAML_DEPTH:
+                raise TablesError(f"{path}: line {mark.line + 1}: nested deeper than "
+                                  f"{MAX_YAML_DEPTH} levels; the tables are at most 6 deep")
+            stack.append([event.anchor, 1])
+        elif isinstance(event, yaml.CollectionEndEvent):
+            anchor, n = stack.pop()
+            if anchor is not None:
+                sizes[anchor] = n
+            total -= n  # counted again, as a whole, by add()
+            add(n, mark)
+        elif isinstance(event, yaml.ScalarEvent):
+            if len(event.value) > MAX_YAML_SCALAR:
+                raise TablesError(f"{path}: line {mark.line + 1}: a value of {len(event.value)} "
+                                  f"characters ({event.value[:20]!r}...); values are at most "
+                                  f"{MAX_YAML_SCALAR}")
+            if event.anchor is not None:
+                sizes[event.anchor] = 1
+            add(1, mark)
+        elif isinstance(event, yaml.AliasEvent):
+            add(sizes.get(event.anchor, 1), mark)
 
 
 def _join(path: str, key: str) -> str:
@@ -373,7 +443,7 @@ def _join(path: str, key: str) -> str:
 
 def _mapping(node: Any, path: str, required: tuple[str, ...], optional: tuple[str, ...] = ()):
     if not isinstance(node, Mapping):
-        raise TablesError(f"{path}: must be a mapping with keys {list(required)}, got {node!r}")
+        raise TablesError(f"{path}: must be a mapping with keys {list(required)}, got {excerpt(node)}")
     allowed = set(required) | set(optional)
     for key in node:
         if key not in allowed:
@@ -390,36 +460,50 @@ def _mapping(node: Any, path: str, required: tuple[str, ...], optional: tuple[st
 
 def _number(node: Any, path: str, unit: str, *, positive: bool = True) -> float:
     if isinstance(node, bool) or not isinstance(node, int | float):
-        raise TablesError(f"{path}: must be a number in {unit}, got {node!r}")
-    value = float(node)
+        hint = ""
+        if isinstance(node, str) and re.fullmatch(r"\s*[-+]?[\d.]+[eE][-+]?\d+\s*", node):
+            hint = " (quoted? write it unquoted, e.g. 1.6411e+4)"
+        raise TablesError(f"{path}: must be a number in {unit}, got {excerpt(node)}{hint}")
+    try:
+        value = float(node)
+    except OverflowError:  # an integer past 1.8e308
+        value = math.inf
     if not math.isfinite(value):
-        raise TablesError(f"{path}: must be a finite number in {unit}, got {node!r}")
+        raise TablesError(f"{path}: must be a finite number in {unit}, got {excerpt(node)}")
     if positive and value <= 0:
-        raise TablesError(f"{path}: must be > 0 {unit}, got {node!r}")
+        raise TablesError(f"{path}: must be > 0 {unit}, got {excerpt(node)}")
     if not positive and value < 0:
-        raise TablesError(f"{path}: must be >= 0 {unit}, got {node!r}")
+        raise TablesError(f"{path}: must be >= 0 {unit}, got {excerpt(node)}")
+    _magnitude(value, node, path, unit)
     return value
+
+
+def _magnitude(value: float, node: Any, path: str, unit: str = "") -> None:
+    if value != 0 and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
+        raise TablesError(f"{path}: {value:g} {unit} is outside {MIN_MAGNITUDE:g} to "
+                          f"{MAX_MAGNITUDE:g}, where every table value lies; check the value "
+                          "and its unit")
 
 
 def _integer(node: Any, path: str, *, minimum: int = 1) -> int:
     if isinstance(node, bool) or not isinstance(node, int):
-        raise TablesError(f"{path}: must be an integer, got {node!r}")
+        raise TablesError(f"{path}: must be an integer, got {excerpt(node)}")
     if node < minimum:
-        raise TablesError(f"{path}: must be >= {minimum}, got {node!r}")
+        raise TablesError(f"{path}: must be >= {minimum}, got {excerpt(node)}")
     return node
 
 
 def _string(node: Any, path: str, choices: tuple[str, ...] | None = None) -> str:
     if not isinstance(node, str) or not node.strip():
-        raise TablesError(f"{path}: must be a non-empty string, got {node!r}")
+        raise TablesError(f"{path}: must be a non-empty string, got {excerpt(node)}")
     if choices is not None and node not in choices:
-        raise TablesError(f"{path}: must be one of {list(choices)}, got {node!r}")
+        raise TablesError(f"{path}: must be one of {list(choices)}, got {excerpt(node)}")
     return node
 
 
 def _sequence(node: Any, path: str, length: int | None, what: str) -> list:
     if not isinstance(node, list):
-        raise TablesError(f"{path}: must be a list of {what}, got {node!r}")
+        raise TablesError(f"{path}: must be a list of {what}, got {excerpt(node)}")
     if length is not None and len(node) != length:
         raise TablesError(f"{path}: must have {length} entries ({what}), got {len(node)}")
     if not node:
@@ -437,14 +521,24 @@ _FACTOR = re.compile(r"^\s*(?:(\d+(?:\.\d*)?)\s*(?:/\s*(\d+(?:\.\d*)?))?|sqrt\((
 
 def _factor(node: Any, path: str) -> float:
     """Parse a pair factor written as the paper prints it: "4", "4/3", "16/9" or "sqrt(3)"."""
-    text = str(node) if isinstance(node, int | float) and not isinstance(node, bool) else node
-    match = _FACTOR.match(text) if isinstance(text, str) else None
+    if isinstance(node, float) and not isinstance(node, bool):
+        text = repr(node)
+    elif isinstance(node, int) and not isinstance(node, bool):
+        text = str(node) if node.bit_length() < 1100 else "inf"  # str() stops at 4300 digits
+    else:
+        text = node
+    match = _FACTOR.match(text) if isinstance(text, str) and len(text) < 1000 else None
     if match is None:
-        raise TablesError(f"{path}: must be a number, 'a/b' or 'sqrt(a)', got {node!r}")
+        raise TablesError(f"{path}: must be a number, 'a/b' or 'sqrt(a)', got {excerpt(node)}")
     num, den, root = match.groups()
+    if den is not None and float(den) == 0:
+        raise TablesError(f"{path}: {excerpt(node)} divides by zero; write a/b with b > 0")
     value = math.sqrt(float(root)) if root is not None else float(num) / float(den or 1)
+    if not math.isfinite(value):
+        raise TablesError(f"{path}: must be a finite number, got {excerpt(node)}")
     if value <= 0:
-        raise TablesError(f"{path}: must be > 0, got {node!r}")
+        raise TablesError(f"{path}: must be > 0, got {excerpt(node)}")
+    _magnitude(value, node, path)
     return value
 
 
@@ -461,7 +555,7 @@ def _check_units(node: Any) -> None:
             if str(declared[field]) != unit:
                 raise TablesError(
                     f"units.{block}.{field}: the loader converts from {unit!r}, got "
-                    f"{declared[field]!r}; write the values in {unit}"
+                    f"{excerpt(declared[field])}; write the values in {unit}"
                 )
 
 
@@ -771,10 +865,21 @@ def load_tables(path: Path | str | None = None) -> PaperTables:
             raise TablesError(str(exc)) from None
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_YAML_BYTES + 1)
     except OSError as exc:
         raise TablesError(f"{path}: cannot be read ({exc.strerror}); pass an existing YAML file") from None
+    if len(data) > MAX_YAML_BYTES:
+        raise TablesError(f"{path}: larger than {MAX_YAML_BYTES} bytes; the tables are about "
+                          "11 kB, so this is not a paper_tables.yaml")
     try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise TablesError(f"{path}: line {line}: byte 0x{data[exc.start]:02x} is not UTF-8; save "
+                          "the file as UTF-8") from None
+    try:
+        _check_shape(text, path)
         raw = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)

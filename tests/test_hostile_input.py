@@ -9,6 +9,7 @@ r = 1/2, s = D'/D r^2 = 1/4, q = 9.81/3.71.
 import json
 import os
 import stat
+from pathlib import Path
 
 import pytest
 
@@ -121,3 +122,76 @@ def test_plan_out_to_a_device_a_pipe_or_a_folder(capsys, tmp_path):
         return
     refused(capsys, "plan", *TARGET, *FIX, "--out", dev, field="is a character device")
     assert stat.S_ISCHR(dev.lstat().st_mode)
+
+
+# --- items 5, 6, 10, 11, 12: hostile tables for check-tables ----------------------------------
+
+TABLES = Path(__file__).resolve().parent.parent / "paper_tables.yaml"
+
+
+def _tables_with(tmp_path, old, new, count=1):
+    text = TABLES.read_text(encoding="utf-8")
+    assert text.count(old) >= 1, old
+    path = tmp_path / "tables.yaml"
+    path.write_text(text.replace(old, new, count), encoding="utf-8")
+    return path
+
+
+ALIAS_BOMB = "\n".join(
+    ["a: &a [x, x, x, x, x, x, x, x, x]"]
+    + [f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join(['*' + chr(97 + i)] * 9)}]" for i in range(8)]
+)
+
+
+@pytest.mark.parametrize("text, field", [
+    (ALIAS_BOMB, "aliases expand to more than 100000 values"),
+    ("a: " + "[" * 5000 + "]" * 5000, "nested deeper than 32 levels"),
+    ("a:\n" + "".join(" " * i + "-\n" for i in range(1, 100)), "nested deeper than 32 levels"),
+    ("a: " + "x" * 10**7, "larger than 1048576 bytes"),
+    ("a: " + "x" * 10**5, "line 1: a value of 100000 characters"),
+    ("a: " + "1" * 5000, "line 1: a value of 5000 characters"),
+], ids=["alias bomb", "5000-deep flow", "100-deep block", "10 MB", "100 kB string", "5000 digits"])
+def test_hostile_yaml_is_refused_fast_in_one_line(capsys, tmp_path, text, field):
+    import time
+
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    start = time.perf_counter()
+    refused(capsys, "check-tables", path, field=field)
+    assert time.perf_counter() - start < 5
+
+
+@pytest.mark.parametrize("old, new, field", [
+    ('L: "4/3"', 'L: "4/0"', 'dem.pair_factors.L: \'4/0\' divides by zero'),
+    ('L: "4/3"', 'L: "1' + "0" * 400 + '"', "dem.pair_factors.L: must be a finite number"),
+    ('L: "4/3"', "L: 1" + "0" * 400, "dem.pair_factors.L: must be a number, 'a/b' or 'sqrt(a)', got an integer of 401 digits"),
+    ("k_n: 16411", "k_n: 1" + "0" * 400, "dem.material.k_n: must be a finite number in N/m, got an integer of 401 digits"),
+    ("k_n: 16411", "k_n: 1e+13", "dem.material.k_n: 1e+13 N/m is outside 1e-12 to 1e+12"),
+    ("k_n: 16411", 'k_n: "1.6411e+4"', "(quoted? write it unquoted"),
+    ("k_n: 16411", "[k_n]: 16411", "a key must be a plain name, got a list"),
+    ("k_n: 16411", "k_n: " + "x" * 3000, "dem.material.k_n: must be a number in N/m, got 'xxxx"),
+])
+def test_malformed_table_values_are_one_line(capsys, tmp_path, old, new, field):
+    refused(capsys, "check-tables", _tables_with(tmp_path, old, new), field=field)
+
+
+def test_factor_path_name(tmp_path):
+    """The pair factors are under dem.pair_factors (so the messages above name the right path)."""
+    from replication.tables import load_tables
+
+    with pytest.raises(ValueError, match=r"^dem\.pair_factors\.L: "):
+        load_tables(_tables_with(tmp_path, 'L: "4/3"', 'L: "x"'))
+
+
+def test_yaml_exponent_without_dot_or_sign_is_a_number(capsys, tmp_path):
+    from replication.tables import load_tables
+
+    tables = load_tables(_tables_with(tmp_path, "k_n: 16411", "k_n: 1.6411e4"))
+    assert tables.dem.material.k_n == 16411.0
+    assert load_tables(_tables_with(tmp_path, "k_n: 16411", "k_n: 16411e0")).dem.material.k_n == 16411.0
+
+
+def test_non_utf8_tables_name_the_line(capsys, tmp_path):
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes(b"units:\n  a: 1\n  b: caf\xe9\n")
+    refused(capsys, "check-tables", path, field="line 3: byte 0xe9 is not UTF-8")
