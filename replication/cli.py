@@ -35,13 +35,14 @@ other exception is a bug and shows its traceback.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import sys
 from pathlib import Path
 
 from . import __version__, logs
 from .context import TIERS, RunContext
-from .datasets import DatasetError, write_text_atomic
+from .datasets import DatasetError, OutputError, check_output_dir, write_text_atomic
 from .dem.runner import SceneFailed
 from .dem.specs import SpecError
 from .dem.yade_env import YadeMissing
@@ -58,7 +59,7 @@ EXIT_MISSING = 3
 EXIT_FAILED = 4
 #: The project's own validation errors: each is one line naming the field, value and fix.
 INPUT_ERRORS = (TablesError, SpecError, PlanError, ScalingError, ExecutorError, YadeMissing,
-                ResourceMissing)
+                ResourceMissing, OutputError)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -137,11 +138,14 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _context(args, force: bool, executor=None) -> RunContext:
+    # fail before computing anything: both folders must take files (DEM runs can take hours)
+    data_dir = check_output_dir(args.data_dir.resolve(), "--data-dir")
+    fig_dir = check_output_dir(args.fig_dir.resolve(), "--fig-dir")
     return RunContext(
         tier=args.tier,
         force=force,
-        data_dir=args.data_dir.resolve(),  # engines run in their own folders: no relative paths
-        fig_dir=args.fig_dir.resolve(),
+        data_dir=data_dir,  # engines run in their own folders: no relative paths
+        fig_dir=fig_dir,
         tables=load_tables(args.tables),
         executor=executor,
         progress=True,  # bars on a terminal, plain lines in the log otherwise
@@ -160,9 +164,10 @@ def _cmd_check_tables(args) -> int:
 def _cmd_figures(args, *, produce: bool) -> int:
     from .executor import make_executor
 
+    ctx = _context(args, force=getattr(args, "force", False))
     executor = make_executor(args.workers, args.scheduler) if produce else None
+    ctx = dataclasses.replace(ctx, executor=executor)
     try:
-        ctx = _context(args, force=getattr(args, "force", False), executor=executor)
         which = list(STEPS) if getattr(args, "which", "all") == "all" else [args.which]
         sections, missing, failed = [tables_section(ctx)], [], set()
 

@@ -111,11 +111,24 @@ def make_executor(workers: int | None = None, scheduler: str | None = None) -> E
         _LOG.info(f"connected to the Dask scheduler at {address} ({workers_now} workers now); "
                   f"dashboard: {client.dashboard_link}")
         return DaskExecutor(client)
+    return ProcessPoolExecutor(max_workers=check_workers(workers))
+
+
+def check_workers(workers: int | None) -> int:
+    """The number of local worker processes: ``workers``, or the default (2, at most the CPUs).
+
+    Raises
+    ------
+    ExecutorError
+        ``workers`` is not a whole number from 1 to the CPU count.
+    """
+    cpus = os.cpu_count() or 1
     if workers is None:
-        workers = min(DEFAULT_WORKERS, os.cpu_count() or 1)
-    if not isinstance(workers, int) or workers < 1:
-        raise ExecutorError(f"workers: must be a whole number >= 1, got {workers!r}")
-    return ProcessPoolExecutor(max_workers=workers)
+        return min(DEFAULT_WORKERS, cpus)
+    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= cpus:
+        raise ExecutorError(f"workers: must be a whole number from 1 to the {cpus} CPUs here, got "
+                            f"{workers!r}; more processes than cores only share them")
+    return workers
 
 
 def map_runs(executor: Executor | None, fn: Callable, *iterables: Iterable) -> list:

@@ -195,3 +195,127 @@ def test_non_utf8_tables_name_the_line(capsys, tmp_path):
     path = tmp_path / "latin1.yaml"
     path.write_bytes(b"units:\n  a: 1\n  b: caf\xe9\n")
     refused(capsys, "check-tables", path, field="line 3: byte 0xe9 is not UTF-8")
+
+
+# --- items 6, 7, 14, 16: output folders, workers, checkpoints, before any compute ------------
+
+
+def _no_compute(monkeypatch):
+    """Make any attempt to produce a dataset fail the test: the refusal must come first."""
+    from replication import pipeline
+
+    def boom(self, ctx):
+        raise AssertionError("computed before checking the output folders")
+
+    monkeypatch.setattr(pipeline.Step, "run_produce", boom)
+
+
+@pytest.mark.parametrize("flag", ["--data-dir", "--fig-dir"])
+def test_figure_output_folder_that_is_a_file(capsys, tmp_path, monkeypatch, flag):
+    _no_compute(monkeypatch)
+    (tmp_path / "file").write_text("keep")
+    refused(capsys, "figure", "4", flag, tmp_path / "file",
+            field=f"{flag} {tmp_path / 'file'}: a file is in the way")
+    assert (tmp_path / "file").read_text() == "keep"
+
+
+def test_figure_read_only_data_dir_with_force(capsys, tmp_path, monkeypatch):
+    from replication import datasets
+
+    _no_compute(monkeypatch)
+
+    def read_only(*args, **kwargs):
+        raise OSError(30, "Read-only file system")
+
+    monkeypatch.setattr(datasets.tempfile, "mkstemp", read_only)
+    refused(capsys, "figure", "4", "--force", "--data-dir", tmp_path, "--fig-dir", tmp_path,
+            field="--data-dir")
+
+
+@pytest.mark.parametrize("workers", ["0", "100000"])
+def test_figure_workers_outside_one_to_the_cpus(capsys, tmp_path, monkeypatch, workers):
+    _no_compute(monkeypatch)
+    refused(capsys, "figure", "4", "--workers", workers, "--data-dir", tmp_path / "d",
+            "--fig-dir", tmp_path / "f", field="workers: must be a whole number from 1 to the")
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["--checkpoint", "nan"], "--checkpoint: must be 1 to 86400 wall seconds, got nan"),
+    (["--checkpoint", "0"], "--checkpoint: must be 1 to 86400 wall seconds, got 0.0"),
+    (["--checkpoint", "-5"], "--checkpoint: must be 1 to 86400 wall seconds, got -5.0"),
+    (["--checkpoint", "inf"], "--checkpoint: must be 1 to 86400 wall seconds, got inf"),
+    (["--workers", "0"], "--workers: must be a whole number from 1 to the"),
+    (["--workers", "100000"], "--workers: must be a whole number from 1 to the"),
+])
+def test_launch_refuses_before_running(capsys, tmp_path, monkeypatch, argv, field):
+    from replication.dem import launch, runner
+
+    monkeypatch.setattr(runner, "run_all", lambda *a, **k: pytest.fail("ran"))
+    status = launch.main(["--tier", "smoke", "--data-dir", str(tmp_path), *argv])
+    err = capsys.readouterr().err.strip()
+    assert status == 2 and len(err.splitlines()) == 1 and field in err, err
+    assert list(tmp_path.iterdir()) == []        # nothing written: no input.json, no folders
+
+
+def test_launch_data_dir_that_is_a_file(capsys, tmp_path):
+    from replication.dem import launch
+
+    (tmp_path / "file").write_text("keep")
+    assert launch.main(["--tier", "smoke", "--data-dir", str(tmp_path / "file")]) == 2
+    assert "a file is in the way" in capsys.readouterr().err
+    assert (tmp_path / "file").read_text() == "keep"
+
+
+def test_launch_assemble_only_with_nothing_finished_exits_3(capsys, tmp_path):
+    from replication.dem import launch
+
+    status = launch.main(["--tier", "smoke", "--modes", "walking", "--assemble-only",
+                          "--data-dir", str(tmp_path)])
+    assert status == 3
+    assert "nothing was written" in capsys.readouterr().err
+    assert not list(tmp_path.glob("*.nc"))
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["plan", "--rungs", "nope"], "--rungs: 'nope' is not one of"),
+    (["run", "--workers", "0"], "--workers: must be a whole number from 1 to the"),
+])
+def test_fidelity_refuses_bad_options(capsys, tmp_path, argv, field):
+    from replication.dem import fidelity
+
+    assert fidelity._main([*argv, "--data-dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and field in err, err
+
+
+#: rft_model's code is fingerprinted into every RFT dataset's spec (table1_rft, pairc_cycles,
+#: ...): a fix there changes the spec hash of each committed RFT dataset, so it waits for a
+#: change that regenerates them.
+RFT_OPEN = pytest.mark.xfail(strict=True, reason="open: needs an rft_model edit, which changes "
+                             "the committed RFT datasets' code fingerprint")
+
+
+@RFT_OPEN
+@pytest.mark.parametrize("out, field", [
+    (".", "is not a regular file"),
+    ("missing/run.nc", "does not exist; create it first"),
+])
+def test_rft_simulate_out_is_checked_before_the_run(capsys, tmp_path, monkeypatch, out, field):
+    from rft_model import __main__ as rft_cli
+
+    monkeypatch.setattr(rft_cli, "simulate", lambda *a, **k: pytest.fail("ran"))
+    status = rft_cli.main(["simulate", "--shape", "cylinder", "--L", "0.1", "--D", "0.1",
+                           "--mass", "10", "--gravity", "9.81", "--omega", "1",
+                           "--out", str(tmp_path / out)])
+    err = capsys.readouterr().err.strip()
+    assert status == 2 and len(err.splitlines()) == 1 and field in err, err
+
+
+@RFT_OPEN
+def test_rft_simulate_takes_a_0d_array():
+    """A 0-d array is one value (it was "'float' object is not iterable")."""
+    import numpy as np
+
+    from rft_model.simulate import _broadcast
+
+    assert _broadcast("mass", np.array(10.0), 3) == [10.0, 10.0, 10.0]

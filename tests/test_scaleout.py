@@ -222,7 +222,7 @@ SEED_SIGMA = {"series_x": 1.5e-4, "series_z": 1.3e-4, "series_T_y": 2.1e-8, "ser
 
 @pytest.mark.parametrize("argv, field", [
     (["--scheduler", "my-cluster"], "scheduler: 'my-cluster' is not an address"),
-    (["--workers", "0"], "workers: must be a whole number >= 1, got 0"),
+    (["--workers", "0"], "workers: must be a whole number from 1 to the"),
 ])
 def test_bad_executor_options_stop_with_one_clear_line(argv, field, tmp_path, capsys):
     from replication.cli import main

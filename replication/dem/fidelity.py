@@ -178,6 +178,7 @@ def _cost(spec: WheelRunSpec) -> float:
 
 def _main(argv=None) -> int:
     import argparse
+    import sys
     from pathlib import Path
 
     from replication.tables import load_tables
@@ -193,13 +194,26 @@ def _main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
+    from replication.datasets import OutputError, check_output_dir
+    from replication.executor import check_workers
+
+    try:
+        check_workers(args.workers)
+        rungs = LADDER if args.rungs is None else tuple(rung(n) for n in args.rungs)
+        if args.command != "plan":
+            check_output_dir(args.data_dir, "--data-dir")
+    except OutputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # "workers: ..." or "rung: ..."
+        print(f"error: --{str(exc).replace('rung:', 'rungs:', 1)}", file=sys.stderr)
+        return 2
     tables = load_tables()
     if args.command == "assemble":
         from replication.runs.dem_fidelity import write_finished
 
         write_finished(tables, args.data_dir, log=lambda msg: print(msg, flush=True))
         return 0
-    rungs = LADDER if args.rungs is None else tuple(rung(n) for n in args.rungs)
     todo = study_runs(tables, rungs)
     for r, m, s in todo:
         print(f"{r.name:>26} {m:>8} {s.size:>5}: about {_cost(s) / 60:6.1f} min at 1.2e6 "

@@ -12,19 +12,52 @@ logged step, whether a checkpoint is there to resume from), without running anyt
 their checkpoints (every ``--checkpoint`` seconds of wall time).  ``--scheduler`` sends the beds
 and runs to the workers of a Dask cluster (``replication.executor``); they write into
 ``--data-dir``, which must then be on a filesystem the workers share with this host.
+
+Exit status: 0 on success; 2 on bad input, before anything runs (one line naming the option:
+``--checkpoint`` outside 1 s to a day or not a number, ``--workers`` outside 1 to the CPU
+count, a ``--data-dir`` that is a file, unwritable or full, a variant out of range); 3 when
+``--assemble-only`` finds no mode whose two runs are done, so it wrote nothing.
 """
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
-from replication.datasets import is_current
+from replication.datasets import OutputError, check_output_dir, is_current
 from replication.dem import runner, tiers
-from replication.executor import make_executor
+from replication.executor import check_workers, make_executor
 from replication.resources import default_data_dir
 from replication.runs.dem_pairs import dataset_path, write_pair
 from replication.tables import DEM_TIERS, load_tables
+
+#: Checkpoint periods a run accepts [wall s]: more often rewrites the state more than it runs;
+#: less often (a day) loses a day's work to a kill.
+MIN_CHECKPOINT_S, MAX_CHECKPOINT_S = 1.0, 86400.0
+EXIT_BAD_INPUT, EXIT_NOTHING_DONE = 2, 3
+
+
+def _bad(message: str) -> int:
+    print(f"error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _check_options(args) -> str | None:
+    """Why the options cannot run (one line naming the option and the fix), or None."""
+    if not (math.isfinite(args.checkpoint) and MIN_CHECKPOINT_S <= args.checkpoint <= MAX_CHECKPOINT_S):
+        return (f"--checkpoint: must be {MIN_CHECKPOINT_S:g} to {MAX_CHECKPOINT_S:g} wall seconds, "
+                f"got {args.checkpoint!r} (a killed run resumes from its last checkpoint)")
+    if args.scheduler is None:
+        try:
+            check_workers(args.workers)
+        except ValueError as exc:
+            return f"--{exc}"
+    try:
+        check_output_dir(args.data_dir, "--data-dir")
+    except OutputError as exc:
+        return str(exc)
+    return None
 
 
 def main(argv=None) -> int:
@@ -36,7 +69,9 @@ def main(argv=None) -> int:
     ap.add_argument("--scheduler", default=None,
                     help="Dask scheduler tcp://HOST:PORT: runs go to its workers, which must "
                          "share --data-dir with this host")
-    ap.add_argument("--checkpoint", type=float, default=300.0, help="wall seconds")
+    ap.add_argument("--checkpoint", type=float, default=300.0,
+                    help=f"wall seconds between checkpoints ({MIN_CHECKPOINT_S:g} to "
+                         f"{MAX_CHECKPOINT_S:g}; default 300)")
     ap.add_argument("--ranks", type=int, default=1,
                     help="MPI ranks of each LAMMPS scene (a tier with engine: lammps)")
     ap.add_argument("--no-progress", action="store_true")
@@ -62,6 +97,8 @@ def main(argv=None) -> int:
                     help="run nothing; say how far each bed and run of the sweep has got")
     args = ap.parse_args(argv)
     args.data_dir = args.data_dir.resolve()  # workers run in their own folders: absolute paths
+    if not args.status and (problem := _check_options(args)) is not None:
+        return _bad(problem)
     tables = load_tables()
     flags = {"seed": "--seed", "stiffness_factor": "--stiffness", "bed_depth_L": "--depth",
              "rest_hold": "--hold", "duration_t_tilde": "--duration"}
@@ -72,8 +109,7 @@ def main(argv=None) -> int:
         specs = {m: tiers.run_specs(tables, m, args.tier, **variant) for m in args.modes}
     except ValueError as exc:
         field = str(exc).split(":")[0]
-        print(f"error: {flags.get(field, field)}: {exc}", file=sys.stderr)
-        return 2
+        return _bad(f"{flags.get(field, field)}: {exc}")
     order = [specs[m][s] for m in args.modes for s in tiers.SIZES]
     for r in order:
         est = tiers.cost_estimate(r)
@@ -93,20 +129,25 @@ def main(argv=None) -> int:
         return 0
 
     if args.assemble_only:
+        assembled = 0
         for m in args.modes:
             res = {s: runner.wheel_scene(specs[m][s], args.data_dir).result_path
                    for s in tiers.SIZES}
             if all(runner.result_problem(p) is None for p in res.values()):
                 write_pair(args.data_dir, m, args.tier, specs[m], res, log=log, **variant)
+                assembled += 1
             else:
                 log(f"{m}: not all runs finished ({', '.join(str(p) for p in res.values())})")
+        if not assembled:
+            print(f"error: --assemble-only: no mode of {args.modes} has both runs finished, so "
+                  "nothing was written; run them first (without --assemble-only)", file=sys.stderr)
+            return EXIT_NOTHING_DONE
         return 0
 
     try:
         executor = make_executor(args.workers, args.scheduler)
     except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return _bad(str(exc))
     try:
         paths = runner.run_all(order, args.data_dir, executor=executor, log=log,
                                progress=not args.no_progress, checkpoint_wall_s=args.checkpoint,
