@@ -27,9 +27,11 @@ stderr with a timestamp.  Datasets go to ``--data-dir`` (default ``$REPLICATION_
 ``figures/``).
 
 Exit status: 0 on success, 2 on bad input (one line on stderr naming the field and the fix: a
-malformed table, spec, plan or executor option, a missing engine), 3 when a requested figure is
-not implemented in this checkout, 4 when a run failed (its error on stderr, no traceback).  Any
-other exception is a bug and shows its traceback.
+malformed table, spec, plan or executor option, a missing engine, an output path that cannot
+take the file), 3 when a requested figure is not implemented in this checkout or could not be
+produced, or when a report is written while a dataset in the data folder is unreadable or
+corrupted, 4 when a run failed (its error on stderr, no traceback).  Any other exception is a
+bug and shows its traceback.
 """
 
 from __future__ import annotations
@@ -42,7 +44,13 @@ from pathlib import Path
 
 from . import __version__, logs
 from .context import TIERS, RunContext
-from .datasets import DatasetError, OutputError, check_output_dir, write_text_atomic
+from .datasets import (
+    DatasetError,
+    OutputError,
+    check_output_dir,
+    unreadable_datasets,
+    write_text_atomic,
+)
 from .dem.runner import SceneFailed
 from .dem.specs import SpecError
 from .dem.yade_env import YadeMissing
@@ -137,9 +145,14 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _context(args, force: bool, executor=None) -> RunContext:
-    # fail before computing anything: both folders must take files (DEM runs can take hours)
-    data_dir = check_output_dir(args.data_dir.resolve(), "--data-dir")
+def _context(args, force: bool, executor=None, produce: bool = True) -> RunContext:
+    # fail before computing anything: the folders written must take files (DEM runs take hours);
+    # report only reads --data-dir, which may then be read-only
+    data_dir = args.data_dir.resolve()
+    if produce:
+        check_output_dir(data_dir, "--data-dir")
+    elif not data_dir.is_dir():
+        raise OutputError(f"--data-dir {data_dir}: not a folder; give the folder of the datasets")
     fig_dir = check_output_dir(args.fig_dir.resolve(), "--fig-dir")
     return RunContext(
         tier=args.tier,
@@ -164,7 +177,7 @@ def _cmd_check_tables(args) -> int:
 def _cmd_figures(args, *, produce: bool) -> int:
     from .executor import make_executor
 
-    ctx = _context(args, force=getattr(args, "force", False))
+    ctx = _context(args, force=getattr(args, "force", False), produce=produce)
     executor = make_executor(args.workers, args.scheduler) if produce else None
     ctx = dataclasses.replace(ctx, executor=executor)
     try:
@@ -195,6 +208,9 @@ def _cmd_figures(args, *, produce: bool) -> int:
                 if section is not None:
                     sections.append(section)
         if len(which) > 1 or not produce:
+            for problem in unreadable_datasets(ctx.data_dir):  # present but damaged: exit 3
+                missing.append(problem)
+                ctx.log(problem)
             ctx.log(f"wrote {write_report(ctx, sections, missing)}")
     finally:
         if executor is not None:

@@ -605,6 +605,21 @@ def read_dataset(path: Path | str) -> xr.Dataset:
     return loaded
 
 
+def unreadable_datasets(folder: Path | str) -> list[str]:
+    """One line for each ``*.nc`` in ``folder`` that :func:`read_dataset` refuses.
+
+    A figure whose dataset is unreadable says "Not available", as for one never produced; this
+    tells them apart, so that a report built over a damaged dataset does not pass as complete.
+    """
+    out = []
+    for path in sorted(Path(folder).glob("*.nc")):
+        try:
+            read_dataset(path)
+        except DatasetError as exc:
+            out.append(str(exc))
+    return out
+
+
 def dataset_problem(path: Path | str, spec: Mapping) -> str | None:
     """Why ``path`` is not a current result of ``spec`` (``None`` when it is).
 

@@ -319,3 +319,35 @@ def test_rft_simulate_takes_a_0d_array():
     from rft_model.simulate import _broadcast
 
     assert _broadcast("mass", np.array(10.0), 3) == [10.0, 10.0, 10.0]
+
+
+# --- item 8: a report over a damaged dataset does not pass ----------------------------------
+
+
+def test_report_with_an_unreadable_dem_dataset_exits_3(capsys, tmp_path):
+    """Every committed dataset but one DEM dataset, truncated: the report was exit 0."""
+    import shutil
+
+    data, figs = tmp_path / "data", tmp_path / "figs"
+    shutil.copytree(TABLES.parent / "data", data, ignore=shutil.ignore_patterns("cache"))
+    damaged = data / "dem_walking_quick.nc"
+    damaged.write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)   # a truncated netCDF-4 file
+    status, _, err = run(capsys, "report", "--tier", "quick", "--data-dir", data,
+                         "--fig-dir", figs)
+    assert status == 3
+    assert f"{damaged}: unreadable" in err
+    assert f"{damaged}: unreadable" in (figs / "REPORT.md").read_text()
+    assert damaged.read_bytes().startswith(b"\x89HDF")          # left for the user to see
+
+
+def test_report_reads_a_read_only_data_dir(capsys, tmp_path, monkeypatch):
+    """report writes nothing into --data-dir, so it need not be writable (fig-dir must)."""
+    from replication import datasets
+
+    real = datasets.check_output_dir
+    monkeypatch.setattr("replication.cli.check_output_dir",
+                        lambda folder, what, **k: pytest.fail("probed --data-dir")
+                        if what == "--data-dir" else real(folder, what, **k))
+    status, _, err = run(capsys, "report", "--tier", "quick", "--data-dir", tmp_path,
+                         "--fig-dir", tmp_path / "figs")
+    assert status == 3 and "Traceback" not in err
