@@ -605,6 +605,37 @@ def read_dataset(path: Path | str) -> xr.Dataset:
     return loaded
 
 
+def reuse_costly(path: Path | str, spec: Mapping, *, force: bool = False, log=print) -> bool:
+    """Whether to reuse a dataset that takes hours to rebuild (a DEM one): the reuse check.
+
+    True (and "reused PATH" logged) when ``path`` is current; False when it must be computed,
+    with the reason logged unless it is absent. A file that is there but damaged (unreadable,
+    or its contents no longer matching their checksum) is not rebuilt behind the user's back,
+    as on a fresh clone that would quietly start hours of DEM: it raises, with the commands.
+
+    Raises
+    ------
+    DatasetError
+        The file is damaged and ``force`` is off.
+    """
+    path = Path(path)
+    if force:
+        return False
+    if path.exists():
+        try:
+            read_dataset(path)
+        except DatasetError as exc:
+            raise DatasetError(f"{exc} (not rebuilt unasked: that reruns DEM for hours; restore "
+                               f"it with `git checkout -- {path}`, or rebuild it with --force)") from None
+    problem = dataset_problem(path, spec)
+    if problem is None:
+        log(f"reused {path}")
+        return True
+    if problem != "absent":
+        log(f"recomputing {path}: {problem}")
+    return False
+
+
 def unreadable_datasets(folder: Path | str) -> list[str]:
     """One line for each ``*.nc`` in ``folder`` that :func:`read_dataset` refuses.
 

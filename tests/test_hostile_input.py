@@ -351,3 +351,33 @@ def test_report_reads_a_read_only_data_dir(capsys, tmp_path, monkeypatch):
     status, _, err = run(capsys, "report", "--tier", "quick", "--data-dir", tmp_path,
                          "--fig-dir", tmp_path / "figs")
     assert status == 3 and "Traceback" not in err
+
+
+# --- item 14: a damaged DEM dataset is not rebuilt unasked -----------------------------------
+
+
+def test_a_corrupted_dem_dataset_is_refused_not_silently_rerun(tmp_path, monkeypatch):
+    """On a fresh clone (no raw cache) a rebuild reruns DEM for hours: say so, start nothing."""
+    import netCDF4
+    import numpy as np
+    import xarray as xr
+
+    from replication.context import RunContext
+    from replication.datasets import DatasetError, write_dataset
+    from replication.dem import runner
+    from replication.runs import dem_pairs
+    from replication.tables import load_tables
+
+    tables = load_tables()
+    ctx = RunContext(tier="smoke", force=False, data_dir=tmp_path, fig_dir=tmp_path,
+                     tables=tables, log=lambda m: None)
+    path = dem_pairs.dataset_path(tmp_path, "walking", "smoke")
+    ds = xr.Dataset({"slope": ("time", np.ones(4), {"units": "1"})},
+                    coords={"time": ("time", np.arange(4.0), {"units": "s"})})
+    write_dataset(ds, path, title="t", source="s", spec={"k": 1}, wall_time_s=0.0)
+    with netCDF4.Dataset(path, "r+") as nc:                   # contents changed after writing
+        nc.variables["slope"][0] = 123.456
+    monkeypatch.setattr(runner, "run_all", lambda *a, **k: pytest.fail("started a DEM rerun"))
+    with pytest.raises(DatasetError, match="corrupted.*not rebuilt unasked.*git checkout --"):
+        dem_pairs.produce(ctx, "walking")
+    assert path.exists()

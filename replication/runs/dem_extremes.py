@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from replication.datasets import code_fingerprint, is_current, write_dataset
+from replication.datasets import code_fingerprint, reuse_costly, write_dataset
 from replication.dem import extremes, runner
 from replication.dem.assemble import dimensionless_series, load_result
 from replication.dem.yade_env import find_yade, yade_version
@@ -35,8 +35,7 @@ def produce(ctx) -> list[Path]:
     spec = {"kind": "dem_extremes", "runs": {c: s.to_json() for c, s in runs.items()},
             "code": {"scenes": runner.code_of(runs.values()),
                      "host": code_fingerprint(Path(extremes.__file__))}}
-    if not ctx.force and is_current(path, spec):
-        ctx.log(f"reused {path}")
+    if reuse_costly(path, spec, force=ctx.force, log=ctx.log):
         return [path]
     paths = runner.run_all(list(runs.values()), ctx.data_dir, executor=ctx.executor, force=ctx.force,
                            log=ctx.log, progress=ctx.progress)

@@ -18,8 +18,8 @@ import xarray as xr
 
 from replication.datasets import (
     DatasetError,
-    is_current,
     read_dataset,
+    reuse_costly,
     spec_hash,
     spec_of,
     write_dataset,
@@ -161,8 +161,7 @@ def produce(ctx) -> list[Path]:
     """Run (or reuse) the ladder and write ``data/dem_fidelity.nc``."""
     path = dataset_path(ctx.data_dir)
     spec = study_spec(ctx.tables)
-    if not ctx.force and is_current(path, spec):
-        ctx.log(f"reused {path}")
+    if reuse_costly(path, spec, force=ctx.force, log=ctx.log):
         return [path]
     reusable = (None, set()) if ctx.force else reusable_runs(ctx.tables, path)
     todo = [(r, m, s) for r, m, s in fidelity.study_runs(ctx.tables)

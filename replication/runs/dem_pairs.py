@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from replication.datasets import is_current, write_dataset
+from replication.datasets import reuse_costly, write_dataset
 from replication.dem import runner, tiers
 from replication.dem.assemble import assemble
 from replication.dem.yade_env import find_yade, yade_version
@@ -98,11 +98,8 @@ def produce(ctx, mode: str, drawbar_ratios=(0.0,), **variant) -> list[Path]:
     pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, drawbar_ratio=r, **variant)
              for r in drawbar_ratios}
     paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r, **variant) for r in drawbar_ratios}
-    todo = [r for r in drawbar_ratios
-            if ctx.force or not is_current(paths[r], tiers.pair_spec(pairs[r]))]
-    for r in drawbar_ratios:
-        if r not in todo:
-            ctx.log(f"reused {paths[r]}")
+    todo = [r for r in drawbar_ratios if not reuse_costly(
+        paths[r], tiers.pair_spec(pairs[r]), force=ctx.force, log=ctx.log)]
     if todo:
         runs = [pairs[r][s] for r in todo for s in tiers.SIZES]
         results = runner.run_all(runs, ctx.data_dir, executor=ctx.executor, force=ctx.force,
