@@ -44,7 +44,7 @@ def test_dataset_has_design_variables_and_attributes(smoke):
         assert a in ds.attrs, a
     assert list(ds["size"].values) == ["small", "big"]
     for name in ("time", "t_tilde", "x", "z", "angle", "V", "T_y", "P", "P_tilde", "V_tilde",
-                 "g", "L", "M", "omega", "rho_tilde", "g_tilde"):
+                 "g", "L", "M", "omega", "rho_tilde", "g_tilde", "resumed", "run_segments"):
         assert name in ds.variables, name
     for name in ds.variables:
         assert "units" in ds[name].attrs, name

@@ -381,3 +381,25 @@ def test_a_corrupted_dem_dataset_is_refused_not_silently_rerun(tmp_path, monkeyp
     with pytest.raises(DatasetError, match="corrupted.*not rebuilt unasked.*git checkout --"):
         dem_pairs.produce(ctx, "walking")
     assert path.exists()
+
+
+# --- item 9: a resumed DEM run says so in its dataset ---------------------------------------
+
+
+@pytest.mark.parametrize("events, meta, expected", [
+    ([{"event": "start", "resumed": False}, {"event": "done"}], {"resumed": False}, (0, 1)),
+    ([{"event": "start", "resumed": False}, {"event": "progress"},
+      {"event": "start", "resumed": True}, {"event": "start", "resumed": True}],
+     {"resumed": True}, (1, 3)),
+    # a rerun from scratch in the same folder starts the count again
+    ([{"event": "start", "resumed": False}, {"event": "start", "resumed": True},
+      {"event": "start", "resumed": False}], {"resumed": False}, (0, 1)),
+    (None, {"resumed": True}, (1, 0)),           # the log was not kept: the result still tells
+])
+def test_run_trace_counts_segments(tmp_path, events, meta, expected):
+    from replication.dem.assemble import run_trace
+
+    if events is not None:
+        lines = [json.dumps(e) for e in events] + ['{"event": "sta']   # a line cut by a kill
+        (tmp_path / "log.jsonl").write_text("\n".join(lines))
+    assert run_trace(tmp_path / "result.npz", meta) == expected

@@ -35,6 +35,32 @@ def load_result(path: Path) -> dict:
     return out
 
 
+def run_trace(result_path: Path, meta: dict) -> tuple[int, int]:
+    """Whether a run was resumed, and in how many segments it ran: ``(resumed, segments)``.
+
+    ``segments`` counts the process starts in the ``log.jsonl`` beside ``result_path`` since
+    the last fresh start (1: uninterrupted; each resume from a checkpoint adds one), 0 when the
+    log is not there. ``resumed`` is 1 when the result says so or there was more than one
+    segment. The result's ``wall_time_s`` already adds the segments' wall times up to each
+    one's last checkpoint.
+    """
+    segments = 0
+    try:
+        lines = (Path(result_path).parent / "log.jsonl").read_text(errors="replace").splitlines()
+    except OSError:
+        lines = []
+    for line in lines:
+        if '"start"' not in line:
+            continue
+        try:
+            event = json.loads(line)
+        except ValueError:  # a line cut by a kill
+            continue
+        if isinstance(event, dict) and event.get("event") == "start":
+            segments = segments + 1 if event.get("resumed") else 1
+    return int(bool(meta.get("resumed")) or segments > 1), segments
+
+
 def unpack_snapshot(v: np.ndarray) -> dict:
     """One snapshot of ``bar_wheel.py``, packed as [t, n, m, x(n), z(n), r(n), wx(m), wz(m)].
 
@@ -146,7 +172,13 @@ def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.D
     meta = [r["meta"] for r in results]
     data["removed_grains"] = ("size", np.array([m["removed_grains"] for m in meta]), {"units": "1"})
     data["n_grains"] = ("size", np.array([m["n_grains_end"] for m in meta]), {"units": "1"})
-    data["run_wall_time"] = ("size", np.array([m["wall_time_s"] for m in meta]), {"units": "s"})
+    data["run_wall_time"] = ("size", np.array([m["wall_time_s"] for m in meta]), {
+        "units": "s", "long_name": "wall time of the run, summed over its segments"})
+    trace = [run_trace(Path(result_paths[s]), m) for s, m in zip(SIZES, meta, strict=True)]
+    data["resumed"] = ("size", np.array([t[0] for t in trace], dtype=np.int8), {
+        "units": "1", "long_name": "1 if the run was resumed from a checkpoint after a stop"})
+    data["run_segments"] = ("size", np.array([t[1] for t in trace], dtype=np.int32), {
+        "units": "1", "long_name": "process starts of the run (1: uninterrupted; 0: no log kept)"})
     data["dt"] = ("size", np.array([m["dt"] for m in meta]), {"units": "s"})
     keys = [f"{t:g}" for t in specs[0].snapshot_t_tilde]
     grains, wheel, times, cube = _snapshots(results, keys)
