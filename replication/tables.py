@@ -66,6 +66,10 @@ MAX_YAML_SCALAR = 4000
 #: about 1e-2 to 1e7); beyond them a value is a typo or a unit slip, and products of such
 #: values overflow (a pair factor of 1e400 became inf and a "-100 %" row that passed as valid).
 MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-12, 1e12
+#: The largest DEM time step, dt / sqrt(m_min / k_n): a collision of two of the lightest grains
+#: lasts half a period, pi sqrt(m_min / (2 k_n)) = 2.2 sqrt(m_min / k_n), and must take at least
+#: 10 steps (the explicit integrator itself goes unstable near 1.4).
+MAX_DT_FACTOR = 0.2
 
 
 class TablesError(ValueError):
@@ -720,6 +724,15 @@ def _dem_tier(node: Any, name: str) -> DemTier:
         engine_version=None if version is None else _string(str(version),
                                                              f"{path}.engine_version"),
     )
+    if tier.dt_factor > MAX_DT_FACTOR:
+        raise TablesError(
+            f"{path}.dt_factor: must be <= {MAX_DT_FACTOR} (at least 10 steps per collision of "
+            f"the lightest grains), got {tier.dt_factor:g}; the tiers use 0.025 to 0.1"
+        )
+    repeated = sorted({s for s in tier.seeds if tier.seeds.count(s) > 1})
+    if repeated:
+        raise TablesError(f"{path}.seeds: {repeated} given more than once; each seed is a bed, "
+                          "so a repeat is the same run twice; list distinct seeds")
     if tier.settle_stiffness_factor is not None and not (
             tier.settle_stiffness_factor < tier.stiffness_factor):
         raise TablesError(

@@ -170,6 +170,8 @@ def test_hostile_yaml_is_refused_fast_in_one_line(capsys, tmp_path, text, field)
     ("k_n: 16411", 'k_n: "1.6411e+4"', "(quoted? write it unquoted"),
     ("k_n: 16411", "[k_n]: 16411", "a key must be a plain name, got a list"),
     ("k_n: 16411", "k_n: " + "x" * 3000, "dem.material.k_n: must be a number in N/m, got 'xxxx"),
+    ("dt_factor: 0.1", "dt_factor: 0.5", "modelling.dem_tiers.smoke.dt_factor: must be <= 0.2"),
+    ("seeds: [1, 2]", "seeds: [2, 2]", "seeds: [2] given more than once"),
 ])
 def test_malformed_table_values_are_one_line(capsys, tmp_path, old, new, field):
     refused(capsys, "check-tables", _tables_with(tmp_path, old, new), field=field)
@@ -403,3 +405,10 @@ def test_run_trace_counts_segments(tmp_path, events, meta, expected):
         lines = [json.dumps(e) for e in events] + ['{"event": "sta']   # a line cut by a kill
         (tmp_path / "log.jsonl").write_text("\n".join(lines))
     assert run_trace(tmp_path / "result.npz", meta) == expected
+
+
+def test_noise_refuses_one_seed_twice(capsys):
+    from replication.dem import noise
+
+    assert noise.main(["--seeds", "3", "3"]) == 2
+    assert "--seeds: 3 and 3 are the same bed" in capsys.readouterr().err

@@ -44,8 +44,12 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", nargs=2, type=int, default=[1, 2])
     ap.add_argument("--data-dir", type=Path, default=default_data_dir())
     args = ap.parse_args(argv)
-    tables = load_tables()
     a, b = args.seeds
+    if a == b:
+        print(f"error: --seeds: {a} and {b} are the same bed, so the noise would be 0; give two "
+              "different seeds", file=sys.stderr)
+        return 2
+    tables = load_tables()
     print(f"| mode | size | quantity | seed {a} | seed {b} | ratio {b}/{a} | "
           f"(diff of means) / RMS |")
     print("|---|---|---|---|---|---|---|")
