@@ -27,25 +27,34 @@ stderr with a timestamp.  Datasets go to ``--data-dir`` (default ``$REPLICATION_
 ``figures/``).
 
 Exit status: 0 on success, 2 on bad input (one line on stderr naming the field and the fix: a
-malformed table, spec, plan or executor option, a missing engine), 3 when a requested figure is
-not implemented in this checkout, 4 when a run failed (its error on stderr, no traceback).  Any
-other exception is a bug and shows its traceback.
+malformed table, spec, plan or executor option, a missing engine, an output path that cannot
+take the file), 3 when a requested figure is not implemented in this checkout or could not be
+produced, or when a report is written while a dataset in the data folder is unreadable or
+corrupted, 4 when a run failed (its error on stderr, no traceback).  Any other exception is a
+bug and shows its traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
-import json
 import sys
 from pathlib import Path
 
 from . import __version__, logs
 from .context import TIERS, RunContext
-from .datasets import DatasetError, write_text_atomic
+from .datasets import (
+    DatasetError,
+    OutputError,
+    check_output_dir,
+    unreadable_datasets,
+    write_text_atomic,
+)
 from .dem.runner import SceneFailed
 from .dem.specs import SpecError
 from .dem.yade_env import YadeMissing
+from .excerpt import excerpt
 from .executor import ExecutorError
 from .pipeline import STEPS, StepMissing, tables_section, write_report
 from .planner import PlanError
@@ -58,7 +67,7 @@ EXIT_MISSING = 3
 EXIT_FAILED = 4
 #: The project's own validation errors: each is one line naming the field, value and fix.
 INPUT_ERRORS = (TablesError, SpecError, PlanError, ScalingError, ExecutorError, YadeMissing,
-                ResourceMissing)
+                ResourceMissing, OutputError)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -136,12 +145,20 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _context(args, force: bool, executor=None) -> RunContext:
+def _context(args, force: bool, executor=None, produce: bool = True) -> RunContext:
+    # fail before computing anything: the folders written must take files (DEM runs take hours);
+    # report only reads --data-dir, which may then be read-only
+    data_dir = args.data_dir.resolve()
+    if produce:
+        check_output_dir(data_dir, "--data-dir")
+    elif not data_dir.is_dir():
+        raise OutputError(f"--data-dir {data_dir}: not a folder; give the folder of the datasets")
+    fig_dir = check_output_dir(args.fig_dir.resolve(), "--fig-dir")
     return RunContext(
         tier=args.tier,
         force=force,
-        data_dir=args.data_dir.resolve(),  # engines run in their own folders: no relative paths
-        fig_dir=args.fig_dir.resolve(),
+        data_dir=data_dir,  # engines run in their own folders: no relative paths
+        fig_dir=fig_dir,
         tables=load_tables(args.tables),
         executor=executor,
         progress=True,  # bars on a terminal, plain lines in the log otherwise
@@ -160,9 +177,10 @@ def _cmd_check_tables(args) -> int:
 def _cmd_figures(args, *, produce: bool) -> int:
     from .executor import make_executor
 
+    ctx = _context(args, force=getattr(args, "force", False), produce=produce)
     executor = make_executor(args.workers, args.scheduler) if produce else None
+    ctx = dataclasses.replace(ctx, executor=executor)
     try:
-        ctx = _context(args, force=getattr(args, "force", False), executor=executor)
         which = list(STEPS) if getattr(args, "which", "all") == "all" else [args.which]
         sections, missing, failed = [tables_section(ctx)], [], set()
 
@@ -190,6 +208,9 @@ def _cmd_figures(args, *, produce: bool) -> int:
                 if section is not None:
                     sections.append(section)
         if len(which) > 1 or not produce:
+            for problem in unreadable_datasets(ctx.data_dir):  # present but damaged: exit 3
+                missing.append(problem)
+                ctx.log(problem)
             ctx.log(f"wrote {write_report(ctx, sections, missing)}")
     finally:
         if executor is not None:
@@ -197,29 +218,51 @@ def _cmd_figures(args, *, produce: bool) -> int:
     return EXIT_MISSING if missing else 0
 
 
+#: The largest plan file ``predict --plan`` reads (a plan is about 600 bytes).
+MAX_PLAN_BYTES = 2**16
+_PLAN_OPTIONS = ("g", "L", "M", "D", "omega", "lab_g")
+
+
 def _plan(args):
     from .planner import PlanError, plan_from_json, plan_lab_test
     from .scaling import Locomotor
 
     if getattr(args, "plan", None) is not None:
+        beside = [f"--{n.replace('_', '-')}" for n in _PLAN_OPTIONS if getattr(args, n) is not None]
+        beside += ["--F-d"] * (args.F_d != 0.0) + ["--fix"] * bool(args.fix)
+        if beside:
+            raise PlanError(f"--plan {args.plan}: given with {', '.join(beside)}, which it would "
+                            "ignore; give either --plan FILE or the target and --fix options")
         try:
-            return plan_from_json(args.plan.read_text(encoding="utf-8"))
-        except (OSError, KeyError, TypeError, json.JSONDecodeError) as exc:
-            raise PlanError(f"--plan {args.plan}: not a plan written by `plan --out` ({exc})") from None
+            with open(args.plan, "rb") as fh:
+                data = fh.read(MAX_PLAN_BYTES + 1)
+        except OSError as exc:
+            raise PlanError(f"--plan {args.plan}: cannot be read ({exc.strerror}); give the file "
+                            "`plan --out` wrote") from None
+        if len(data) > MAX_PLAN_BYTES:
+            raise PlanError(f"--plan {args.plan}: larger than {MAX_PLAN_BYTES} bytes, so not a plan "
+                            "written by `plan --out`")
+        try:
+            return plan_from_json(data.decode("utf-8"))
+        except UnicodeDecodeError as exc:
+            raise PlanError(f"--plan {args.plan}: not UTF-8 text (byte {exc.start}); give the file "
+                            "`plan --out` wrote") from None
+        except PlanError as exc:
+            raise PlanError(f"--plan {args.plan}: {exc}") from None
     missing = [f"--{n}" for n in ("g", "L", "M", "D", "omega") if getattr(args, n) is None]
     if args.lab_g is None:
         missing.append("--lab-g")
     if missing:
         raise PlanError(f"missing {', '.join(missing)}: give the target and lab gravity, or --plan FILE")
-    fixed = {}
+    fixed = []
     for item in args.fix:
         name, sep, value = item.partition("=")
         try:
-            fixed[name.strip()] = float(value)
+            fixed.append((name.strip(), float(value)))
         except ValueError:
             sep = ""
         if not sep:
-            raise PlanError(f"--fix {item!r}: write NAME=VALUE, e.g. --fix L=0.1 (SI units)")
+            raise PlanError(f"--fix {excerpt(item)}: write NAME=VALUE, e.g. --fix L=0.1 (SI units)")
     target = Locomotor(g=args.g, L=args.L, M=args.M, D=args.D, omega=args.omega, F_d=args.F_d)
     return plan_lab_test(target, args.lab_g, fixed)
 
@@ -287,6 +330,16 @@ def _cmd_provenance(args) -> int:
     return 1 if args.strict and dirty else 0
 
 
+#: The longest error line printed; the messages quote excerpts, this is the backstop.
+MAX_ERROR_CHARS = 600
+
+
+def one_line(exc: BaseException) -> str:
+    """An error's message on one line of at most :data:`MAX_ERROR_CHARS` characters."""
+    text = " ".join(str(exc).split())
+    return text if len(text) <= MAX_ERROR_CHARS else text[:MAX_ERROR_CHARS] + " [...]"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -307,7 +360,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "provenance":
             return _cmd_provenance(args)
     except INPUT_ERRORS as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SceneFailed as exc:
         print(f"error: {exc}", file=sys.stderr)
