@@ -15,6 +15,9 @@ otherwise it stops with the exact command to run.
 from __future__ import annotations
 
 import importlib.util
+import os
+import shutil
+import subprocess
 from pathlib import Path
 
 import nox
@@ -25,21 +28,53 @@ nox.options.sessions = ["tests"]
 HERE = Path(__file__).resolve().parent
 
 
-def _yade_env():
-    """``replication/dem/yade_env.py`` (stdlib only), loaded without installing the package."""
-    spec = importlib.util.spec_from_file_location("yade_env", HERE / "replication/dem/yade_env.py")
+def _stdlib_module(name: str):
+    """``replication/dem/<name>.py`` (stdlib only), loaded without installing the package."""
+    spec = importlib.util.spec_from_file_location(name, HERE / f"replication/dem/{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-def _ensure_yade(session: nox.Session) -> None:
-    """Make sure the `yade` executable exists, installing Debian's package if we can."""
-    yade_env = _yade_env()
+def _apt_install(session: nox.Session, packages, missing: str) -> bool:
+    """Install Debian ``packages`` when this user is root (or has sudo) and apt-get exists."""
+    apt = shutil.which("apt-get")
+    if apt is None:
+        return False
+    if os.geteuid() == 0:
+        prefix = []
+    elif shutil.which("sudo") and subprocess.run(["sudo", "-n", "true"],
+                                                 capture_output=True).returncode == 0:
+        prefix = ["sudo", "-n"]
+    else:
+        return False
+    session.log(f"{missing} is missing: installing Debian's {' '.join(packages)}")
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    subprocess.run([*prefix, apt, "update", "-qq"], check=True, env=env)
+    subprocess.run([*prefix, apt, "install", "-y", "-qq", *packages], check=True, env=env)
+    return True
+
+
+def _ensure_engines(session: nox.Session, *, lammps: bool = True) -> None:
+    """Make sure YADE (and LAMMPS with its Python module) exist, installing Debian's packages
+    if we can; otherwise stop with the one command that does."""
+    yade_env = _stdlib_module("yade_env")
     try:
-        session.log(f"YADE: {yade_env.find_yade(log=session.log)}")
+        session.log(f"YADE: {yade_env.find_yade()}")
     except yade_env.YadeMissing as exc:
-        session.error(str(exc))
+        if not _apt_install(session, ["yade"], "YADE"):
+            session.error(str(exc))
+    if not lammps:
+        return
+    lammps_env = _stdlib_module("lammps_env")
+    try:
+        python, version = lammps_env.find_lammps()
+    except lammps_env.LammpsMissing as exc:
+        if not _apt_install(session, lammps_env.PACKAGES, "LAMMPS"):
+            session.error(str(exc))
+        lammps_env._probe.cache_clear()
+        python, version = lammps_env.find_lammps()
+    session.log(f"LAMMPS {version}: {python}")
 
 
 def _install(session: nox.Session, *extras: str) -> None:
@@ -50,8 +85,8 @@ def _install(session: nox.Session, *extras: str) -> None:
 @nox.session
 def tests(session: nox.Session) -> None:
     """Unit tests and the replication checks (pytest); DEM tests run at the smoke tier."""
-    _ensure_yade(session)
-    _install(session, "test")
+    _ensure_engines(session)
+    _install(session, "test", "cluster")
     session.run("python", "-m", "pytest", *(session.posargs or ["-q"]))
 
 
@@ -62,7 +97,7 @@ def figures(session: nox.Session) -> None:
     Arguments after ``--`` go to ``python -m replication figure all``, e.g. ``--tier paper``,
     ``--force``, ``--scheduler tcp://HOST:PORT`` (see README, "Running on a cluster").
     """
-    _ensure_yade(session)
+    _ensure_engines(session)
     _install(session)
     session.run("python", "-m", "replication", "figure", "all", *session.posargs)
 
@@ -70,7 +105,7 @@ def figures(session: nox.Session) -> None:
 def _figure_session(number: str, needs_yade: bool):
     def run(session: nox.Session) -> None:
         if needs_yade:
-            _ensure_yade(session)
+            _ensure_engines(session)
         _install(session)
         session.run("python", "-m", "replication", "figure", number, *session.posargs)
 
@@ -85,7 +120,7 @@ for _number, _needs_yade in (("4", False), ("5", False), ("6", True), ("7", True
 @nox.session
 def dem(session: nox.Session) -> None:
     """The three DEM pairs (Figs. 6-8) only; pass e.g. `-- --tier paper`."""
-    _ensure_yade(session)
+    _ensure_engines(session)
     _install(session)
     for number in ("6", "7", "8"):
         session.run("python", "-m", "replication", "figure", number, *session.posargs)
@@ -94,7 +129,7 @@ def dem(session: nox.Session) -> None:
 @nox.session
 def bench(session: nox.Session) -> None:
     """Speed benchmarks: every speed-up is a ratio measured side by side in this run."""
-    _ensure_yade(session)
+    _ensure_engines(session)
     _install(session)
     session.run("python", "-m", "replication", "bench", *session.posargs)
 

@@ -47,7 +47,7 @@ def fake_yade(tmp_path, monkeypatch):
     exe = tmp_path / "fake_yade"
     exe.write_text(FAKE_YADE.format(python=sys.executable))
     exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
-    monkeypatch.setattr(runner, "find_yade", lambda log=print, install=False: str(exe))
+    monkeypatch.setattr(runner, "find_yade", lambda log=None: str(exe))
     return exe
 
 

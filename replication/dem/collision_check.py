@@ -59,7 +59,7 @@ def command(engine: str, spec_path: Path, out_dir: Path) -> list[str]:
     """The command that runs the collision scene of ``engine``."""
     script = str(runner.SCRIPT_DIRS[engine] / "collision.py")
     if engine == "yade":
-        return [find_yade(install=False), "-n", "-x", script, str(spec_path), str(out_dir)]
+        return [find_yade(), "-n", "-x", script, str(spec_path), str(out_dir)]
     python, _ = lammps_env.find_lammps()
     return [python, script, str(spec_path), str(out_dir)]
 

@@ -284,7 +284,7 @@ class Scene:
     def find_engine(self, log) -> str:
         """The executable that runs it; a LAMMPS release other than the spec's is refused."""
         if self.engine == "yade":
-            return find_yade(install=False, log=log)
+            return find_yade(log=log)
         python, version = lammps_env.find_lammps()
         wanted = self.spec["scene"].get("engine", {}).get("version") or \
             self.spec["scene"].get("bed", {}).get("engine", {}).get("version")

@@ -16,9 +16,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from replication.datasets import reuse_costly, write_dataset
-from replication.dem import runner, tiers
+from replication.dem import engines, runner, tiers
 from replication.dem.assemble import assemble
-from replication.dem.yade_env import find_yade, yade_version
 
 #: What a pair may take other than its tier (``tiers.run_specs`` keywords), in the order their
 #: tags enter a dataset's name: (keyword, the name's tag, the title's words) of a value.
@@ -79,7 +78,7 @@ def write_pair(data_dir, mode, tier, runs, results, log=print, **variant) -> Pat
     other = variant_words(variant)
     pulled += f", {other}" if other else ""
     write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){pulled}, tier {tier}",
-                  source=yade_version(find_yade(log=log)) + f" via yade_scripts/{runs['small'].script}",
+                  source=engines.source(runs["small"], log=log),
                   spec=tiers.pair_spec(runs), wall_time_s=wall)
     log(f"computed {path}")
     return path
