@@ -301,6 +301,7 @@ def _cmd_bench(args) -> int:
         ("RFT: the 72 Table I runs, batched against the per-run loop", "rft_model.benchmark",
          _rft_bench_kwargs),
         ("DEM (YADE)", "replication.dem.benchmark", dict),
+        ("DEM engines: LAMMPS against YADE on one bed", "replication.dem.engine_bench", dict),
     )
     status = 0
     for title, module_name, kwargs in benches:

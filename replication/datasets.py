@@ -37,6 +37,7 @@ import ast
 import datetime as _dt
 import errno
 import hashlib
+import io
 import json
 import logging
 import math
@@ -49,6 +50,7 @@ import stat
 import subprocess
 import tempfile
 import time
+import tokenize
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -472,6 +474,7 @@ def write_dataset(
     source: str,
     spec: Mapping,
     wall_time_s: float,
+    note: str | None = None,
 ) -> Path:
     """Add provenance to ``ds`` and write it atomically to ``path`` (netCDF4).
 
@@ -489,6 +492,8 @@ def write_dataset(
         The full run spec; stored as ``spec_json`` and hashed into ``spec_hash``.
     wall_time_s : float
         Wall time that produced the data [s].
+    note : str, optional
+        What this write did, for the ``history`` line (default: "created ...").
 
     Returns
     -------
@@ -499,6 +504,8 @@ def write_dataset(
     _check_units(ds)
     out = ds.copy()
     stamp = provenance_attrs(title=title, source=source, spec=spec, wall_time_s=wall_time_s)
+    if note is not None:
+        stamp["history"] = stamp["history"].split(" created ")[0] + f" {note}"
     stamp["history"] = _history(ds.attrs.get("history"), stamp["history"])
     if "git_dirty_files" not in stamp:
         out.attrs.pop("git_dirty_files", None)  # a clean write of a dataset once written dirty
@@ -663,6 +670,9 @@ def dataset_problem(path: Path | str, spec: Mapping) -> str | None:
     except DatasetError as exc:
         return str(exc)
     if ds.attrs.get("spec_hash") != spec_hash(spec):
+        if ds.attrs.get("spec_hash") == spec_hash(legacy_spec(spec)):
+            carry_across(path, ds, spec)
+            return None
         return f"{path}: produced from another spec (spec_hash {str(ds.attrs.get('spec_hash'))[:12]})"
     return None
 
@@ -672,13 +682,44 @@ def is_current(path: Path | str, spec: Mapping) -> bool:
     return dataset_problem(path, spec) is None
 
 
+def code_text(source: str) -> str:
+    """Python source without its comments, docstrings, blank lines and trailing blanks.
+
+    What :func:`code_fingerprint` hashes, so that editing a comment or a docstring leaves a
+    dataset's identity as it was, while any change to the code itself changes it.  Comments are
+    the tokenizer's ``COMMENT`` tokens; docstrings the first string statement of a module, class
+    or function (``ast``); both are stable across Python releases, unlike the token stream.
+    """
+    lines = source.splitlines()
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type == tokenize.COMMENT:
+            row, col = tok.start
+            lines[row - 1] = lines[row - 1][:col]
+    drop = set()
+    for node in ast.walk(ast.parse(source)):
+        body = getattr(node, "body", None)
+        if (isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef)
+                and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            drop.update(range(body[0].lineno, body[0].end_lineno + 1))
+    kept = (line.rstrip() for k, line in enumerate(lines, 1) if k not in drop)
+    return "\n".join(line for line in kept if line)
+
+
+#: Each fingerprint this process computed, with the fingerprint of the same files' raw bytes,
+#: the rule of datasets written before code_text: :func:`legacy_spec` maps one to the other.
+_BYTE_FINGERPRINTS: dict[str, str] = {}
+
+
 def code_fingerprint(*roots: Path | str) -> str:
-    """sha256 (first 16 hex digits) of the Python sources under ``roots``.
+    """sha256 (first 16 hex digits) of the code of the Python sources under ``roots``.
 
     Put it in a run's spec so that a change to the code that produces a dataset changes the
     dataset's identity, and an old result is never reused for new code (a cache by content).
+    Each file counts by its :func:`code_text`, so comments and docstrings do not count.
     """
-    digest = hashlib.sha256()
+    digest, raw = hashlib.sha256(), hashlib.sha256()
     for root in roots:
         root = Path(root)
         if not root.is_absolute():
@@ -687,10 +728,53 @@ def code_fingerprint(*roots: Path | str) -> str:
             raise FileNotFoundError(f"{root}: no such source file or folder to fingerprint")
         files = sorted(root.rglob("*.py")) if root.is_dir() else [root]
         for file in files:
-            digest.update((file.relative_to(root).as_posix() if root.is_dir() else file.name).encode())
-            digest.update(b"\0")
-            digest.update(file.read_bytes())
-    return digest.hexdigest()[:16]
+            name = (file.relative_to(root).as_posix() if root.is_dir() else file.name).encode()
+            data = file.read_bytes()
+            for d, body in ((digest, code_text(data.decode("utf-8")).encode()), (raw, data)):
+                d.update(name)
+                d.update(b"\0")
+                d.update(body)
+    out = digest.hexdigest()[:16]
+    _BYTE_FINGERPRINTS[out] = raw.hexdigest()[:16]
+    return out
+
+
+def legacy_spec(spec):
+    """The spec as it was written before this package's identity change: code fingerprints of
+    raw bytes (not :func:`code_text`), and a YADE scene's engine as its options alone (no
+    engine name or release).  A dataset whose stored spec is this one holds the same runs of
+    the same code, and is carried across (:func:`dataset_problem`) instead of rerun."""
+    if isinstance(spec, Mapping):
+        out = {k: legacy_spec(v) for k, v in spec.items()}
+        if out.get("name") == "yade" and {"n_size_classes", "fixer_period"} <= set(out):
+            out.pop("name")
+            out.pop("version", None)
+        return out
+    if isinstance(spec, list | tuple):
+        return [legacy_spec(v) for v in spec]
+    if isinstance(spec, str):
+        return _BYTE_FINGERPRINTS.get(spec, spec)
+    return spec
+
+
+def carry_across(path: Path | str, ds: xr.Dataset, spec: Mapping) -> Path:
+    """Rewrite a dataset made before the identity change under ``spec``'s new identity.
+
+    Its data are kept as they are; ``spec_json``/``spec_hash`` become the new spec's,
+    ``git_commit`` this checkout's, and ``carried_across`` records the former hash and commit
+    (the software versions of the original run were not recorded).
+    """
+    old = {"spec_hash": ds.attrs.get("spec_hash"), "git_commit": ds.attrs.get("git_commit"),
+           "software_versions": ds.attrs.get("software_versions", "not recorded")}
+    out = ds.copy()
+    out.attrs["carried_across"] = canonical_json(old)
+    write_dataset(out, path, title=ds.attrs["title"], source=ds.attrs["source"], spec=spec,
+                  wall_time_s=float(ds.attrs["wall_time_s"]),
+                  note="carried across the identity change (code fingerprints of code text, "
+                       "engine name and release in every DEM spec): the same runs of the same "
+                       f"code, formerly spec_hash {str(old['spec_hash'])[:12]}")
+    _LOG.info(f"carried {path} across the identity change (same runs and code; new spec hash)")
+    return Path(path)
 
 
 def ensure_dataset(path: Path | str, spec: Mapping, compute, *, force: bool = False,

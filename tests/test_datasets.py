@@ -160,3 +160,45 @@ def test_write_text_atomic_replaces_whole_and_leaves_no_temporary(tmp_path):
     write_text_atomic(path, "second")
     assert path.read_text() == "second"
     assert [p.name for p in path.parent.iterdir()] == ["REPORT.md"]
+
+
+def test_fingerprint_ignores_comments_and_docstrings_not_code(tmp_path):
+    """Editing a comment or a docstring keeps a source's fingerprint; editing code changes it
+    (and the raw-bytes fingerprint of old datasets is remembered for legacy_spec)."""
+    from replication.datasets import _BYTE_FINGERPRINTS, code_fingerprint
+
+    src = tmp_path / "scene.py"
+    src.write_text('"""A scene."""\nK = 2.0  # [N/m]\n\n\ndef f(x):\n    """Doc."""\n    return K * x\n')
+    base = code_fingerprint(src)
+    src.write_text('"""A scene, reworded."""\nK = 2.0  # [N/m], from the paper\n\ndef f(x):\n'
+                   '    """Other doc,\n    on two lines."""\n    return K * x\n')
+    assert code_fingerprint(src) == base
+    src.write_text('"""A scene."""\nK = 2.5  # [N/m]\n\n\ndef f(x):\n    """Doc."""\n    return K * x\n')
+    assert code_fingerprint(src) != base
+    assert _BYTE_FINGERPRINTS[base] != base  # the bytes differ from the code text
+
+
+def test_a_dataset_of_the_legacy_identity_is_carried_across_not_rerun(tmp_path):
+    """A dataset whose stored spec is legacy_spec(spec) is rewritten under spec's identity
+    (same data, history and carried_across saying so); any other spec is not current."""
+    import xarray as xr
+
+    from replication.datasets import code_fingerprint, legacy_spec, spec_hash
+
+    src = tmp_path / "m.py"
+    src.write_text("X = 1  # a comment\n")
+    spec = {"kind": "t", "code": code_fingerprint(src),
+            "bed": {"engine": {"name": "yade", "version": "2023.02a", "n_size_classes": 8,
+                               "fixer_period": 5}}}
+    old = legacy_spec(spec)
+    assert old["code"] != spec["code"] and "name" not in old["bed"]["engine"]
+    path = tmp_path / "d.nc"
+    ds = xr.Dataset({"v": ("t", [1.0, 2.0], {"units": "1"})}, coords={"t": ("t", [0.0, 1.0], {"units": "s"})})
+    write_dataset(ds, path, title="t", source="test", spec=old, wall_time_s=1.0)
+    assert not is_current(path, {**spec, "kind": "other"})
+    assert is_current(path, spec)
+    back = read_dataset(path)
+    assert back.attrs["spec_hash"] == spec_hash(spec)
+    assert json.loads(back.attrs["carried_across"])["spec_hash"] == spec_hash(old)
+    assert "carried across" in back.attrs["history"]
+    assert back["v"].values.tolist() == [1.0, 2.0]

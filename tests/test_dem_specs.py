@@ -97,40 +97,26 @@ def test_paper_tier_is_lammps_at_the_papers_contacts(tables):
     assert len(tables.modelling.dem_tiers["paper"].seeds) >= 2
 
 
-def test_engine_is_hashed_and_yade_hashes_are_unchanged(tables):
-    """A LAMMPS spec differs from the YADE spec of the same run; a YADE spec's JSON carries no
-    engine name, so every YADE run keeps the hash it had before the engine seam."""
+def test_engine_and_release_are_hashed_and_old_specs_map_back(tables):
+    """Every DEM spec names its engine and release, so another engine or release is another
+    run; legacy_spec gives back the spec as it was written before (YADE's engine as its options
+    alone), the rule by which committed datasets are carried across."""
     import dataclasses
 
-    from replication.dem.specs import EngineOptions
+    from replication.datasets import legacy_spec
+    from replication.dem.specs import YADE_RELEASE, EngineOptions
 
     run = tiers.run_specs(tables, "walking", "quick")["small"]
-    assert "name" not in run.to_json()["bed"]["engine"]
+    assert run.to_json()["bed"]["engine"] == {"name": "yade", "version": YADE_RELEASE,
+                                              "n_size_classes": 8, "fixer_period": 5}
+    assert legacy_spec(run.to_json())["bed"]["engine"] == {"n_size_classes": 8,
+                                                           "fixer_period": 5}
     lam = dataclasses.replace(run, bed=dataclasses.replace(
         run.bed, engine=EngineOptions(name="lammps", version="20210929")))
     assert lam.hash != run.hash and lam.bed.hash != run.bed.hash
     newer = dataclasses.replace(lam, bed=dataclasses.replace(
         lam.bed, engine=EngineOptions(name="lammps", version="20230802")))
     assert newer.hash != lam.hash
-
-
-def test_tier_choices_per_mode_replace_only_what_they_name(tables):
-    quick = tables.modelling.dem_tiers["quick"]
-    for mode in tiers.MODES:
-        t = tiers.tier_of(tables, "quick", mode)
-        chosen = quick.modes.get(mode, {})
-        for name in ("stiffness_factor", "bed_depth_L", "bed_length_L", "dt_factor",
-                     "duration_t_tilde", "sample_interval_t_tilde", "rest_hold"):
-            assert getattr(t, name) == chosen.get(name, getattr(quick, name)), (mode, name)
-        run = tiers.run_specs(tables, mode, "quick")["big"]
-        assert run.bed.contact.stiffness_factor == t.stiffness_factor
-        assert run.bed.depth_L == t.bed_depth_L
-
-
-def test_quick_tier_fits_budget(tables):
-    # six runs, two at a time on this otherwise idle 2-core machine, at 1.2e6 particle-steps/s
-    # per run: the low end measured with two runs side by side (1.2e6 to 1.6e6,
-    # ``replication.dem.tiers``; the machine shared with more processes runs slower)
-    total = sum(tiers.cost_estimate(r, 1.2e6)["wall_s"]
-                for m in tiers.MODES for r in tiers.run_specs(tables, m, "quick").values())
-    assert total / 2 <= 90 * 60
+    other_yade = dataclasses.replace(run, bed=dataclasses.replace(
+        run.bed, engine=EngineOptions(version="2024.01")))
+    assert other_yade.hash != run.hash

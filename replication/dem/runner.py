@@ -41,7 +41,7 @@ from replication.resources import scripts_dir
 
 from . import lammps_env
 from .specs import ENGINES, kind_on
-from .yade_env import find_yade
+from .yade_env import find_yade, yade_version
 
 #: The folder of each engine's scene scripts.
 SCRIPT_DIRS = {name: scripts_dir(folder) for name, folder in ENGINES.items()}
@@ -126,6 +126,10 @@ def keyed_spec(kind: str, spec: dict) -> dict:
     if kind not in SCENE_CODE:
         raise ValueError(f"kind: {kind!r} is not one of {sorted(SCENE_CODE)}")
     return {"scene": spec, "code": code_fingerprint(*scene_code(kind))}
+
+
+class EngineMismatch(RuntimeError):
+    """The installed engine is another release than the one the scene's spec names."""
 
 
 class SceneFailed(RuntimeError):
@@ -283,17 +287,20 @@ class Scene:
 
     def find_engine(self, log) -> str:
         """The executable that runs it; a LAMMPS release other than the spec's is refused."""
+        scene = self.spec.get("scene", {})
+        wanted = (scene.get("engine") or scene.get("bed", {}).get("engine") or {}).get("version")
         if self.engine == "yade":
-            return find_yade(log=log)
-        python, version = lammps_env.find_lammps()
-        wanted = self.spec["scene"].get("engine", {}).get("version") or \
-            self.spec["scene"].get("bed", {}).get("engine", {}).get("version")
+            exe = find_yade(log=log)
+            version = yade_version(exe).removeprefix("YADE ") if wanted else None
+        else:
+            exe, version = lammps_env.find_lammps()
         if wanted and wanted != version:
-            raise lammps_env.LammpsMissing(
-                f"engine.version: {self.name} is specified for LAMMPS {wanted}, and "
-                f"{python} imports LAMMPS {version}; install {wanted} or set the tier's "
-                "engine_version to the installed release (its results are then new ones)")
-        return python
+            raise EngineMismatch(
+                f"engine.version: {self.name} is specified for {self.engine} {wanted}, and "
+                f"{exe} is {self.engine} {version}; install {wanted}, or name the installed "
+                "release in the spec (a tier's engine_version; YADE's default is "
+                "replication.dem.specs.YADE_RELEASE): its results are then new ones")
+        return exe
 
     def prepare(self) -> None:
         """Create the folder and write ``spec.json`` and ``input.json`` (atomically)."""

@@ -131,6 +131,9 @@ class ContactSpec:
 
 #: The DEM engines a scene can run on, and the folder of each one's scene scripts.
 ENGINES = {"yade": "yade_scripts", "lammps": "lammps_scripts"}
+#: The YADE release the YADE scenes are run with (Debian's ``yade``) unless a spec names
+#: another; part of every YADE spec's identity.
+YADE_RELEASE = "2023.02a"
 
 
 @dataclass(frozen=True)
@@ -143,9 +146,10 @@ class EngineOptions:
         ``"yade"``: YADE, the package's first engine (``yade_scripts/``); ``"lammps"``: the
         paper's engine (``lammps_scripts/``; its ``gran/hooke/history`` is the exact law).
     version : str or None
-        The LAMMPS release the scene is run with (e.g. ``"20210929"``), part of its identity
-        so that another release never reuses its results; the runner refuses to run it with
-        another.  Required for LAMMPS, unused for YADE.
+        The engine's release the scene is run with (``"20210929"`` for LAMMPS, ``"2023.02a"``
+        for YADE), part of its identity so that another release never reuses its results; the
+        runner refuses to run it with another.  Required for LAMMPS; YADE's defaults to
+        ``YADE_RELEASE``.
     n_size_classes : int
         YADE only: grain materials by radius class (placeholder damping close to exact before
         the fix).
@@ -166,11 +170,16 @@ class EngineOptions:
             raise SpecError("engine.version: a LAMMPS scene needs the release it runs with, "
                             "e.g. '20210929' (engine_version of its tier)")
 
+    @property
+    def release(self) -> str:
+        """The engine release the scene runs with."""
+        return self.version or YADE_RELEASE
+
     def to_json(self) -> dict:
-        """Its hashed fields: a YADE scene's options as before the engine seam (so every YADE
-        spec keeps its hash), a LAMMPS scene's name and release."""
+        """Its hashed fields: the engine's name and release, and YADE's options."""
         if self.name == "yade":
-            return {"n_size_classes": self.n_size_classes, "fixer_period": self.fixer_period}
+            return {"name": "yade", "version": self.release,
+                    "n_size_classes": self.n_size_classes, "fixer_period": self.fixer_period}
         return {"name": self.name, "version": self.version}
 
 

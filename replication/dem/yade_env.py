@@ -4,6 +4,7 @@ The DEM scenes need YADE 2023.02a or later (Debian package ``yade``).
 """
 from __future__ import annotations
 
+import functools
 import shutil
 import subprocess
 
@@ -28,6 +29,7 @@ def find_yade(log=None) -> str:
     raise YadeMissing(f"yade: not found on PATH; install it with: {INSTALL_COMMAND}")
 
 
+@functools.cache
 def yade_version(exe: str) -> str:
     """``YADE <version>`` as reported by ``yade --version``."""
     out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=120)
