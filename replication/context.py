@@ -55,8 +55,13 @@ class RunContext:
 
 @dataclass(frozen=True)
 class Section:
-    """One section of ``figures/REPORT.md``: a title, its markdown body and the figures it shows."""
+    """One section of ``figures/REPORT.md``: a title, its markdown body and the figures it shows.
+
+    ``key`` names the pipeline step that drew it (``replication.pipeline.STEPS``); the report
+    template (``replication.report.template``) places a section by its key.
+    """
 
     title: str
     markdown: str
     figures: tuple[Path, ...] = ()
+    key: str = ""

@@ -8,6 +8,7 @@ there yet is reported plainly instead of breaking the others.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -50,8 +51,8 @@ class Step:
         return list(self._resolve(self.produce)(ctx, **self.produce_kwargs))
 
     def run_plot(self, ctx: RunContext) -> Section:
-        """Draw the figure from its datasets and return its report section."""
-        return self._resolve(self.plot)(ctx)
+        """Draw the figure from its datasets and return its report section, keyed by the step."""
+        return dataclasses.replace(self._resolve(self.plot)(ctx), key=self.figure)
 
 
 STEPS: dict[str, Step] = {
@@ -86,6 +87,9 @@ STEPS: dict[str, Step] = {
     "rft_dem": Step("rft_dem", "RFT cross-check of the three DEM pairs",
                     "replication.runs.rft_dem_pairs:produce",
                     "replication.figures.rft_dem:plot_pairs", issue=6),
+    "rft_numerics": Step("rft_numerics", "RFT numerics: convergence and stability",
+                         "replication.figures.rft_numerics:datasets",
+                         "replication.figures.rft_numerics:plot", issue=3),
     "fidelity": Step("fidelity", "DEM error against run time (fidelity ladder)",
                      "replication.runs.dem_fidelity:produce", "replication.figures.fidelity:plot",
                      issue=5),
@@ -106,29 +110,15 @@ STEPS: dict[str, Step] = {
 
 def tables_section(ctx: RunContext) -> Section:
     """The report section on how exactly the paper's numbers satisfy the scaling."""
-    body = ("How exactly the paper's rounded numbers satisfy the scaling it claims "
-            "(reproduce: `python -m replication check-tables`).\n\n" + report_markdown(ctx.tables))
-    return Section("Consistency of the paper's tables", body)
+    return Section("Consistency of the paper's tables", report_markdown(ctx.tables), key="tables")
 
 
 def write_report(ctx: RunContext, sections: list[Section], missing: list[str]) -> Path:
-    """Write ``figures/REPORT.md`` from the sections (atomically)."""
-    lines = [
-        "# Replication report: Slonaker et al., Phys. Rev. E 95, 052901 (2017)",
-        "",
-        f"Tier: `{ctx.tier}`. Regenerate everything with `nox -s figures` "
-        f"(or `python -m replication figure all --tier {ctx.tier}`).",
-        "",
-    ]
-    if missing:
-        lines += ["**Not produced in this run:**", ""] + [f"- {m}" for m in missing] + [""]
-    for section in sections:
-        lines += [f"## {section.title}", "", section.markdown.rstrip(), ""]
-        for fig in section.figures:
-            rel = Path(fig).resolve()
-            try:
-                rel = rel.relative_to(ctx.fig_dir.resolve())
-            except ValueError:
-                pass
-            lines += [f"![{section.title}]({rel})", ""]
-    return write_text_atomic(ctx.fig_dir / "REPORT.md", "\n".join(lines))
+    """Write ``figures/REPORT.md`` (atomically): the claims table from the datasets, then the
+    sections where the template (``replication.report.template``) places them."""
+    from .report import claims, template
+
+    src = claims.Sources(ctx.data_dir, ctx.tables, ctx.tier)
+    text = template.render(tier=ctx.tier, claims=claims.markdown(src), sections=sections,
+                           missing=missing, fig_dir=ctx.fig_dir)
+    return write_text_atomic(ctx.fig_dir / "REPORT.md", text)

@@ -308,7 +308,8 @@ def _markdown(ds, rows, noise, tables, data_dir) -> list[str]:
 
 
 def plot(ctx) -> Section:
-    """Draw ``dem_fidelity.png`` and report the table, the noise and the RFT scheme's table."""
+    """Draw ``dem_fidelity.png`` and report the table and the noise (the RFT scheme's own
+    table is :mod:`replication.figures.rft_numerics`)."""
     lines = []
     figures = ()
     try:
@@ -322,14 +323,4 @@ def plot(ctx) -> Section:
         lines += _markdown(ds, rows, noise, ctx.tables, ctx.data_dir)
     except DatasetError as exc:
         lines += [f"DEM fidelity study not available: {exc}"]
-    try:
-        from replication.figures.fig4 import convergence_markdown
-
-        conv = read_dataset(ctx.data_dir / "rft_convergence.nc")
-        lines += ["", "### RFT: error against run time", "",
-                  "The RFT scheme's own table (dataset `data/rft_convergence.nc`, "
-                  "`python -m replication figure 4`):", ""]
-        lines += convergence_markdown(conv)
-    except DatasetError as exc:
-        lines += ["", f"RFT convergence table not available: {exc}"]
     return Section(TITLE, "\n".join(lines), figures)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from replication.context import Section
 from replication.datasets import read_dataset
 from replication.figures import subplots
+from replication.report.markdown import table
 
 COMMAND = "python -m replication figure 5"
 STYLES = ("-", ":")
@@ -38,16 +39,14 @@ def plot(ctx) -> Section:
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=130)
     paper = float(ds.attrs["paper_power_ratio"])
-    lines = [
-        "Two Pair C experiment pairs, the last 90 degree cycle of each run (lug wheels, RFT). "
-        "Which two pairs the paper used is not stated; these are the two corners of the table. "
-        f"Reproduce: `{COMMAND}` (dataset `data/fig5_pairC_cycles.nc`).", "",
-        "| experiment pair | <P_b> [W] | <P_s> [W] | <P_b>/<P_s> (model) | s r^1/2 (inputs) "
-        f"| against the paper's {paper} |", "|---|---|---|---|---|---|"]
+    rows = []
     for pair in ds["experiment_pair"].values:
         s = ds.sel(experiment_pair=pair)
         ratio = float(s["power_ratio"])
-        lines.append(f"| {pair} | {float(s['P_mean'].sel(size='big')):.4f} | "
-                     f"{float(s['P_mean'].sel(size='small')):.4f} | {ratio:.4f} | "
-                     f"{float(s['power_ratio_scaling']):.4f} | {100 * (ratio / paper - 1):+.2f} % |")
+        rows.append((pair, f"{float(s['P_mean'].sel(size='big')):.4f}",
+                     f"{float(s['P_mean'].sel(size='small')):.4f}", f"{ratio:.4f}",
+                     f"{float(s['power_ratio_scaling']):.4f}", f"{100 * (ratio / paper - 1):+.2f} %"))
+    lines = ["Dataset `data/fig5_pairC_cycles.nc`.", ""]
+    lines += table(("experiment pair", "<P_b> [W]", "<P_s> [W]", "<P_b>/<P_s> (model)",
+                    "s r^1/2 (inputs)", f"against the paper's {paper}"), rows)
     return Section("Fig. 5: Pair C power over one cycle (RFT)", "\n".join(lines), (path,))

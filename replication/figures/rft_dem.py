@@ -241,17 +241,22 @@ def _pairs_part(ctx):
     return parts, figs
 
 
+def _body(parts: list[str]) -> list[str]:
+    """A part without its own heading, for a section of its own (the section is the heading)."""
+    return parts[2:] if parts and parts[0].startswith("### ") else parts
+
+
 def plot_xi(ctx) -> Section:
     """Report section of the xi calibration alone (xi against g, force-depth curves)."""
     parts, figs = _xi_part(ctx)
-    return Section("RFT xi of the DEM grains against gravity (issue 6)", "\n".join(parts),
+    return Section("RFT xi of the DEM grains against gravity", "\n".join(_body(parts)),
                    tuple(figs))
 
 
 def plot_pairs(ctx) -> Section:
     """Report section of RFT against DEM for the three pairs alone."""
     parts, figs = _pairs_part(ctx)
-    return Section("RFT against DEM for the bar-wheel pairs (issue 6)", "\n".join(parts),
+    return Section("RFT against DEM for the bar-wheel pairs", "\n".join(_body(parts)),
                    tuple(figs))
 
 
@@ -260,5 +265,5 @@ def plot(ctx) -> Section:
     missing dataset, says so instead."""
     p1, f1 = _xi_part(ctx)
     p2, f2 = _pairs_part(ctx)
-    return Section("RFT cross-check of the DEM (issue 6)", "\n".join(p1 + [""] + p2),
+    return Section("RFT cross-check of the DEM", "\n".join(p1 + [""] + p2),
                    tuple(f1 + f2))

@@ -1,0 +1,306 @@
+"""The table that opens ``figures/REPORT.md``: each of the paper's claims beside what this
+package measured.
+
+One builder per claim, registered with :func:`claim` in the paper's order.  A builder reads
+committed datasets only (through :class:`Sources`) and returns the measured text and the
+verdict; a builder whose dataset is missing raises :class:`Missing` (``Sources.read`` does
+that for it), and its row then says which dataset is missing and what produces it.  Adding a
+claim, for instance for another tier or engine, is one more decorated function.
+
+Verdicts (:data:`VERDICTS`) compare a measured value ``m`` with a standard error ``se``
+against a band ``tol`` about the prediction: *holds* when ``|m - 1| + 2 se <= tol``, *misses*
+when ``|m - 1| - 2 se > tol``, *not resolved* otherwise (the interval straddles the band's
+edge, or there is no interval at all).
+"""
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from replication.datasets import DatasetError, read_dataset, spec_of
+from replication.report.markdown import table
+
+#: what a verdict word means (printed under the table)
+VERDICTS = {
+    "holds": "the measured value and two standard errors lie inside the claim's band",
+    "misses": "the measured value lies outside the band by more than two standard errors",
+    "not resolved": "the interval straddles the band's edge, or one run gives no interval",
+    "not measured": "the dataset the claim reads is not in the data folder",
+}
+
+#: [-] the band of the paper's Fig. 4 claim, used for every big/small ratio
+BAND = 0.03
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One row of the claims table."""
+
+    claim: str
+    where: str
+    measured: str
+    verdict: str
+    command: str
+
+
+class Missing(Exception):
+    """A dataset a claim reads is not there (or does not read back)."""
+
+
+@dataclass(frozen=True)
+class Sources:
+    """What a claim builder may read: the data folder, the paper tables and the tier."""
+
+    data_dir: Path
+    tables: object
+    tier: str
+
+    def read(self, name: str):
+        """The dataset ``name`` of the data folder; :class:`Missing` if absent or unreadable."""
+        path = Path(self.data_dir) / name
+        if not path.is_file():
+            raise Missing(f"dataset `{name}` missing")
+        try:
+            return read_dataset(path)
+        except DatasetError as exc:
+            raise Missing(f"dataset `{name}` unreadable ({exc})") from None
+
+
+@dataclass(frozen=True)
+class _Builder:
+    claim: str
+    where: str
+    command: str
+    measure: Callable[[Sources], tuple[str, str]]
+
+    def row(self, src: Sources) -> Claim:
+        command = self.command.format(tier=src.tier)
+        try:
+            measured, verdict = self.measure(src)
+        except Missing as exc:
+            measured, verdict = f"{exc}; produce it with `{command}`", "not measured"
+        return Claim(self.claim, self.where, measured, verdict, f"`{command}`")
+
+
+#: every claim builder, in the paper's order
+CLAIMS: list[_Builder] = []
+
+
+def claim(text: str, where: str, command: str):
+    """Register ``measure(src) -> (measured, verdict)`` as the builder of one claim row.
+
+    ``command`` may name ``{tier}``; it is the command that reproduces the measurement.
+    """
+    def register(measure):
+        CLAIMS.append(_Builder(text, where, command, measure))
+        return measure
+    return register
+
+
+def rows(src: Sources) -> list[Claim]:
+    """Every claim's row, in the paper's order."""
+    return [b.row(src) for b in CLAIMS]
+
+
+def markdown(src: Sources) -> list[str]:
+    """The claims table and its legend, as Markdown lines."""
+    lines = table(("claim", "where in the paper", "measured here", "verdict", "reproduce"),
+                  [(c.claim, c.where, c.measured, c.verdict, c.command) for c in rows(src)])
+    lines += ["", "Verdicts: " + "; ".join(f"*{k}*: {v}" for k, v in VERDICTS.items())
+              + f". The band of every big/small ratio is the paper's Fig. 4 claim, "
+              f"{100 * BAND:g} % about 1; standard errors treat half turns as independent, "
+              "so they are lower bounds."]
+    return lines
+
+
+def verdict(m: float, se: float | None, tol: float = BAND, centre: float = 1.0) -> str:
+    """*holds*, *misses* or *not resolved* for value ``m`` with standard error ``se``."""
+    if not math.isfinite(m):
+        return "not resolved"
+    if se is None or not math.isfinite(se):
+        return "not resolved"
+    off = abs(m - centre)
+    if off + 2 * se <= tol:
+        return "holds"
+    if off - 2 * se > tol:
+        return "misses"
+    return "not resolved"
+
+
+# ---------------------------------------------------------------- the paper's claims, in order
+
+
+@claim("Table I's big and small wheels are scaled twins (the same dimensionless inputs)",
+       "Table I; Sec. Experiments", "python -m replication check-tables")
+def _table1(src):
+    from replication.consistency import table1_rows, table1_worst_group_diff
+
+    worst_ratio = max(abs(r.rel_diff) for r in table1_rows(src.tables))
+    worst_group = max(table1_worst_group_diff(src.tables).values())
+    return (f"largest difference of a mass or speed ratio from the scaling's: "
+            f"{100 * worst_ratio:.2f} %; of a dimensionless input over the 36 combinations: "
+            f"{100 * worst_group:.2f} % (the table's rounding)",
+            "holds" if worst_group <= BAND else "misses")
+
+
+@claim("All six best-fit slopes of <P~_b> against <P~_s> and <V~_b> against <V~_s> are within "
+       "3 % of 1", "Fig. 4; Sec. Experiments", "python -m replication figure 4")
+def _fig4(src):
+    ds = src.read("fig4_table1_rft.nc")
+    slopes = ds["slope"].values.ravel()
+    text = f"RFT model: slopes {slopes.min():.4f} to {slopes.max():.4f}"
+    spread = slopes
+    try:
+        xi = src.read("rft_xi_sensitivity.nc")
+        spread = np.concatenate([slopes, xi["slope"].values.ravel()])
+        f = xi["xi_factor"].values
+        text += f"; {spread.min():.4f} to {spread.max():.4f} for xi from {f.min():g} to {f.max():g} x"
+    except Missing:
+        text += " (xi sensitivity not in the data folder)"
+    tol = float(src.tables.claims.slope_tolerance)
+    return text, "holds" if np.all(np.abs(spread - 1) <= tol) else "misses"
+
+
+@claim("The dimensional powers of the two Pair C pairs differ by a factor of 2.45",
+       "Fig. 5; Sec. Experiments", "python -m replication figure 5")
+def _fig5(src):
+    ds = src.read("fig5_pairC_cycles.nc")
+    paper = float(src.tables.claims.fig5_power_ratio)
+    ratios = [float(r) for r in ds["power_ratio"].values]
+    dev = max(abs(r / paper - 1) for r in ratios)
+    return (f"RFT model: {', '.join(f'{r:.3f}' for r in ratios)} (largest difference from "
+            f"{paper:g}: {100 * dev:.2f} %)", "holds" if dev <= BAND else "misses")
+
+
+@claim("xi = rho g xi_hat: xi proportional to g, so xi(39.2)/xi(9.8) = 4",
+       "Eq. 7; Sec. Potential Extraplanetary Applications", "python -m replication figure xi")
+def _eq7(src):
+    name = "xi_calibration.nc" if src.tier == "quick" else f"xi_calibration_{src.tier}.nc"
+    ds = src.read(name)
+    g = list(ds["gravity"].values)
+    j = min(range(len(g)), key=lambda i: abs(g[i] - 39.2))
+    r, e = float(ds["ratio_to_ref"].values[j]), float(ds["ratio_to_ref_err"].values[j])
+    f = float(ds["stiffness_factor"].values[0])
+    text = f"YADE plates at f = {f:g}: {r:.2f} +- {e:.2f} (s.e.)"
+    soft = verdict(r / 4.0, e / 4.0, tol=0.0)
+    lim = ds.attrs.get("ladder_ratio_stiff_limit")
+    if lim is None:
+        return text, f"{soft} at f = {f:g}"
+    lim, lim_e = float(lim), float(ds.attrs["ladder_ratio_stiff_limit_err"])
+    text += f"; extrapolated to rigid grains over the stiffness ladder: {lim:.2f} +- {lim_e:.2f}"
+    rigid = "consistent" if abs(lim - 4.0) <= 2 * lim_e else "inconsistent"
+    return text, f"{soft} at f = {f:g}; {rigid} with 4 in the rigid limit"
+
+
+@claim("An Earth test predicts a wheel in another gravity through the (q, r, s) twin",
+       "Eq. 8 and the text after it", "python -m replication figure gravity")
+def _eq8(src):
+    ds = src.read("gravity_transfer_rft.nc")
+    twin = ds.sel({"method": "scaled_twin"})  # "method" is also a keyword of sel
+    reduced = ds.sel({"method": "reduced_weight"})
+    worst = max(float(np.abs(twin[v]).max()) for v in ("P_error", "V_error", "sinkage_error"))
+    sink = np.abs(reduced["sinkage_error"].values)
+    return (f"RFT model: twin within {worst:.1e} of the target; the reduced-weight test "
+            f"instead misses sinkage by {100 * sink.min():.0f}-{100 * sink.max():.0f} %",
+            "holds" if worst <= BAND else "misses")
+
+
+def _runs_key(spec: dict) -> dict:
+    """A pair's runs without what replicates vary: the bed seed and the run length."""
+    runs = copy.deepcopy(spec["runs"])
+    for run in runs.values():
+        for key in ("duration_t_tilde", "snapshot_t_tilde"):
+            run.pop(key, None)
+        run.get("bed", {}).pop("seed", None)
+    return runs
+
+
+def replicates(src: Sources, mode: str) -> list:
+    """The datasets of ``mode`` at the tier that repeat its pair on other seeds or for longer:
+    the tier's own pair first, then every other whose runs differ from it in those two only."""
+    base = src.read(f"dem_{mode}_{src.tier}.nc")
+    key = _runs_key(spec_of(base))
+    found = [base]
+    for path in sorted(Path(src.data_dir).glob(f"dem_{mode}_*_{src.tier}.nc")):
+        try:
+            ds = read_dataset(path)
+        except DatasetError:
+            continue
+        if ds.attrs.get("tier") == src.tier and _runs_key(spec_of(ds)) == key:
+            found.append(ds)
+    return found
+
+
+def _pooled(sets: list, name: str) -> tuple[float, float | None, int, int]:
+    """Mean and standard error of the one-half-turn ratios, the longest run of each seed
+    pooled; (mean, s.e. or None, half turns, seeds)."""
+    from replication.dem.agreement import half_turn_means
+
+    longest = {}
+    for ds in sets:
+        seed = spec_of(ds)["runs"]["small"]["bed"]["seed"]
+        turns = half_turn_means(ds)
+        if len(turns) > len(longest.get(seed, [])):
+            longest[seed] = turns
+    r = np.array([t[f"{name}_ratio"] for turns in longest.values() for t in turns], float)
+    r = r[np.isfinite(r)]
+    if r.size < 2:
+        return (float(r.mean()) if r.size else float("nan")), None, int(r.size), len(longest)
+    return float(r.mean()), float(r.std(ddof=1) / math.sqrt(r.size)), int(r.size), len(longest)
+
+
+def _dem_pair(mode: str):
+    def measure(src):
+        from replication.dem.agreement import agreement
+
+        sets = replicates(src, mode)
+        own = agreement(sets[0])
+        bed = spec_of(sets[0])["runs"]["small"]["bed"]
+        engine = str(sets[0].attrs.get("source", "DEM")).split(" ")[0]
+        parts, verdicts = [], []
+        for name, label in (("P_tilde", "P~"), ("V_tilde", "V~")):
+            m, se, n, seeds = _pooled(sets, name)
+            spread = (f"{m:.2f} +- {se:.2f} over {n} half turns of {seeds} seed(s)"
+                      if se is not None else "one half turn, no interval")
+            parts.append(f"{label} {own[name]['ratio']:.2f} ({spread})")
+            verdicts.append(f"{label} {verdict(m, se)}")
+        return (f"{engine}, tier {src.tier} (f = {bed['contact']['stiffness_factor']:g}), "
+                f"big/small: " + "; ".join(parts), ", ".join(verdicts))
+    return measure
+
+
+for _fig, _mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping")):
+    claim(f"The {_mode} pair (4x the gravity) collapses: the same P~(t~) and V~(t~), so "
+          "big/small = 1", f"Fig. {_fig}; Sec. Potential Extraplanetary Applications",
+          f"python -m replication figure {_fig} --tier {{tier}}")(_dem_pair(_mode))
+
+
+@claim("With a drawbar pull F_d' = s q F_d the twin's outputs scale as without it (proposed)",
+       "Eq. 9; Discussion", "python -m replication figure drawbar")
+def _eq9_rft(src):
+    ds = src.read("drawbar_scaling.nc")
+    worst = max(float(np.abs(ds[v]).max()) for v in ("P_tilde_rel_diff", "V_tilde_rel_diff"))
+    return (f"RFT model, a Pair B wheel and its (1/6, 2, 3) twin up to 95 % of the stall pull: "
+            f"within {worst:.1e}", "holds" if worst <= BAND else "misses")
+
+
+@claim("The same, in DEM: the trudging pair pulled back by F_d = F~ M g",
+       "Eq. 9; Discussion (beyond the paper)", "python -m replication figure drawbar_dem --tier {tier}")
+def _eq9_dem(src):
+    from replication.dem.agreement import agreement
+
+    paths = sorted(Path(src.data_dir).glob(f"dem_trudging_pull*_{src.tier}.nc"))
+    if not paths:
+        raise Missing(f"datasets `dem_trudging_pull<F~>_{src.tier}.nc` missing")
+    parts = []
+    for path in paths:
+        ds = src.read(path.name)
+        a = agreement(ds)
+        parts.append(f"F~ = {float(ds.attrs.get('drawbar_ratio', float('nan'))):g}: "
+                     f"P~ {a['P_tilde']['ratio']:.2f}, V~ {a['V_tilde']['ratio']:.2f}")
+    return "big/small over one half turn, one seed: " + "; ".join(parts), "not resolved"
