@@ -8,7 +8,7 @@
 #
 # Every top-level key but `modelling:` holds the paper's numbers, each block with its `source`.
 # Choices this package makes that are not the paper's numbers live under `modelling:`, each with
-# its justification.
+# a one-line why and a pointer to its decision in docs/decisions.md (the history is there).
 
 units:
   experiments: {L: cm, D: cm, g: m/s^2, masses: kg, omegas: deg/s}
@@ -121,31 +121,27 @@ dem:
 
 modelling:
   rft_xi:
-    value: 2.02e+6              # N/m^3 (2.02 N/cm^3)
+    value: 2.02e+6              # N/m^3 (2.02 N/cm^3); docs/decisions.md#rft-xi
     justification: >-
       The paper does not publish xi for its Quikrete sand. 2.02 N/cm^3 is the value Agarwal et al.,
       J. Terramechanics 85:1-14 (2019), list for the same lab's sand (MIT Robotic Mobility Group,
       "MS"). The scaling collapse does not depend on it (Eq. 1: xi enters only via xi D L^2 / (M g),
       which a scaled pair keeps equal); the Fig. 4 report shows the slopes at xi/2 and 2 xi.
   standard_gravity:
-    value: 9.80665              # m/s^2, g_e of Eq. (6)
+    value: 9.80665              # m/s^2, g_e of Eq. (6); docs/decisions.md#standard-gravity
     justification: "The paper does not state g_e; the conventional standard gravity is used."
   wheel_length_scale:
     cylinder: "L is the radius (Fig. 1(b))"
     lug: "L is an arm's length from the hub centre (Fig. 1(c)); see rft_model.shapes"
     bar: "L is the bar's length (Sec. Potential Extraplanetary Applications)"
   dem_tangential_damping:
-    value: 0.0                  # gamma_t [1/s]
+    value: 0.0                  # gamma_t [1/s]; docs/decisions.md#tangential-damping
     justification: >-
       The paper states k_t but not gamma_t. LAMMPS gran/hooke/history with dampflag 0 and the
       classic granular set-ups of that lineage use no tangential dashpot.
   dem_tiers:
-    # Numerical tiers of the DEM runs. stiffness_factor scales k_n and k_t (damping rescaled so
-    # every pair keeps the paper's restitution); dt_factor is dt / sqrt(m_min / k_n_used);
-    # bed sizes are in units of the wheel's L, so a pair's big bed is r = 4/3 times larger.
-    # The bed is a moving window around the wheel (replication/dem/tiers.py: 1 L behind, >= 2 L
-    # ahead), so bed_length_L is the settled bed that feeds it, not the distance travelled.
-    # dt_factor 0.025: the collision check passes within 2 % (0.03 fails the r_max-bar pair).
+    # Numerical tiers of the DEM runs; what each field means and why: docs/decisions.md#dem-tiers.
+    # why dt_factor 0.025: the collision check passes within 2 % there (docs/decisions.md#dem-tiers)
     smoke:
       description: "CI: every run well under a minute; checks the pipeline, not the physics"
       stiffness_factor: 0.01
@@ -157,53 +153,23 @@ modelling:
       seeds: [1]
     quick:
       description: "default of `nox -s figures`; all six runs in at most 90 min on 2 cores; chosen from the fidelity study (figures/REPORT.md, issue 5)"
-      # the base numbers, skipping's (walking and trudging override the stiffness below):
-      # f = 0.002 moved walking's <P~>, <V~> within the seed noise of the f = 0.1 reference
-      # over the ladder's 3 t~, though the whole 16 t~ pair parts there (walking below). The
-      # 1.0 L bed: the 0.7 L bed of seed 1 (small) does not settle by build_bed.py's
-      # criterion, and 1.0 L changed the means within the noise.
-      stiffness_factor: 0.002
+      # base numbers (skipping's): why: docs/decisions.md#base-numbers-skippings
+      stiffness_factor: 0.002   # why: within the seed noise of f = 0.1 over the ladder's 3 t~
       dt_factor: 0.025
       bed_length_L: 3.0
-      bed_depth_L: 1.0
+      bed_depth_L: 1.0          # why: the 0.7 L seed-1 small bed does not settle by build_bed.py
       duration_t_tilde: 16.0
       sample_interval_t_tilde: 0.05
       seeds: [1]
       modes:
-        # walking: at f = 0.002 the big <P~> is 2.4x the small one's, all of it in the stall phase
-        # (t~ 10-12) where the big bar sinks deeper into its softer bed (overlaps 4-7x the small
-        # test's in grain diameters); the same pair at f = 0.02 gave <P~_b>/<P~_s> = 0.989 and
-        # closed that phase, at 3.2x the steps, on beds as built (the small one flowing, below);
-        # on beds held at rest it gives 1.80 and 1.30 on seed 2, its stall phase still the widest
-        # (REPORT.md, "DEM pairs against contact stiffness" and "run-to-run noise"), and 2.04 over
-        # two half turns (30 t~: 1.81, 2.21; "DEM pairs run longer than the tier"). At f = 0.1
-        # on held beds it gives 0.929 (means 0.025 of the RMS apart) and V~ 1.150 (one seed);
-        # f = 0.05 on 0.7 L held beds (within the 90 min with trudging there too) gives 0.434
-        # and V~ 1.096: the one-half-turn ratio does not converge with f, so f stays 0.02.
-        # Its beds are held at rest (rest_hold, units of sqrt(2 r_min / g); yade_scripts/rest_bed.py):
-        # the small bed as built, run undamped, collapsed by itself (up to 22 mm/s, 767 of 2098
-        # grains above v_tol within 40,000 steps; README, Known problems). 5 units are 36 ms at
-        # 9.8 m/s^2, past the 23 ms of that check; its first grain passed v_tol after 2.3 ms.
+        # why f = 0.02: no f beats it over one half turn; beds held: the small one collapses as
+        # built (docs/decisions.md#walking-f--002-beds-held-at-rest)
         walking: {stiffness_factor: 0.02, rest_hold: 5.0}
-        # trudging: at f = 0.002 the heavy bar's weight overlaps its contacts by 21 % of a grain
-        # diameter (big) against 3 % (small) and the big <P~> is 8-14 % low on every variant;
-        # f = 0.02 brings it within the noise over the ladder's 3 t~ (overlap 2.1 %). Over the whole
-        # 16 t~ it gives 1.28 (1.10 on seed 2), and f = 0.1 gives 1.030 (seed 1, 53-55 min per run,
-        # past the budget with the other four runs; REPORT.md, "DEM pairs against contact stiffness").
-        # f = 0.05 on beds held at rest (its big bed does not settle as built) gives 0.825 and
-        # V~ 0.585, no closer to 1 than 0.02's 1.28.
+        # why f = 0.02: f = 0.002 overlaps the big bar 21 % of a grain, 8-14 % low in <P~>
+        # (docs/decisions.md#trudging-f--002-on-07-l-beds)
         trudging: {stiffness_factor: 0.02, bed_depth_L: 0.7}
-        # skipping is not in the study and keeps the base numbers: its bar's tip impact overlaps
-        # 25 % (big) against 11 % (small) of a grain diameter at f = 0.002; f = 0.02 gives
-        # 8 % / 3.5 % at 3.2x the steps: 186 core-min for the six runs at 1.2e6 particle-steps/s
-        # (93 min on two cores, past the budget), 2.2 h of one core at the 1.7e6 of nox -s bench
-        # (66 min). Run once at f = 0.02 (REPORT.md, "DEM pairs against contact stiffness"):
-        # 1.050 in power and 1.254 in velocity over the one steady half turn, against 0.829 and
-        # 1.151 here: 1.1 and 1.2 times a half turn's scatter apart (0.20, 0.085 at f = 0.002).
-        # Its beds are held at rest as walking's are (the same beds as the walking pair's at
-        # f = 0.002, which held at their first try). Its 16 t~ leave one steady
-        # half turn of 1.2 t~ after the transient of 15; over 30 t~ (twelve) the pair gives
-        # 0.916 in power and 0.989 in velocity (REPORT.md, "DEM pairs run longer than the tier").
+        # why base numbers, held: f = 0.02 is past the budget and within a half turn's scatter
+        # (docs/decisions.md#skipping-the-base-numbers-beds-held-at-rest)
         skipping: {rest_hold: 5.0}
     paper:
       description: "the paper's engine (LAMMPS gran/hooke/history) at the paper's stiffness exactly; Figs. 6-8's replication (docs/paper_tier.md)"
@@ -221,8 +187,7 @@ modelling:
     paper_yade:
       description: "YADE at the paper's stiffness and damping; the naive baseline of nox -s bench, cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0
-      # a bed does not settle from a fill at f = 1 within any affordable budget; it settles at
-      # f = 0.1 and is then stiffened to f = 1 (yade_scripts/stiffen_bed.py)
+      # why: a bed does not settle from a fill at f = 1 (docs/decisions.md#paper-yade-settling)
       settle_stiffness_factor: 0.1
       dt_factor: 0.025
       bed_length_L: 6.0
