@@ -198,7 +198,7 @@ def _eq7(src):
 
 
 @claim("An Earth test predicts a wheel in another gravity through the (q, r, s) twin",
-       "Eq. 8 and the text after it", "python -m replication figure gravity")
+       "Eq. 8; the text after it", "python -m replication figure gravity")
 def _eq8(src):
     ds = src.read("gravity_transfer_rft.nc")
     twin = ds.sel({"method": "scaled_twin"})  # "method" is also a keyword of sel
@@ -281,7 +281,7 @@ for _fig, _mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping")):
 
 
 @claim("With a drawbar pull F_d' = s q F_d the twin's outputs scale as without it (proposed)",
-       "Eq. 9; Discussion", "python -m replication figure drawbar")
+       "Eq. 9 (RFT); Discussion", "python -m replication figure drawbar")
 def _eq9_rft(src):
     ds = src.read("drawbar_scaling.nc")
     worst = max(float(np.abs(ds[v]).max()) for v in ("P_tilde_rel_diff", "V_tilde_rel_diff"))
@@ -290,7 +290,7 @@ def _eq9_rft(src):
 
 
 @claim("The same, in DEM: the trudging pair pulled back by F_d = F~ M g",
-       "Eq. 9; Discussion (beyond the paper)", "python -m replication figure drawbar_dem --tier {tier}")
+       "Eq. 9 (DEM); Discussion, beyond the paper", "python -m replication figure drawbar_dem --tier {tier}")
 def _eq9_dem(src):
     from replication.dem.agreement import agreement
 
