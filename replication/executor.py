@@ -8,7 +8,7 @@ what they return (for a DEM scene, the path of its finished result).
 
 On a cluster the workers write into the data folder the host names, by its absolute path: that
 folder must be on a filesystem every worker and the host see (NFS, Lustre, ...), and each worker
-needs this package and the ``yade`` executable installed.  See README, "Running on a cluster".
+needs this package and the ``yade`` executable installed.  See docs/cluster.md.
 """
 
 from __future__ import annotations

@@ -197,13 +197,13 @@ class BedSpec:
         undamped at the run's step for this time in units of sqrt(2 r_min / g), settling again
         with damping until it does (``rest_bed.py``); ``None``: accepted at the builder's first
         check below the criterion, which a bed that is about to collapse can pass at a lull
-        (README, Known problems).  Left out of the hashed spec when ``None``.
+        (docs/known_problems.md).  Left out of the hashed spec when ``None``.
     settle_step_factor : float or None  [-], the step of its damped settling phases (the
         stiffening stages and the hold's) in units of sqrt(m_min / k); ``None``:
         ``SETTLE_STEP_FACTOR``.  Left out of the hashed spec when ``None``.  A soft bed it is
         stiffened from settles at the default (``settled_at``).  Measured need: the 39.2 m/s^2
         fidelity bed stiffened from f = 0.1 does not settle in its 0.8 stage at 0.15 (bursts
-        to 93 mm/s over 1.3e5 steps; README, Known problems) and settled in 36,000 steps at
+        to 93 mm/s over 1.3e5 steps; docs/known_problems.md) and settled in 36,000 steps at
         half of it (0.0707).
     imported_from : EngineOptions or None
         A YADE bed that is another engine's bed, read from its engine-neutral ``bed.npz``

@@ -173,8 +173,8 @@ def _beds_line(ds) -> str:
     holds = [runs[size]["bed"].get("rest_hold") for size in ("small", "big")]
     if holds == [None, None]:
         return ("Beds: as built, accepted at the builder's first undamped check below the "
-                "criterion; a bed can pass it at a lull and then collapse (README, Known "
-                "problems).")
+                "criterion; a bed can pass it at a lull and then collapse "
+                "(docs/known_problems.md).")
     text = " / ".join("none" if h is None else f"{h:g}" for h in holds)
     return (f"Beds: held at rest, small / big {text} sqrt(2 r_min / g): run undamped at the "
             "run's step with every grain below v_tol at every check for that time, settled "

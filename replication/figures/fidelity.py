@@ -164,7 +164,7 @@ def _against_paper(ds, paper: str) -> list[str]:
                 "are; this is the paper-parameter reference of the tier's target")
     else:
         beds = ("Caveat: some beds, this rung's small one among them, do not stay at rest when "
-                "run undamped (`python -m replication.dem.rest_check`; README, Known problems), "
+                "run undamped (`python -m replication.dem.rest_check`; docs/known_problems.md), "
                 f"so this reference is provisional (rung `{fidelity.PAPER_HELD}` holds them "
                 "at rest first)")
     rows = [r for r in table(ds, ref=paper) if r["rung"] != paper]
