@@ -8,9 +8,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import logs
-from .tables import DEM_TIERS, PaperTables
-
-TIERS = DEM_TIERS
+from .tables import PaperTables
+from .vocabulary import TIERS
 
 
 @dataclass(frozen=True)

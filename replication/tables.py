@@ -28,6 +28,7 @@ import yaml
 
 from .excerpt import excerpt
 from .resources import ResourceMissing, tables_path
+from .vocabulary import ENGINES, MODES, TIERS
 
 CM = 1e-2  # m per cm
 MM = 1e-3  # m per mm
@@ -46,10 +47,10 @@ EXPECTED_UNITS = {
 }
 
 SHAPES = ("cylinder", "lug", "bar")
-DEM_MODES = ("walking", "trudging", "skipping")
-DEM_TIERS = ("smoke", "quick", "paper", "paper_yade")
+DEM_MODES = MODES
+DEM_TIERS = TIERS
 #: The DEM engines a tier may name (``modelling.dem_tiers.<tier>.engine``).
-DEM_ENGINES = ("yade", "lammps")
+DEM_ENGINES = ENGINES
 #: What a tier may choose per mode (``modelling.dem_tiers.<tier>.modes.<mode>``), with units.
 DEM_MODE_CHOICES = {"stiffness_factor": "(k used / k paper)", "bed_depth_L": "L",
                     "bed_length_L": "L", "rest_hold": "sqrt(2 r_min / g)"}

@@ -126,16 +126,15 @@ def test_committed_pulled_pairs_carry_their_pull(tables):
     from pathlib import Path
 
     from replication.datasets import is_current, read_dataset
-    from replication.runs import dem_drawbar, dem_pairs
+    from replication.dem.variants import STUDIES
 
     data = Path(__file__).resolve().parents[1] / "data"
-    pairs = dem_drawbar.pulled_pairs(tables, "quick")
-    for ratio in dem_drawbar.PULLS:
-        path = dem_pairs.dataset_path(data, dem_drawbar.MODE, "quick", ratio,
-                                      **dem_drawbar.base("quick"))
+    for v in STUDIES["drawbar"].at("quick"):
+        ratio = v.get("drawbar_ratio")
+        path = v.path(data, "quick")
         if not path.is_file():
             pytest.skip(f"{path.name} not produced (python -m replication figure drawbar_dem)")
-        assert is_current(path, tiers.pair_spec(pairs[ratio])), path.name
+        assert is_current(path, tiers.pair_spec(v.specs(tables, "quick"))), path.name
         ds = read_dataset(path)
         assert ds.attrs["drawbar_ratio"] == pytest.approx(ratio, rel=1e-12)
         expected = ratio * ds["M"].values * ds["g"].values

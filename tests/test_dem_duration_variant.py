@@ -16,11 +16,13 @@ import xarray as xr
 from replication.dem import launch, tiers
 from replication.dem.agreement import TRANSIENT_T_TILDE, half_turns_needed
 from replication.figures.dem_duration import departure
-from replication.runs import dem_duration, dem_pairs
+from replication.dem.variants import STUDIES
+from replication.runs import dem_pairs
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
-D_VARIANT = dem_duration.VARIANTS["quick"]["walking"][0]
+STUDY = STUDIES["duration"]
+D_VARIANT = STUDY.values("quick", "walking")[0]
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +52,7 @@ def test_the_longer_window_holds_more_half_turns(tables, mode, long_k):
     g_tilde = pair.small.g / (pair.small.L * pair.small.omega**2)
     T_half = math.pi * math.sqrt(g_tilde)
     own = tiers.tier_of(tables, "quick", mode).duration_t_tilde
-    (d,) = dem_duration.VARIANTS["quick"][mode]
+    (d,) = STUDY.values("quick", mode)
     # the window: the last k = max(1, floor((t_end - t_transient) / T_half)) half turns; at the
     # tier's length not one whole half turn follows the transient, so its one reaches back into it
     assert (own - TRANSIENT_T_TILDE[mode]) / T_half < 1
@@ -94,11 +96,10 @@ def test_departure_is_zero_for_a_repeat_and_finds_where_a_run_parts():
 
 def test_committed_longer_pair_differs_from_its_pair_only_by_the_length(tables,
                                                                        committed_variant_beds):
-    for mode, durations in dem_duration.variants("quick").items():
-        for d in durations:
+    for mode in STUDY.modes("quick"):
+        for d in STUDY.values("quick", mode):
             beds = committed_variant_beds(tables, mode, "dem_duration", duration_t_tilde=d,
-                                          outside=("duration_t_tilde", "snapshot_t_tilde"),
-                                          base=dem_duration.base("quick", mode))
+                                          outside=("duration_t_tilde", "snapshot_t_tilde"))
             for bed_a, bed_b in beds.values():
                 assert bed_a == bed_b
 

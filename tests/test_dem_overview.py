@@ -20,15 +20,6 @@ from replication.tables import load_tables
 T_END = 5.0 + 2.0 * math.pi
 
 
-@pytest.fixture(autouse=True)
-def studies_of_the_tiers_own_pair(monkeypatch):
-    """Every study varies the tier's own pair unless a test says otherwise."""
-    from replication.runs import dem_drawbar, dem_duration, dem_seeds
-
-    for study in (dem_seeds, dem_duration, dem_drawbar):
-        monkeypatch.setattr(study, "BASES", {})
-
-
 def _pair(p_factor, v_factor, f=0.02, seed=1, held=True):
     t = np.linspace(0.0, T_END, 4001)
     small = 0.5 + np.sin(2.0 * (t - 5.0))
@@ -91,48 +82,11 @@ def test_nothing_to_show_names_the_command(tmp_path):
     assert section.figures == ()
 
 
-def test_rows_follow_the_variant_lists():
-    from replication.runs import dem_drawbar, dem_duration, dem_seeds, dem_stiffness
+def test_rows_follow_the_studies():
+    from replication.dem.variants import STUDIES
 
     rows = dem_overview.pairs("quick")
     assert rows[0] == ("walking", {})
-    expected = (3 + len(dem_seeds.MODES) * len(dem_seeds.REPLICATE_SEEDS)
-                + sum(map(len, dem_stiffness.variants("quick").values()))
-                + sum(map(len, dem_duration.variants("quick").values()))
-                + len(dem_drawbar.PULLS))
-    assert len(rows) == expected
-    assert ("trudging", {"drawbar_ratio": dem_drawbar.PULLS[0]}) in rows
-
-
-def test_a_study_on_another_pair_lists_that_pair_once_before_its_variants(monkeypatch):
-    from replication.runs import dem_drawbar, dem_duration, dem_seeds, dem_stiffness
-
-    base = {"stiffness_factor": 0.02, "rest_hold": 0.0}
-    monkeypatch.setattr(dem_stiffness, "VARIANTS", {"quick": {"trudging": ((0.02, {"rest_hold": 0.0}),)}})
-    monkeypatch.setattr(dem_seeds, "BASES", {"quick": {"trudging": base}})
-    monkeypatch.setattr(dem_duration, "VARIANTS", {})
-    monkeypatch.setattr(dem_drawbar, "BASES", {"quick": {"trudging": base}})
-    rows = [kw for mode, kw in dem_overview.pairs("quick") if mode == "trudging"]
-    seeds = [{**base, "seed": s} for s in dem_seeds.REPLICATE_SEEDS]
-    pulls = [{**base, "drawbar_ratio": r} for r in dem_drawbar.PULLS]
-    assert rows == [{}, base, *seeds, *pulls]
-
-
-def test_a_study_figure_reads_its_base_pair_not_the_tiers(tmp_path, monkeypatch):
-    """The seeds figure of a study on another pair sets that pair's replicate beside that
-    pair: a decoy at the tier's own dataset (ratio 3) must not enter."""
-    from replication.figures import dem_seeds as seeds_figure
-    from replication.runs import dem_seeds
-
-    base = {"stiffness_factor": 0.05, "bed_depth_L": 0.7}
-    monkeypatch.setattr(dem_seeds, "MODES", ("walking",))
-    monkeypatch.setattr(dem_seeds, "BASES", {"quick": {"walking": base}})
-    ctx = _ctx(tmp_path)
-    _write(ctx, _pair(3.0, 3.0))                                      # the tier's own: decoy
-    _write(ctx, _pair(1.1, 1.0, f=0.05), **base)
-    _write(ctx, _pair(0.9, 1.0, f=0.05, seed=2), seed=2, **base)
-    section = seeds_figure.plot(ctx)
-    rows = [[c.strip() for c in line.split("|")] for line in section.markdown.splitlines()
-            if line.startswith("| walking | 1 ") or line.startswith("| walking | 2 ")]
-    assert [(r[2], r[6]) for r in rows] == [("1", "1.1000"), ("2", "0.9000")]
-    assert "walking: stiffness factor 0.05, beds 0.7 L deep" in section.markdown
+    assert len(rows) == 3 + sum(len(s.at("quick")) for s in STUDIES.values())
+    assert ("trudging", {"drawbar_ratio": STUDIES["drawbar"].values("quick", "trudging")[0]}) \
+        in rows

@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from replication.figures.dem_seeds import seed_spread
-from replication.runs import dem_pairs, dem_seeds
+from replication.dem.variants import STUDIES
+from replication.runs import dem_pairs
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -28,12 +29,11 @@ def test_replicate_dataset_name_carries_its_seed():
     assert dem_pairs.dataset_path(DATA, "walking", "quick").name == "dem_walking_quick.nc"
 
 
-@pytest.mark.parametrize("mode", dem_seeds.MODES)
+@pytest.mark.parametrize("mode", STUDIES["seeds"].modes("quick"))
 def test_committed_replicate_differs_from_its_pair_only_by_the_bed_seed(mode, committed_variant_beds):
     tables = load_tables()
-    for seed in dem_seeds.REPLICATE_SEEDS:
-        beds = committed_variant_beds(tables, mode, "dem_seeds", seed=seed,
-                                      base=dem_seeds.base("quick", mode))
+    for seed in STUDIES["seeds"].values("quick", mode):
+        beds = committed_variant_beds(tables, mode, "dem_seeds", seed=seed)
         for bed_a, bed_b in beds.values():
             assert bed_b.pop("seed") == seed and bed_a.pop("seed") != seed
             assert bed_a == bed_b

@@ -12,13 +12,15 @@ from pathlib import Path
 import pytest
 
 from replication.dem import launch, tiers
-from replication.runs import dem_pairs, dem_stiffness
+from replication.dem.variants import STUDIES
+from replication.runs import dem_pairs
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 #: The variant of the test: the quick walking pair's first other stiffness (f = 0.002, below
 #: the tier's in paper_tables.yaml).
-F_VARIANT = dem_stiffness.variants("quick")["walking"][0]["stiffness_factor"]
+STUDY = STUDIES["stiffness"]
+F_VARIANT = STUDY.values("quick", "walking")[0]
 
 
 @pytest.fixture(scope="module")
@@ -60,12 +62,12 @@ def test_launch_refuses_a_bad_factor_before_running_anything(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("mode", list(dem_stiffness.variants("quick")))
+@pytest.mark.parametrize("mode", STUDY.modes("quick"))
 def test_committed_variant_differs_from_its_pair_only_by_the_contacts(tables, mode,
                                                                      committed_variant_beds):
     """... and by the bed fields its entry names (depth, hold), set to the entry's values."""
     bed_field = {"bed_depth_L": "depth_L", "rest_hold": "rest_hold"}
-    for kw in dem_stiffness.variants("quick")[mode]:
+    for kw in (v.kw for v in STUDY.by_mode("quick")[mode]):
         f = kw["stiffness_factor"]
         beds = committed_variant_beds(tables, mode, "dem_stiffness", **kw)
         for bed_a, bed_b in beds.values():
@@ -77,11 +79,3 @@ def test_committed_variant_differs_from_its_pair_only_by_the_contacts(tables, mo
                     field = bed_field[name]
                     assert bed_b.pop(field, None) == (value or None) != bed_a.pop(field, None)
             assert bed_a == bed_b
-
-
-@pytest.mark.parametrize("entry, expected", [
-    (0.1, {"stiffness_factor": 0.1}),
-    ((0.05, {"bed_depth_L": 0.7}), {"stiffness_factor": 0.05, "bed_depth_L": 0.7}),
-    ((0.1, {"rest_hold": 0.0}), {"stiffness_factor": 0.1, "rest_hold": 0.0})])
-def test_an_entry_is_f_or_f_with_its_beds(entry, expected):
-    assert dem_stiffness.keywords(entry) == expected

@@ -20,8 +20,8 @@ import numpy as np
 import xarray as xr
 
 from replication.scaling import P_tilde, V_tilde, g_tilde, rho_tilde, t_tilde
+from replication.vocabulary import SIZES
 
-SIZES = ("small", "big")
 SERIES_UNITS = {"x": "m", "z": "m", "angle": "rad", "V": "m s-1", "V_mean": "m s-1",
                 "T_y": "N m", "P": "W"}
 

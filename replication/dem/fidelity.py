@@ -23,11 +23,10 @@ finished runs; ``--rungs NAME ...`` for some), then ``python -m replication figu
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 from .specs import BedWindow, WheelRunSpec
-from .tiers import MODES, WINDOW, run_specs
+from .tiers import WINDOW, run_specs
 
 #: Length of the study's common window [units of sqrt(L/g)].
 STUDY_DURATION_T_TILDE = 3.0
@@ -79,6 +78,19 @@ class Rung:
     settle_step_factor: float | None = None
     duration_t_tilde: float = STUDY_DURATION_T_TILDE
     modes: tuple = STUDY_MODES
+
+    def knobs(self) -> dict:
+        """The rung as values of ``replication.dem.knobs.KNOBS``: every numerical choice set,
+        so no field of the base tier's own choices is left in (0 or "fixed": none)."""
+        return {"seed": self.seed, "stiffness_factor": self.stiffness_factor,
+                "dt_factor": self.dt_factor, "bed_depth_L": self.bed_depth_L,
+                "bed_length_L": self.bed_length_L,
+                "window": "fixed" if self.window is None else self.window,
+                "stiffened_from": self.stiffened_from or 0.0,
+                "rest_hold": self.rest_hold or 0.0,
+                "settle_step_factor": self.settle_step_factor or 0.0,
+                "duration_t_tilde": self.duration_t_tilde,
+                "sample_interval_t_tilde": STUDY_SAMPLE_T_TILDE, "snapshots": (1.0,)}
 
 
 #: The reference of every error: the stiffest rung that covers the whole study window.  The
@@ -133,23 +145,9 @@ def rung(name: str) -> Rung:
 
 
 def rung_specs(tables, mode: str, r: Rung) -> dict:
-    """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of ``mode`` on rung ``r``."""
-    if mode not in MODES:
-        raise ValueError(f"mode: {mode!r} is not one of {list(MODES)}")
-    base = run_specs(tables, mode, BASE_TIER, seed=r.seed)
-    out = {}
-    for size, spec in base.items():
-        contact = dataclasses.replace(spec.bed.contact, stiffness_factor=r.stiffness_factor,
-                                      dt_factor=r.dt_factor)
-        bed = dataclasses.replace(spec.bed, contact=contact, depth_L=r.bed_depth_L,
-                                  length_L=r.bed_length_L, seed=r.seed,
-                                  stiffened_from=r.stiffened_from, rest_hold=r.rest_hold,
-                                  settle_step_factor=r.settle_step_factor)
-        d = r.duration_t_tilde
-        out[size] = dataclasses.replace(
-            spec, bed=bed, window=r.window, duration_t_tilde=d,
-            sample_interval_t_tilde=STUDY_SAMPLE_T_TILDE, snapshot_t_tilde=(d,))
-    return out
+    """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of ``mode`` on rung ``r``: the base
+    tier's pair with every knob of the rung set (``Rung.knobs``)."""
+    return run_specs(tables, mode, BASE_TIER, **r.knobs())
 
 
 def ladder_specs(tables, rungs=LADDER, modes=STUDY_MODES):

@@ -23,17 +23,17 @@ run (small / big): walking 23.1 / 26.8 min, trudging 65.7 / 78.9, skipping 33.9 
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 
+from ..vocabulary import MODES, SIZES
+from .knobs import apply as apply_knobs
+from .knobs import set_knobs
 from .runner import code_of
 from .specs import BedSpec, BedWindow, ContactSpec, EngineOptions, WheelRunSpec
 
 HUB_HEIGHT_L = 0.05
 START_X_L = 1.0
 WINDOW = BedWindow(behind_L=1.0, ahead_L=1.5, segment_L=0.5)
-SIZES = ("small", "big")
-MODES = ("walking", "trudging", "skipping")
 
 
 def tier_of(tables, tier: str, mode: str | None = None):
@@ -64,65 +64,32 @@ def bed_spec(tables, tier: str, g: float, L: float, seed: int, mode: str | None 
                    stiffened_from=t.settle_stiffness_factor, rest_hold=t.rest_hold)
 
 
-def run_specs(tables, mode: str, tier: str, seed: int | None = None,
-              drawbar_ratio: float = 0.0, stiffness_factor: float | None = None,
-              duration_t_tilde: float | None = None, bed_depth_L: float | None = None,
-              rest_hold: float | None = None) -> dict:
-    """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of one mode at one tier.
-
-    ``drawbar_ratio`` is F_d / (M g) [-], the same for both sizes (Eq. 9): each run gets a
-    constant backward pull ``drawbar_ratio * M * g`` [N] on its hub.  ``stiffness_factor``
-    (k used / k paper [-]) replaces the tier's for both tests and their beds, everything else
-    as the tier (the time step follows the tier's ``dt_factor`` rule); None keeps the tier's.
-    ``duration_t_tilde`` replaces the tier's run length [t_tilde] for both tests (the snapshots
-    stay at the quarters of the run); None keeps the tier's.  ``bed_depth_L`` replaces the
-    settled bed's depth [units of L] of both tests; ``rest_hold`` the time their beds are held
-    at rest [units of sqrt(2 r_min / g)], 0 for beds as their builder left them; None keeps
-    the tier's.
+def run_specs(tables, mode: str, tier: str, **knobs) -> dict:
+    """``{"small": WheelRunSpec, "big": WheelRunSpec}`` of one mode at one tier, with the knobs
+    of ``replication.dem.knobs.KNOBS`` that ``knobs`` names set for both tests (None: the
+    tier's), e.g. ``drawbar_ratio`` (F_d / (M g), Eq. 9: a constant backward pull
+    ``drawbar_ratio * M * g`` [N] on each hub), ``stiffness_factor`` (k used / k paper, both
+    tests and their beds; the step follows the tier's ``dt_factor`` rule), ``seed``,
+    ``bed_depth_L``, ``rest_hold`` or ``duration_t_tilde`` (the snapshots stay at the
+    quarters of the run).
     """
-    if not (math.isfinite(drawbar_ratio) and drawbar_ratio >= 0.0):
-        raise ValueError(f"drawbar_ratio: {drawbar_ratio!r}; give F_d / (M g) as a finite "
-                         "number >= 0")
-    if stiffness_factor is not None and not (math.isfinite(stiffness_factor)
-                                             and stiffness_factor > 0.0):
-        raise ValueError(f"stiffness_factor: {stiffness_factor!r}; give k used / k paper as a "
-                         "finite number > 0 (1 = the paper's contacts), or None for the tier's")
-    if duration_t_tilde is not None and not (math.isfinite(duration_t_tilde)
-                                             and duration_t_tilde > 0.0):
-        raise ValueError(f"duration_t_tilde: {duration_t_tilde!r}; give the run length in "
-                         "t_tilde as a finite number > 0, or None for the tier's")
-    if bed_depth_L is not None and not (math.isfinite(bed_depth_L) and bed_depth_L > 0.0):
-        raise ValueError(f"bed_depth_L: {bed_depth_L!r}; give the bed's depth in units of L as "
-                         "a finite number > 0, or None for the tier's")
-    if rest_hold is not None and not (math.isfinite(rest_hold) and rest_hold >= 0.0):
-        raise ValueError(f"rest_hold: {rest_hold!r}; give the hold in units of sqrt(2 r_min / g) "
-                         "as a finite number >= 0 (0: beds as built), or None for the tier's")
+    set_knobs(knobs)  # a bad knob is named before the mode
     if mode not in MODES:
         raise ValueError(f"mode: {mode!r} is not one of {list(MODES)}")
     t = tier_of(tables, tier, mode)
-    seed = t.seeds[0] if seed is None else seed
     pair = tables.dem.pairs[mode]
-    d = t.duration_t_tilde if duration_t_tilde is None else float(duration_t_tilde)
+    d = t.duration_t_tilde
     out = {}
     for size in SIZES:
         inp = getattr(pair, size)
-        bed = bed_spec(tables, tier, inp.g, inp.L, seed, mode)
-        if stiffness_factor is not None:
-            bed = dataclasses.replace(bed, contact=dataclasses.replace(
-                bed.contact, stiffness_factor=float(stiffness_factor)))
-        if bed_depth_L is not None:
-            bed = dataclasses.replace(bed, depth_L=float(bed_depth_L))
-        if rest_hold is not None:
-            bed = dataclasses.replace(bed, rest_hold=float(rest_hold) or None)
         out[size] = WheelRunSpec(
-            mode=mode, size=size, bed=bed,
+            mode=mode, size=size, bed=bed_spec(tables, tier, inp.g, inp.L, t.seeds[0], mode),
             M=inp.M, omega=inp.omega, sphere_diameter=tables.dem.material.wheel_sphere_diameter,
             duration_t_tilde=d, sample_interval_t_tilde=t.sample_interval_t_tilde,
             snapshot_t_tilde=(0.25 * d, 0.5 * d, 0.75 * d, d),
             hub_height_L=HUB_HEIGHT_L, start_x_L=START_X_L, window=WINDOW,
-            drawbar_force=drawbar_ratio * inp.M * inp.g,
-            frame_interval_t_tilde=t.frame_interval_t_tilde)
-    return out
+            drawbar_force=0.0, frame_interval_t_tilde=t.frame_interval_t_tilde)
+    return apply_knobs(out, knobs)
 
 
 def pair_spec(runs: dict) -> dict:

@@ -14,17 +14,19 @@ from replication.datasets import DatasetError, read_dataset
 from replication.dem import tiers
 from replication.dem.agreement import agreement, slope_through_origin
 from replication.figures.dem_pair_figure import COLOURS
-from replication.runs import dem_drawbar, dem_pairs
+from replication.dem.knobs import dataset_path
+from replication.dem.variants import STUDIES
 
 TITLE = "Beyond the paper: drawbar-pull scaling in DEM (Eq. 9)"
+STUDY = STUDIES["drawbar"]
 
 
 def _datasets(ctx) -> tuple[dict, list[str]]:
     """({F~: dataset}, [what is missing])."""
     out, missing = {}, []
-    for r in (0.0,) + dem_drawbar.PULLS:
-        path = dem_pairs.dataset_path(ctx.data_dir, dem_drawbar.MODE, ctx.tier, r,
-                                      **dem_drawbar.base(ctx.tier))
+    (mode,) = STUDY.modes(ctx.tier) or ("trudging",)
+    for r in (0.0, *STUDY.values(ctx.tier, mode)):
+        path = dataset_path(ctx.data_dir, mode, ctx.tier, drawbar_ratio=r)
         try:
             out[r] = read_dataset(path)
         except DatasetError as err:
@@ -83,12 +85,10 @@ def plot(ctx) -> Section:
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / "dem_drawbar.png"
     agr = draw(sets, path)
-    base = dem_drawbar.base(ctx.tier)
-    f = tiers.run_specs(ctx.tables, dem_drawbar.MODE, ctx.tier,
-                        **base)["small"].bed.contact.stiffness_factor
-    pair = (f"the trudging pair of Fig. 7 with {dem_pairs.variant_words(base)}" if base
-            else "the trudging pair of Fig. 7")
-    tag = dem_pairs.dataset_path("", dem_drawbar.MODE, ctx.tier, 1.0, **base).name.replace(
+    base, mode = {}, "trudging"
+    f = tiers.run_specs(ctx.tables, mode, ctx.tier)["small"].bed.contact.stiffness_factor
+    pair = "the trudging pair of Fig. 7"
+    tag = dataset_path("", mode, ctx.tier, drawbar_ratio=1.0).name.replace(
         "pull1", "pull<F~>")
     md = [
         f"{pair[0].upper()}{pair[1:]} with a constant backward pull F_d = F~ M g on the hub, the "

@@ -26,7 +26,8 @@ from replication.figures.dem_pair_figure import (
     unavailable,
     variant_figure,
 )
-from replication.runs import dem_duration, dem_pairs
+from replication.dem.knobs import dataset_path
+from replication.dem.variants import STUDIES
 
 TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean (issue 4)"
 
@@ -38,7 +39,7 @@ def _datasets(ctx, mode, durations) -> tuple[dict, list[str]]:
     """({duration: dataset} with the tier's own run length first, [what is missing])."""
     own = tiers.tier_of(ctx.tables, ctx.tier, mode).duration_t_tilde
     return tier_and_variants(ctx, mode, own, durations, "duration_t_tilde",
-                             lambda d: f"{mode} {d:g} t~", dem_duration.base(ctx.tier, mode))
+                             lambda d: f"{mode} {d:g} t~")
 
 
 def departure(short, long, size: str, name: str = "P_tilde") -> tuple[float, float]:
@@ -66,18 +67,19 @@ def _ratios(rows, name) -> str:
 def plot(ctx) -> Section:
     """Draw ``figures/dem_duration.png`` and return its report section."""
     command = f"python -m replication figure dem_duration --tier {ctx.tier}"
-    variants = dem_duration.variants(ctx.tier)
+    study = STUDIES["duration"]
+    variants = {m: study.values(ctx.tier, m) for m in study.modes(ctx.tier)}
     if not variants:
         return Section(TITLE, f"No longer runs are defined for tier `{ctx.tier}` "
-                       "(`replication.runs.dem_duration.VARIANTS`).", ())
+                       "(`replication.dem.variants.STUDIES`).", ())
     sets, agr, missing, path = variant_figure(
         ctx, {m: _datasets(ctx, m, ds) for m, ds in variants.items()}, "dem_duration.png",
         lambda d: f"{d:g} t~",
         "DEM pairs over the tier's run length and longer (steady windows start at the grey lines)")
     if path is None:
         return unavailable(TITLE, missing, command)
-    bases = {m: dem_duration.base(ctx.tier, m) for m in variants}
-    names = ", ".join(f"`{dem_pairs.dataset_path('', m, ctx.tier, duration_t_tilde=d, **bases[m]).name}`"
+    bases = {m: {} for m in variants}
+    names = ", ".join(f"`{dataset_path('', m, ctx.tier, duration_t_tilde=d).name}`"
                       for m, durations in variants.items() for d in durations)
     md = [f"Each pair again over a longer run, both tests on the same beds, everything else equal "
           f"(`replication.runs.dem_duration`, tier `{ctx.tier}`; the tier's own run length comes "

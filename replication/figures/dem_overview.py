@@ -1,9 +1,8 @@
 """Every DEM pair of a tier at a glance: the big/small ratios of the steady means against the
 3 % band, one row per pair (the tier's own, its seeds, stiffnesses, run lengths and pulls).
 
-Reads the datasets that :mod:`replication.runs.dem_pairs`, ``dem_seeds``, ``dem_stiffness``,
-``dem_duration`` and ``dem_drawbar`` make (their lists of variants decide the rows); runs
-nothing.  What a row varies and how its beds were made is read from the dataset's own spec, so a
+Reads the datasets of every pair of ``replication.dem.variants.STUDIES`` (the table decides
+the rows); runs nothing.  What a row varies and how its beds were made is read from the dataset's own spec, so a
 row says what was run, not what the tables say now.  A ratio of means is ill-conditioned where
 a mean is small against its curve's swing (walking's power, trudging's velocity), so the
 difference of the means over the small curve's RMS is given beside the power's ratio.
@@ -12,11 +11,11 @@ from __future__ import annotations
 
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
-from replication.dem import tiers
 from replication.dem.agreement import CLAIM_TOLERANCE, agreement
 from replication.figures import subplots
 from replication.figures.dem_pair_figure import hub_gap
-from replication.runs import dem_drawbar, dem_duration, dem_pairs, dem_seeds, dem_stiffness
+from replication.dem.knobs import dataset_path
+from replication.dem.variants import overview
 
 TITLE = "DEM pairs at a glance: every big/small ratio of the tier (issue 4)"
 
@@ -29,31 +28,9 @@ RATIO_AXIS = (0.0, 2.5)
 
 def pairs(tier: str) -> list[tuple[str, dict]]:
     """``[(mode, dataset_path keywords)]`` of every pair the pipeline makes at ``tier``, each
-    once: per mode its own pair, then its seeds, stiffnesses, run lengths and pulls (each
-    study's base pair before its variants, where it is not the tier's own)."""
-    rows = []
-    for mode in tiers.MODES:
-        rows.append((mode, {}))
-        if mode in dem_seeds.MODES:
-            base = dem_seeds.base(tier, mode)
-            rows += [(mode, base)] + [(mode, {**base, "seed": s})
-                                      for s in dem_seeds.REPLICATE_SEEDS]
-        rows += [(mode, kw) for kw in dem_stiffness.variants(tier).get(mode, ())]
-        if mode in dem_duration.variants(tier):
-            base = dem_duration.base(tier, mode)
-            rows += [(mode, base)] + [(mode, {**base, "duration_t_tilde": d})
-                                      for d in dem_duration.variants(tier)[mode]]
-        if mode == dem_drawbar.MODE:
-            base = dem_drawbar.base(tier)
-            rows += [(mode, base)] + [(mode, {**base, "drawbar_ratio": r})
-                                      for r in dem_drawbar.PULLS]
-    seen, out = set(), []
-    for mode, kw in rows:
-        name = dem_pairs.dataset_path("", mode, tier, **kw).name
-        if name not in seen:
-            seen.add(name)
-            out.append((mode, kw))
-    return out
+    once (``replication.dem.variants.overview``): per mode its own pair, then the variants of
+    each study."""
+    return [(v.mode, v.kw) for v in overview(tier)]
 
 
 def describe(ds) -> dict:
@@ -79,7 +56,7 @@ def _label(mode: str, d: dict) -> str:
 def _read(ctx) -> tuple[list[dict], list[str]]:
     rows, missing = [], []
     for mode, kw in pairs(ctx.tier):
-        path = dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **kw)
+        path = dataset_path(ctx.data_dir, mode, ctx.tier, **kw)
         try:
             ds = read_dataset(path)
         except DatasetError:
@@ -167,4 +144,4 @@ def plot(ctx) -> Section:
 def datasets(ctx) -> list:
     """The step's 'produce': the datasets are made by the other DEM steps; list those there."""
     return [p for mode, kw in pairs(ctx.tier)
-            if (p := dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **kw)).is_file()]
+            if (p := dataset_path(ctx.data_dir, mode, ctx.tier, **kw)).is_file()]

@@ -17,7 +17,7 @@ from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
 from replication.dem.agreement import agreement, phase_means
 from replication.figures import subplots
-from replication.runs import dem_pairs
+from replication.dem import knobs
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
@@ -237,8 +237,8 @@ def tier_and_variants(ctx, mode: str, own, values, field: str, name,
     ``name``: key -> its text in the missing list; ``base``: the base pair's fields other than
     the tier's (``tiers.run_specs`` keywords; None: the tier's own pair)."""
     base = base or {}
-    paths = {own: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **base)}
-    paths.update({v: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **base, **{field: v})
+    paths = {own: knobs.dataset_path(ctx.data_dir, mode, ctx.tier, **base)}
+    paths.update({v: knobs.dataset_path(ctx.data_dir, mode, ctx.tier, **base, **{field: v})
                   for v in values})
     return read_variants(paths, name)
 
@@ -246,7 +246,7 @@ def tier_and_variants(ctx, mode: str, own, values, field: str, name,
 def bases_line(bases: dict) -> str:
     """Report text naming the pairs a study varies where they are not the tier's own
     ({mode: run_specs keywords}); "" when every base is the tier's pair."""
-    named = [f"{mode}: {dem_pairs.variant_words(kw)}" for mode, kw in bases.items() if kw]
+    named = [f"{mode}: {knobs.words(kw)}" for mode, kw in bases.items() if kw]
     return (" Varied pair other than the tier's own (it is the study's first row): "
             + "; ".join(named) + ".") if named else ""
 

@@ -19,10 +19,11 @@ from replication.figures.dem_pair_figure import (
     unavailable,
     variant_figure,
 )
-from replication.runs import dem_pairs, dem_seeds
+from replication.dem.variants import STUDIES
 
 TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
 QUANTITIES = ("P_tilde", "V_tilde")
+STUDY = STUDIES["seeds"]
 
 
 def seed_spread(values) -> dict:
@@ -36,22 +37,21 @@ def seed_spread(values) -> dict:
 def _datasets(ctx, mode) -> tuple[dict, list[str]]:
     """({seed: dataset} with the tier's own seed first, [what is missing])."""
     own = tiers.tier_of(ctx.tables, ctx.tier, mode).seeds[0]
-    return tier_and_variants(ctx, mode, own, dem_seeds.REPLICATE_SEEDS, "seed",
-                             lambda seed: f"{mode} seed {seed}", dem_seeds.base(ctx.tier, mode))
+    return tier_and_variants(ctx, mode, own, STUDY.values(ctx.tier, mode), "seed",
+                             lambda seed: f"{mode} seed {seed}")
 
 
 def plot(ctx) -> Section:
     """Draw ``figures/dem_seeds.png`` and return its report section."""
     command = f"python -m replication figure dem_seeds --tier {ctx.tier}"
     sets, agr, missing, path = variant_figure(
-        ctx, {m: _datasets(ctx, m) for m in dem_seeds.MODES}, "dem_seeds.png",
+        ctx, {m: _datasets(ctx, m) for m in STUDY.modes(ctx.tier)}, "dem_seeds.png",
         lambda seed: f"seed {seed}",
         "DEM pairs on beds of two seeds (steady windows start at the grey lines)")
     if path is None:
         return unavailable(TITLE, missing, command)
-    bases = {m: dem_seeds.base(ctx.tier, m) for m in dem_seeds.MODES}
-    names = ", ".join(f"`{dem_pairs.dataset_path('', m, ctx.tier, seed=n, **bases[m]).name}`"
-                      for m in dem_seeds.MODES for n in dem_seeds.REPLICATE_SEEDS)
+    bases = {m: {} for m in STUDY.modes(ctx.tier)}
+    names = ", ".join(f"`{v.path('', ctx.tier).name}`" for v in STUDY.at(ctx.tier))
     md = [f"{'Each pair' if any(bases.values()) else 'Each pair of Figs. 6-7'} again on beds of "
           f"another seed, everything else equal (`replication.runs.dem_seeds`, tier "
           f"`{ctx.tier}`); datasets {names}. Reproduce: `{command}`. Means over each run's "

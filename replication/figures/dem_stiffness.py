@@ -17,7 +17,8 @@ from replication.figures.dem_pair_figure import (
     unavailable,
     variant_figure,
 )
-from replication.runs import dem_pairs, dem_stiffness
+from replication.dem.knobs import dataset_path
+from replication.dem.variants import STUDIES
 
 TITLE = "DEM pairs against contact stiffness (the tier's f and another, issue 4)"
 
@@ -40,7 +41,7 @@ def _datasets(ctx, mode, entries) -> tuple[dict, dict, list[str]]:
     own = {"stiffness_factor": tiers.tier_of(ctx.tables, ctx.tier, mode).stiffness_factor}
     keywords = {label(own): {}, **{label(kw): kw for kw in entries}}
     got, missing = read_variants(
-        {k: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **kw)
+        {k: dataset_path(ctx.data_dir, mode, ctx.tier, **kw)
          for k, kw in keywords.items()}, lambda k: f"{mode} {k}")
     return got, keywords, missing
 
@@ -53,10 +54,10 @@ def _widest_phase(ds) -> dict:
 def plot(ctx) -> Section:
     """Draw ``figures/dem_stiffness.png`` and return its report section."""
     command = f"python -m replication figure dem_stiffness --tier {ctx.tier}"
-    variants = dem_stiffness.variants(ctx.tier)
+    variants = {m: [v.kw for v in vs] for m, vs in STUDIES["stiffness"].by_mode(ctx.tier).items()}
     if not variants:
         return Section(TITLE, f"No stiffness variants are defined for tier `{ctx.tier}` "
-                       "(`replication.runs.dem_stiffness.VARIANTS`).", ())
+                       "(`replication.dem.variants.STUDIES`).", ())
     read = {m: _datasets(ctx, m, entries) for m, entries in variants.items()}
     sets, agr, missing, path = variant_figure(
         ctx, {m: (got, miss) for m, (got, _, miss) in read.items()}, "dem_stiffness.png",

@@ -10,7 +10,7 @@ import numpy as np
 from replication.context import RunContext, Section
 from replication.datasets import read_dataset
 from replication.figures import subplots
-from replication.runs import dem_drawbar
+from replication.dem.variants import STUDIES
 from replication.runs.drawbar_rft import OUTPUT
 
 TOLERANCE = 0.005  # the issue's 0.5 % agreement between twin and base curves
@@ -58,7 +58,7 @@ def plot(ctx: RunContext) -> Section:
     lines += ["", "The RFT model is exactly invariant under the scaling, so this checks that the "
               "implementation carries every unit of g, L, M, D, omega, xi and F_d consistently. "
               "The DEM half of this check (the trudging pair at F~ = "
-              + " and ".join(f"{r:g}" for r in dem_drawbar.PULLS)
+              + " and ".join(f"{r:g}" for r in STUDIES["drawbar"].values("quick", "trudging"))
               + ", `replication.runs.dem_drawbar`) is the section \"drawbar-pull scaling in "
               "DEM\" below.",
               "", "Reproduce: `python -m replication figure drawbar`."]

@@ -25,7 +25,7 @@ from replication.dem.fidelity_error import (
     table,
 )
 from replication.figures import subplots
-from replication.runs.dem_fidelity import SIZES
+from replication.vocabulary import SIZES
 
 COMMAND = "python -m replication figure fidelity"
 TITLE = "DEM error against run time (issue 5)"
@@ -196,7 +196,7 @@ def _short_window_noise(ds, d: float) -> list[str]:
 def _quick_tier_runs(ds, data_dir) -> list[str]:
     """The quick tier's own committed runs against the held references, over their windows:
     the issue's target (within ``TARGET`` of the paper-parameter reference)."""
-    from replication.runs import dem_pairs
+    from replication.dem.knobs import dataset_path
 
     refs = [(ref, fidelity.rung(ref).duration_t_tilde)
             for ref in (fidelity.REFERENCE, fidelity.REFERENCE_HELD, fidelity.PAPER,
@@ -217,7 +217,7 @@ def _quick_tier_runs(ds, data_dir) -> list[str]:
               "|---|---|---|---|---|---|---|---|---|---|---|"]
     for mode in fidelity.STUDY_MODES:
         try:
-            pair = read_dataset(dem_pairs.dataset_path(data_dir, mode, "quick"))
+            pair = read_dataset(dataset_path(data_dir, mode, "quick"))
         except DatasetError as exc:
             lines.append(f"| {mode} | | | | not available: {exc} | | | | | | |")
             continue

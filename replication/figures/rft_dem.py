@@ -22,10 +22,9 @@ import numpy as np
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
 from replication.figures import subplots
+from replication.vocabulary import MODES, SIZES
 
 COMMAND = "python -m replication figure rft_dem"
-MODES = ("walking", "trudging", "skipping")
-SIZES = ("small", "big")
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 #: Paper's prediction of xi(g) / xi(9.8) (Eq. 7): g / 9.8.
 PAPER_RATIOS = {39.2: 4.0, 1.62: 0.165}

@@ -27,8 +27,8 @@ from replication.datasets import (
 from replication.dem import fidelity, runner
 from replication.dem.assemble import dimensionless_series, load_result
 from replication.dem.yade_env import find_yade, yade_version
+from replication.vocabulary import SIZES
 
-SIZES = ("small", "big")
 FILENAME = "dem_fidelity.nc"
 
 

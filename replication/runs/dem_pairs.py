@@ -1,14 +1,18 @@
-"""The DEM pairs of Figs. 6-8: run both tests of a mode in YADE and assemble their dataset.
+"""The DEM pairs: run both tests of a variant in YADE and assemble its dataset.
 
-``produce(ctx, mode)`` builds the two settled beds (once, shared by every mode with the same
-g, L, tier and seed), runs the small and the big bar wheel through ``ctx.executor`` (two local
-processes by default, or a Dask cluster: ``--scheduler``), and writes
-``data/dem_<mode>_<tier>.nc`` (see ``replication.dem.assemble``).  A dataset whose spec hash
-matches is reused; so are finished beds and runs in ``data/cache/dem/`` (an interrupted run
+``produce(ctx, mode)`` makes the pair of Figs. 6-8; ``produce_study(ctx, study)`` every pair of
+a study of ``replication.dem.variants.STUDIES`` (seeds, stiffness, duration, drawbar) and the
+tier's own pairs it compares them with.  Both go through ``produce_variants``: it builds the
+settled beds (once, shared by every pair with the same g, L, tier and seed), runs the runs of
+every pair not yet current in one sweep through ``ctx.executor`` (two local processes by
+default, or a Dask cluster: ``--scheduler``), and writes ``data/dem_<mode><tags>_<tier>.nc``
+(tags: ``replication.dem.knobs``; layout: ``replication.dem.assemble``).  A dataset whose spec
+hash matches is reused; so are finished beds and runs in ``data/cache/dem/`` (an interrupted run
 resumes from its checkpoint).
 
-Reproduce: ``python -m replication figure 6 --tier quick`` (7: trudging, 8: skipping), or all
-six quick runs in the background: ``python -m replication.dem.launch --tier quick``.
+Reproduce: ``replication figure 6 --tier quick`` (7: trudging, 8: skipping; ``dem_seeds``,
+``dem_stiffness``, ``dem_duration``, ``drawbar_dem``: the studies), or the runs alone in the
+background: ``replication launch --tier quick [--set NAME=VALUE ...]``.
 Cost: see ``replication.dem.tiers`` and ``paper_tables.yaml`` (modelling.dem_tiers).
 """
 from __future__ import annotations
@@ -16,96 +20,64 @@ from __future__ import annotations
 from pathlib import Path
 
 from replication.datasets import reuse_costly, write_dataset
-from replication.dem import runner, tiers
+from replication.dem import knobs, runner, tiers
 from replication.dem.assemble import assemble
+from replication.dem.variants import STUDIES, Variant
 from replication.dem.yade_env import find_yade, yade_version
-
-#: What a pair may take other than its tier (``tiers.run_specs`` keywords), in the order their
-#: tags enter a dataset's name: (keyword, the name's tag, the title's words) of a value.
-VARIANT_TAGS = (
-    ("seed", lambda v: f"_seed{v}", lambda v: f"bed seed {v}"),
-    ("stiffness_factor", lambda v: f"_f{v:g}", lambda v: f"stiffness factor {v:g}"),
-    ("bed_depth_L", lambda v: f"_d{v:g}", lambda v: f"beds {v:g} L deep"),
-    ("rest_hold", lambda v: f"_hold{v:g}" if v else "_asbuilt",
-     lambda v: f"beds held at rest for {v:g} sqrt(2 r_min / g)" if v else "beds as built"),
-    ("duration_t_tilde", lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long"),
-)
-
-
-def _set_fields(variant: dict) -> list[tuple]:
-    """[(value, tag, words)] of the variant's fields that are set, in ``VARIANT_TAGS`` order."""
-    unknown = sorted(set(variant) - {name for name, _, _ in VARIANT_TAGS})
-    if unknown:
-        raise ValueError(f"variant: {unknown} not among {[n for n, _, _ in VARIANT_TAGS]}; "
-                         "name a field that tiers.run_specs replaces")
-    return [(variant[name], tag, words) for name, tag, words in VARIANT_TAGS
-            if variant.get(name) is not None]
-
-
-def variant_words(variant: dict) -> str:
-    """The fields of ``variant`` other than the tier's, in words ("" for none), e.g.
-    "stiffness factor 0.02, beds 1 L deep"."""
-    return ", ".join(words(v) for v, _, words in _set_fields(variant))
-
-
-def study_base(bases: dict, tier: str, mode: str) -> dict:
-    """The ``tiers.run_specs`` keywords of the pair that a study of ``mode`` varies at ``tier``:
-    ``bases[tier][mode]``, or ``{}`` for the tier's own pair.
-
-    A study (seeds, run lengths, pulls) measures one field against a base pair; naming that
-    base keeps a study's runs valid when the tier's own choices move on."""
-    return dict(bases.get(tier, {}).get(mode, {}))
+from replication.vocabulary import SIZES
 
 
 def dataset_path(data_dir: Path, mode: str, tier: str, drawbar_ratio: float = 0.0,
                  **variant) -> Path:
-    """``dem_<mode>_<tier>.nc``; ``dem_<mode>_pull<F_d/(M g)>_<tier>.nc`` for a pulled pair;
-    for each field of ``variant`` other than the tier's (not None), its tag before the tier:
-    ``_seed<n>`` (bed seed), ``_f<k factor>`` (stiffness), ``_d<depth>`` (bed depth in L),
-    ``_hold<h>`` or ``_asbuilt`` (rest hold, 0: beds as built), ``_t<duration>`` (run length
-    in t_tilde), in that order."""
-    pull = f"_pull{drawbar_ratio:g}" if drawbar_ratio else ""
-    other = "".join(tag(v) for v, tag, _ in _set_fields(variant))
-    return Path(data_dir) / f"dem_{mode}{pull}{other}_{tier}.nc"
+    """``dem_<mode><tags>_<tier>.nc`` (``replication.dem.knobs.dataset_path``)."""
+    return knobs.dataset_path(data_dir, mode, tier, drawbar_ratio=drawbar_ratio, **variant)
 
 
 def write_pair(data_dir, mode, tier, runs, results, log=print, **variant) -> Path:
-    """Assemble one mode's dataset from finished run results and write it (``variant``: the
-    ``tiers.run_specs`` fields the runs take other than the tier's, None for the tier's)."""
+    """Assemble one pair's dataset from finished run results and write it (``variant``: the
+    knobs the runs take other than the tier's, None for the tier's)."""
     ds, wall = assemble(mode, tier, runs, results)
     ratio = runs["small"].drawbar_ratio
     path = dataset_path(data_dir, mode, tier, ratio, **variant)
-    pulled = f", pulled back by F_d = {ratio:g} M g" if ratio else ""
-    other = variant_words(variant)
-    pulled += f", {other}" if other else ""
-    write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){pulled}, tier {tier}",
+    other = knobs.words({**variant, "drawbar_ratio": ratio})
+    other = f", {other}" if other else ""
+    write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){other}, tier {tier}",
                   source=yade_version(find_yade(log=log)) + f" via yade_scripts/{runs['small'].script}",
                   spec=tiers.pair_spec(runs), wall_time_s=wall)
     log(f"computed {path}")
     return path
 
 
-def produce(ctx, mode: str, drawbar_ratios=(0.0,), **variant) -> list[Path]:
-    """Run (or reuse) both tests of ``mode`` at ``ctx.tier`` for each pull of
-    ``drawbar_ratios`` (F_d / (M g), Eq. 9; default: no pull); return the dataset paths.
-
-    ``variant``: the ``tiers.run_specs`` fields other than the tier's (``VARIANT_TAGS``), e.g.
-    ``seed=2`` for a replicate on other beds (the run-to-run noise), ``stiffness_factor``
-    (k / k_paper, both tests and their beds) or ``duration_t_tilde``; each tags the dataset's
-    name (``dataset_path``).  The runs of every pair not yet current go in one sweep, so the
-    workers stay busy.
-    """
-    pairs = {r: tiers.run_specs(ctx.tables, mode, ctx.tier, drawbar_ratio=r, **variant)
-             for r in drawbar_ratios}
-    paths = {r: dataset_path(ctx.data_dir, mode, ctx.tier, r, **variant) for r in drawbar_ratios}
-    todo = [r for r in drawbar_ratios if not reuse_costly(
-        paths[r], tiers.pair_spec(pairs[r]), force=ctx.force, log=ctx.log)]
+def produce_variants(ctx, variants) -> list[Path]:
+    """Run (or reuse) every pair of ``variants`` at ``ctx.tier``; return their dataset paths,
+    in order.  The runs of every pair not yet current go in one sweep, so the workers stay
+    busy."""
+    pairs = [v.specs(ctx.tables, ctx.tier) for v in variants]
+    paths = [v.path(ctx.data_dir, ctx.tier) for v in variants]
+    todo = [i for i, (p, runs) in enumerate(zip(paths, pairs, strict=True))
+            if not reuse_costly(p, tiers.pair_spec(runs), force=ctx.force, log=ctx.log)]
     if todo:
-        runs = [pairs[r][s] for r in todo for s in tiers.SIZES]
+        runs = [pairs[i][s] for i in todo for s in SIZES]
         results = runner.run_all(runs, ctx.data_dir, executor=ctx.executor, force=ctx.force,
                                  log=ctx.log, progress=ctx.progress)
-        for i, r in enumerate(todo):
-            write_pair(ctx.data_dir, mode, ctx.tier, pairs[r],
-                       {"small": results[2 * i], "big": results[2 * i + 1]}, log=ctx.log,
-                       **variant)
-    return [paths[r] for r in drawbar_ratios]
+        for j, i in enumerate(todo):
+            kw = variants[i].kw
+            kw.pop("drawbar_ratio", None)
+            write_pair(ctx.data_dir, variants[i].mode, ctx.tier, pairs[i],
+                       {"small": results[2 * j], "big": results[2 * j + 1]}, log=ctx.log, **kw)
+    return paths
+
+
+def produce(ctx, mode: str, **values) -> list[Path]:
+    """Run (or reuse) both tests of ``mode`` at ``ctx.tier`` with the knobs of ``values`` (none:
+    the tier's own pair, Figs. 6-8); return ``[the dataset's path]``."""
+    return produce_variants(ctx, [Variant.of(mode, **values)])
+
+
+def produce_study(ctx, study: str) -> list[Path]:
+    """Run (or reuse) every pair of the study ``study`` at ``ctx.tier``, and the tier's own
+    pairs it compares them with; return the study's own datasets, in the table's order."""
+    s = STUDIES[study]
+    pairs = s.pairs(ctx.tier)
+    paths = produce_variants(ctx, pairs)
+    return [p for p, v in zip(paths, pairs, strict=True) if v.knobs]

@@ -1,0 +1,214 @@
+"""The knobs of a DEM pair: every field a variant may set, declared once.
+
+A knob is one row of ``KNOBS``: its name (the keyword of ``tiers.run_specs`` and of a
+:class:`~replication.dem.variants.Variant`), its command-line name (``--set FLAG=VALUE``), the
+values it accepts, its tag in a dataset's name, its words in a dataset's title, and what it
+changes in both run specs of the pair.  A value of ``None`` keeps the tier's; a knob not named
+is the tier's.  Adding a knob is adding a row; its tag joins the names in the table's order.
+
+The pair knobs (the first six) tag the datasets they make; the others are the numerical
+choices of the fidelity ladder (``replication.dem.fidelity``), which writes one dataset.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .specs import BedWindow, WheelRunSpec
+
+
+@dataclass(frozen=True)
+class Knob:
+    """One field a variant of a pair may set.
+
+    Attributes
+    ----------
+    name : str
+        Keyword of ``tiers.run_specs`` and of a variant.
+    flag : str
+        Its name on the command line, ``--set FLAG=VALUE``.
+    parse : callable
+        Text of the command line -> value.
+    ok : callable
+        value -> whether it is accepted.
+    need : str
+        What to give instead, for the error naming the knob.
+    tag, words : callable
+        value -> its tag in the dataset's name, its words in the dataset's title.
+    apply : callable
+        (value, the tier's spec, the overrides so far) -> {"contact.FIELD" | "bed.FIELD" |
+        "run.FIELD": new value}.
+    """
+
+    name: str
+    flag: str
+    parse: Callable[[str], Any]
+    ok: Callable[[Any], bool]
+    need: str
+    tag: Callable[[Any], str]
+    words: Callable[[Any], str]
+    apply: Callable[[Any, WheelRunSpec, dict], dict]
+
+    def check(self, value) -> None:
+        """Raise ``ValueError`` naming the knob when ``value`` is not one it accepts."""
+        try:
+            good = self.ok(value)
+        except TypeError:
+            good = False
+        if not good:
+            raise ValueError(f"{self.name}: {value!r}; {self.need}")
+
+
+def _finite(lo: float, strict: bool) -> Callable[[Any], bool]:
+    return lambda v: math.isfinite(v) and (v > lo if strict else v >= lo)
+
+
+def _window(text: str):
+    """``fixed`` or ``BEHIND/AHEAD/SEGMENT`` [L] -> the window knob's value."""
+    if text == "fixed":
+        return text
+    behind, ahead, segment = (float(x) for x in text.split("/"))
+    return BedWindow(behind_L=behind, ahead_L=ahead, segment_L=segment)
+
+
+def _duration(v, base, got) -> dict:
+    d = float(v)
+    return {"run.duration_t_tilde": d, "run.snapshot_t_tilde": (0.25 * d, 0.5 * d, 0.75 * d, d)}
+
+
+def _snapshots(v, base, got) -> dict:
+    d = got.get("run.duration_t_tilde", base.duration_t_tilde)
+    return {"run.snapshot_t_tilde": tuple(f * d for f in v)}
+
+
+KNOBS: tuple[Knob, ...] = (
+    Knob("drawbar_ratio", "pull", float, _finite(0.0, False),
+         "give F_d / (M g) as a finite number >= 0",
+         lambda v: f"_pull{v:g}" if v else "", lambda v: f"pulled back by F_d = {v:g} M g",
+         lambda v, b, _: {"run.drawbar_force": v * b.M * b.bed.g}),
+    Knob("seed", "seed", int, lambda v: isinstance(v, int) and v >= 0,
+         "give the bed's random seed as a whole number >= 0, or None for the tier's",
+         lambda v: f"_seed{v}", lambda v: f"bed seed {v}", lambda v, b, _: {"bed.seed": v}),
+    Knob("stiffness_factor", "stiffness", float, _finite(0.0, True),
+         "give k used / k paper as a finite number > 0 (1 = the paper's contacts), or None for "
+         "the tier's",
+         lambda v: f"_f{v:g}", lambda v: f"stiffness factor {v:g}",
+         lambda v, b, _: {"contact.stiffness_factor": float(v)}),
+    Knob("bed_depth_L", "depth", float, _finite(0.0, True),
+         "give the bed's depth in units of L as a finite number > 0, or None for the tier's",
+         lambda v: f"_d{v:g}", lambda v: f"beds {v:g} L deep",
+         lambda v, b, _: {"bed.depth_L": float(v)}),
+    Knob("rest_hold", "hold", float, _finite(0.0, False),
+         "give the hold in units of sqrt(2 r_min / g) as a finite number >= 0 (0: beds as "
+         "built), or None for the tier's",
+         lambda v: f"_hold{v:g}" if v else "_asbuilt",
+         lambda v: f"beds held at rest for {v:g} sqrt(2 r_min / g)" if v else "beds as built",
+         lambda v, b, _: {"bed.rest_hold": float(v) or None}),
+    Knob("duration_t_tilde", "duration", float, _finite(0.0, True),
+         "give the run length in t_tilde as a finite number > 0, or None for the tier's",
+         lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long", _duration),
+    # the fidelity ladder's numerical choices
+    Knob("dt_factor", "dt", float, _finite(0.0, True),
+         "give dt / sqrt(m_min / k) as a finite number > 0",
+         lambda v: f"_dt{v:g}", lambda v: f"step factor {v:g}",
+         lambda v, b, _: {"contact.dt_factor": v}),
+    Knob("bed_length_L", "length", float, _finite(0.0, True),
+         "give the settled bed's length in units of L as a finite number > 0",
+         lambda v: f"_len{v:g}", lambda v: f"beds {v:g} L long",
+         lambda v, b, _: {"bed.length_L": v}),
+    Knob("window", "window", _window, lambda v: v == "fixed" or isinstance(v, BedWindow),
+         "give BEHIND/AHEAD/SEGMENT in units of L, or fixed",
+         lambda v: "_fixed" if v == "fixed" else f"_w{v.behind_L:g}-{v.ahead_L:g}",
+         lambda v: "a fixed bed" if v == "fixed" else
+         f"a window {v.behind_L:g} L behind, {v.ahead_L:g} L ahead",
+         lambda v, b, _: {"run.window": None if v == "fixed" else v}),
+    Knob("stiffened_from", "settled-at", float, _finite(0.0, False),
+         "give the stiffness factor the beds settled at before they were stiffened (0: their "
+         "own)",
+         lambda v: f"_from{v:g}", lambda v: f"beds stiffened from f = {v:g}",
+         lambda v, b, _: {"bed.stiffened_from": v or None}),
+    Knob("settle_step_factor", "settle-step", float, _finite(0.0, False),
+         "give the settling step in units of sqrt(m_min / k) (0: the default)",
+         lambda v: f"_ss{v:g}", lambda v: f"settling step {v:g}",
+         lambda v, b, _: {"bed.settle_step_factor": v or None}),
+    Knob("sample_interval_t_tilde", "sample", float, _finite(0.0, True),
+         "give the sample interval in t_tilde as a finite number > 0",
+         lambda v: f"_s{v:g}", lambda v: f"sampled every {v:g} t_tilde",
+         lambda v, b, _: {"run.sample_interval_t_tilde": v}),
+    Knob("snapshots", "snapshots", lambda t: tuple(float(x) for x in t.split(",")),
+         lambda v: len(v) > 0 and all(0.0 <= f <= 1.0 for f in v),
+         "give the snapshots as fractions of the run, 0 to 1",
+         lambda v: "_snap" + "-".join(f"{f:g}" for f in v),
+         lambda v: "snapshots at " + ", ".join(f"{f:g}" for f in v) + " of the run",
+         _snapshots),
+)
+BY_NAME = {k.name: k for k in KNOBS}
+BY_FLAG = {k.flag: k for k in KNOBS}
+
+
+def set_knobs(values: dict) -> list[tuple[Knob, Any]]:
+    """[(knob, value)] of the knobs ``values`` sets (not None), checked, in ``KNOBS`` order."""
+    unknown = sorted(set(values) - set(BY_NAME))
+    if unknown:
+        raise ValueError(f"variant: {unknown} not among {list(BY_NAME)}; name a knob of "
+                         "replication.dem.knobs.KNOBS")
+    out = [(k, values[k.name]) for k in KNOBS if values.get(k.name) is not None]
+    for k, v in out:
+        k.check(v)
+    return out
+
+
+def apply(pair: dict, values: dict) -> dict:
+    """``pair`` ({size: WheelRunSpec} of the tier) with the knobs of ``values`` set."""
+    chosen = set_knobs(values)
+    out = {}
+    for size, base in pair.items():
+        got: dict = {}
+        for knob, v in chosen:
+            got.update(knob.apply(v, base, got))
+        part = {w: {k.split(".", 1)[1]: v for k, v in got.items() if k.startswith(w + ".")}
+                for w in ("contact", "bed", "run")}
+        contact = dataclasses.replace(base.bed.contact, **part["contact"])
+        bed = dataclasses.replace(base.bed, contact=contact, **part["bed"])
+        out[size] = dataclasses.replace(base, bed=bed, **part["run"])
+    return out
+
+
+def name_tags(values: dict) -> str:
+    """The tags of the knobs ``values`` sets, in ``KNOBS`` order ("" for none)."""
+    return "".join(k.tag(v) for k, v in set_knobs(values))
+
+
+def words(values: dict) -> str:
+    """The knobs ``values`` sets, in words ("" for none), e.g. "stiffness factor 0.02, beds
+    1 L deep"."""
+    return ", ".join(k.words(v) for k, v in set_knobs(values) if k.name != "drawbar_ratio" or v)
+
+
+def dataset_path(data_dir: Path | str, mode: str, tier: str, **values) -> Path:
+    """``dem_<mode><tags>_<tier>.nc``: the tags of the knobs set (``name_tags``), e.g.
+    ``dem_trudging_pull0.1_quick.nc`` or ``dem_walking_f0.05_d0.7_quick.nc``."""
+    return Path(data_dir) / f"dem_{mode}{name_tags(values)}_{tier}.nc"
+
+
+def parse_settings(items) -> dict:
+    """``{knob name: value}`` of command-line ``FLAG=VALUE`` items (``--set``)."""
+    out = {}
+    for item in items:
+        flag, sep, text = item.partition("=")
+        knob = BY_FLAG.get(flag.strip())
+        if not sep or knob is None:
+            raise ValueError(f"--set {item!r}: write NAME=VALUE with NAME one of "
+                             f"{list(BY_FLAG)}, e.g. --set stiffness=0.1")
+        try:
+            value = knob.parse(text.strip())
+        except ValueError:
+            raise ValueError(f"--set {item!r}: {text!r} is not a value of {flag}; "
+                             f"{knob.need}") from None
+        knob.check(value)
+        out[knob.name] = value
+    return out

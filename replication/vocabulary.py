@@ -1,0 +1,13 @@
+"""The package's words for what it runs, each defined once.
+
+- ``MODES``: the paper's three locomotion modes of the DEM bar wheel (Figs. 6-8), in the
+  paper's order.
+- ``SIZES``: the two tests of a pair, the small (lab) one first, then its scaled big twin.
+- ``TIERS``: the numerical tiers of ``paper_tables.yaml`` (``modelling.dem_tiers``), cheapest
+  first.
+- ``ENGINES``: the DEM engines a tier may name.
+"""
+MODES = ("walking", "trudging", "skipping")
+SIZES = ("small", "big")
+TIERS = ("smoke", "quick", "paper", "paper_yade")
+ENGINES = ("yade", "lammps")

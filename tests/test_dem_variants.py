@@ -1,0 +1,104 @@
+"""The table of DEM variants: a knob and a study are each one row.
+
+A synthetic knob (the hub's start height) and a synthetic study (walking at two of them) are
+added as one row each; the dataset names, titles, the command line's ``--set``, the producer and
+the overview take them up with nothing else changed.  The rows already there keep the specs of
+the committed datasets (their names are checked here; their hashes by the datasets' tests).
+"""
+import dataclasses
+
+import pytest
+
+from replication.context import RunContext
+from replication.dem import knobs, tiers, variants
+from replication.dem.variants import STUDIES, Study, Variant
+from replication.runs import dem_pairs
+from replication.tables import load_tables
+
+HUB = knobs.Knob("hub_height_L", "hub", float, lambda v: v > 0.0,
+                 "give the hub's start height in units of L, > 0",
+                 lambda v: f"_hub{v:g}", lambda v: f"hub {v:g} L up",
+                 lambda v, base, got: {"run.hub_height_L": float(v)})
+
+
+@pytest.fixture
+def with_hub_knob(monkeypatch):
+    """The knob table with one more row, and a study of it."""
+    table = knobs.KNOBS + (HUB,)
+    monkeypatch.setattr(knobs, "KNOBS", table)
+    monkeypatch.setattr(knobs, "BY_NAME", {k.name: k for k in table})
+    monkeypatch.setattr(knobs, "BY_FLAG", {k.flag: k for k in table})
+    study = Study("hub", "hub_height_L", (Variant.of("walking", hub_height_L=0.1),
+                                          Variant.of("walking", hub_height_L=0.2, seed=3)))
+    monkeypatch.setitem(STUDIES, "hub", study)
+    return study
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return load_tables()
+
+
+def test_a_new_knob_is_one_row(tables, with_hub_knob):
+    v = Variant.of("walking", hub_height_L=0.1, stiffness_factor=0.05)
+    runs = v.specs(tables, "smoke")
+    own = tiers.run_specs(tables, "walking", "smoke")
+    for size in ("small", "big"):
+        assert runs[size].hub_height_L == 0.1
+        assert dataclasses.replace(runs[size], hub_height_L=own[size].hub_height_L,
+                                   bed=own[size].bed) == own[size]
+    assert v.path("d", "smoke").name == "dem_walking_f0.05_hub0.1_smoke.nc"
+    assert v.words() == "stiffness factor 0.05, hub 0.1 L up"
+    assert knobs.parse_settings(["hub=0.3", "seed=2"]) == {"hub_height_L": 0.3, "seed": 2}
+    with pytest.raises(ValueError, match="hub_height_L: -1.0; give the hub's start height"):
+        Variant.of("walking", hub_height_L=-1.0)
+
+
+def test_a_new_study_is_one_row(tmp_path, monkeypatch, with_hub_knob):
+    """The one producer makes the study's pairs and the tier's own pair they are set beside;
+    the overview lists them after the other studies' rows."""
+    asked = []
+    monkeypatch.setattr(dem_pairs, "reuse_costly", lambda path, spec, **kw: asked.append(
+        (path.name, spec)) or True)
+    ctx = RunContext(tier="quick", force=False, data_dir=tmp_path, fig_dir=tmp_path,
+                     tables=load_tables(), log=lambda m: None)
+    paths = dem_pairs.produce_study(ctx, "hub")
+    assert [p.name for p in paths] == ["dem_walking_hub0.1_quick.nc",
+                                       "dem_walking_seed3_hub0.2_quick.nc"]
+    assert [n for n, _ in asked] == ["dem_walking_quick.nc"] + [p.name for p in paths]
+    hubs = [spec["runs"]["small"]["hub_height_L"] for _, spec in asked]
+    assert hubs == [tiers.HUB_HEIGHT_L, 0.1, 0.2]
+    rows = [v.path("", "quick").name for v in variants.overview("quick") if v.mode == "walking"]
+    assert rows[-2:] == [p.name for p in paths]
+
+
+@pytest.mark.parametrize("study, names", [
+    ("seeds", ["dem_walking_seed2_quick.nc", "dem_trudging_seed2_quick.nc"]),
+    ("stiffness", ["dem_walking_f0.002_quick.nc", "dem_walking_f0.1_quick.nc",
+                   "dem_walking_f0.05_d0.7_quick.nc", "dem_trudging_f0.1_quick.nc",
+                   "dem_trudging_f0.05_hold5_quick.nc", "dem_skipping_f0.02_quick.nc"]),
+    ("duration", ["dem_walking_t30_quick.nc", "dem_skipping_t30_quick.nc"]),
+    ("drawbar", ["dem_trudging_pull0.1_quick.nc", "dem_trudging_pull0.3_quick.nc"]),
+])
+def test_the_studies_name_the_committed_datasets(study, names):
+    assert [v.path("", "quick").name for v in STUDIES[study].at("quick")] == names
+
+
+def test_quick_only_studies_are_empty_elsewhere():
+    assert STUDIES["stiffness"].at("smoke") == ()
+    assert [v.path("", "smoke").name for v in STUDIES["seeds"].at("smoke")] == [
+        "dem_walking_seed2_smoke.nc", "dem_trudging_seed2_smoke.nc"]
+
+
+@pytest.mark.parametrize("knob", knobs.KNOBS, ids=lambda k: k.name)
+def test_every_knob_refuses_a_bad_value_naming_itself(knob):
+    bad = {"window": 3.0, "snapshots": (2.0,), "seed": -1}.get(knob.name, float("nan"))
+    with pytest.raises(ValueError, match=f"^{knob.name}: "):
+        knob.check(bad)
+
+
+def test_an_unknown_knob_or_flag_is_named():
+    with pytest.raises(ValueError, match="depth_cm"):
+        Variant.of("walking", depth_cm=3.0)
+    with pytest.raises(ValueError, match="--set 'size=2'"):
+        knobs.parse_settings(["size=2"])
