@@ -14,12 +14,31 @@ plan --g G --L L --M M --D D --omega W [--F-d F] --lab-g G_LAB --fix NAME=VALUE 
     Plan the scaled lab twin of a target locomotor (q, r, s and every lab input, SI units).
 predict (--plan FILE | the plan options) [--P P_LAB] [--V V_LAB]
     Turn the lab's measured <P> [W] and <V> [m/s] into the target's.
+launch [--tier T] [--modes M ...] [--set NAME=VALUE ...] [--assemble-only] [--checkpoint S]
+       [--ranks N] [--workers N] [--scheduler tcp://HOST:PORT] [--no-progress]
+    Run every DEM pair of a tier (its modes with the knobs of ``--set``, e.g. ``--set seed=2``,
+    ``--set stiffness=0.1``; the names: ``replication.dem.knobs.KNOBS``) and write their
+    datasets; a relaunch reuses finished beds and runs and resumes interrupted ones.
+    ``--assemble-only`` writes the datasets of the modes whose runs are done, running nothing
+    (exit 3 when there is none).
+status [--tier T] [--modes M ...] [--set NAME=VALUE ...]
+    Say how far each bed and run of that sweep has got (runs nothing).
+fidelity plan|run|assemble [--rungs NAME ...]
+    The DEM fidelity ladder: list its runs and their cost, run (or reuse) them, or write
+    ``data/dem_fidelity.nc`` from the finished runs alone.
+collision-check [--tier T] [--engine E] [--ladder DT_FACTOR ...]
+    The binary-collision check of the contact law at a tier's step (exit 1 beyond 2 %).
+rest-check [BED_FOLDER] [--tier T | --rung NAME] [--mode M] [--size S] [--checks N]
+    Run a settled bed undamped and say whether it stays at rest.
 bench
     Print the package's speed benchmarks, each ratio measured side by side in one run.
-
 provenance [--data-dir DIR] [--strict]
     List the datasets in the data folder with the commit and software versions they name;
     ``--strict`` exits 1 when one was written from a dirty tree.
+
+Options mean the same in every command: ``--tier`` (default quick), ``--data-dir``,
+``--workers`` (local processes, default 2), ``--scheduler``, ``--checkpoint`` (wall seconds
+between a run's checkpoints, default 300), ``--no-progress``.
 
 Options of every command: ``-v`` (debug records) and ``-q`` (warnings only); log lines go to
 stderr with a timestamp.  Datasets go to ``--data-dir`` (default ``$REPLICATION_DATA_DIR``, else
@@ -43,7 +62,7 @@ import sys
 from pathlib import Path
 
 from . import __version__, logs
-from .context import TIERS, RunContext
+from .context import RunContext
 from .datasets import (
     DatasetError,
     OutputError,
@@ -61,13 +80,23 @@ from .planner import PlanError
 from .resources import ResourceMissing, default_data_dir, default_fig_dir
 from .scaling import ScalingError
 from .tables import TablesError, load_tables
+from .vocabulary import MODES, SIZES, TIERS
 
 EXIT_BAD_INPUT = 2
 EXIT_MISSING = 3
 EXIT_FAILED = 4
+#: Checkpoint periods a run accepts [wall s]: more often rewrites the state more than it runs;
+#: less often (a day) loses a day's work to a kill.
+MIN_CHECKPOINT_S, MAX_CHECKPOINT_S = 1.0, 86400.0
+
+
+class OptionError(ValueError):
+    """A command-line option that cannot run: one line naming it and the fix."""
+
+
 #: The project's own validation errors: each is one line naming the field, value and fix.
 INPUT_ERRORS = (TablesError, SpecError, PlanError, ScalingError, ExecutorError, YadeMissing,
-                ResourceMissing, OutputError)
+                ResourceMissing, OutputError, OptionError)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -135,6 +164,73 @@ def _parser() -> argparse.ArgumentParser:
     add_plan_options(pred, required=False)
     pred.add_argument("--P", dest="P_lab", type=float, default=None, help="lab <P> [W]")
     pred.add_argument("--V", dest="V_lab", type=float, default=None, help="lab <V> [m/s]")
+
+    def add_data_dir(p):
+        p.add_argument("--data-dir", type=Path, default=default_data_dir(),
+                       help="datasets and the run cache (default: $REPLICATION_DATA_DIR, else "
+                            "./data)")
+
+    def add_executor(p):
+        p.add_argument("--workers", type=int, default=None,
+                       help="local worker processes for independent runs (default 2)")
+        p.add_argument("--scheduler", default=None,
+                       help="Dask scheduler address tcp://HOST:PORT (workers share --data-dir)")
+        p.add_argument("--checkpoint", type=float, default=300.0,
+                       help=f"wall seconds between a run's checkpoints ({MIN_CHECKPOINT_S:g} to "
+                            f"{MAX_CHECKPOINT_S:g}; default 300)")
+        p.add_argument("--no-progress", action="store_true", help="no progress bars or lines")
+
+    def add_sweep(p):
+        p.add_argument("--tier", choices=TIERS, default="quick")
+        p.add_argument("--modes", nargs="+", default=list(MODES), choices=list(MODES))
+        p.add_argument("--set", dest="knobs", action="append", default=[],
+                       metavar="NAME=VALUE",
+                       help="a knob other than the tier's, for every pair: e.g. seed=2, "
+                            "stiffness=0.1, depth=0.7, hold=0 (beds as built), duration=30, "
+                            "pull=0.1 (replication.dem.knobs)")
+        add_data_dir(p)
+
+    launch = command("launch", help="run every DEM pair of a tier and write their datasets")
+    add_sweep(launch)
+    add_executor(launch)
+    launch.add_argument("--ranks", type=int, default=1,
+                        help="MPI ranks of each LAMMPS scene (a tier with engine: lammps)")
+    launch.add_argument("--assemble-only", action="store_true",
+                        help="run nothing; write the datasets of the modes whose runs are done")
+
+    status = command("status", help="say how far each bed and run of a DEM sweep has got")
+    add_sweep(status)
+    status.add_argument("--checkpoint", type=float, default=300.0, help=argparse.SUPPRESS)
+
+    fid = command("fidelity", help="plan, run or assemble the DEM fidelity ladder")
+    fid.add_argument("action", choices=["plan", "run", "assemble"],
+                     help="plan: list the runs and their cost; run: run (or reuse) them; "
+                          "assemble: write data/dem_fidelity.nc from the finished runs only")
+    fid.add_argument("--rungs", nargs="+", default=None, help="rung names (default: all)")
+    add_data_dir(fid)
+    add_executor(fid)
+
+    coll = command("collision-check", help="check the contact law's restitution at a tier's step")
+    coll.add_argument("--tier", choices=TIERS, default="quick")
+    coll.add_argument("--engine", default=None, choices=("yade", "lammps"),
+                      help="the engine to check (default: the tier's)")
+    coll.add_argument("--ladder", type=float, nargs="+", default=None, metavar="DT_FACTOR",
+                      help="check these dt_factors at three contact-start phases each and name "
+                           "the largest that keeps every pair within 2 %%")
+
+    rest = command("rest-check", help="run a settled bed undamped: does it stay at rest?")
+    rest.add_argument("bed_folder", type=Path, nargs="?", default=None)
+    rest.add_argument("--tier", choices=TIERS, default=None,
+                      help="the bed of this tier's run (with --mode, --size)")
+    rest.add_argument("--rung", default=None, help="the bed of this fidelity rung's run")
+    rest.add_argument("--mode", choices=MODES, default="walking")
+    rest.add_argument("--size", choices=SIZES, default="small")
+    add_data_dir(rest)
+    rest.add_argument("--checks", type=int, default=40, help="checks of 1000 steps")
+    rest.add_argument("--damping", type=float, default=0.0,
+                      help="NewtonIntegrator damping (0: as the runs; 0.5: as the builders settle)")
+    rest.add_argument("--dt-scale", type=float, default=1.0,
+                      help="the run's step times this factor in (0, 1]")
 
     command("bench", help="print speed benchmarks (ratios measured in one run)")
 
@@ -330,6 +426,157 @@ def _cmd_provenance(args) -> int:
     return 1 if args.strict and dirty else 0
 
 
+def _checkpoint(args) -> float:
+    s = args.checkpoint
+    if not (s == s and MIN_CHECKPOINT_S <= s <= MAX_CHECKPOINT_S):
+        raise OptionError(f"--checkpoint: must be {MIN_CHECKPOINT_S:g} to {MAX_CHECKPOINT_S:g} "
+                          f"wall seconds, got {s!r} (a killed run resumes from its last "
+                          "checkpoint)")
+    return s
+
+
+def _sweep(args) -> tuple[dict, dict]:
+    """(the knobs of ``--set``, {mode: {size: WheelRunSpec}}) of a launch or status."""
+    from .dem.knobs import parse_settings
+    from .runs.dem_launch import pair_specs
+
+    try:
+        variant = parse_settings(args.knobs)
+        return variant, pair_specs(load_tables(), args.tier, args.modes, variant)
+    except SpecError:
+        raise
+    except ValueError as exc:
+        raise OptionError(f"--set: {exc}") from None
+
+
+def _log(msg: str) -> None:
+    print(msg, flush=True)
+
+
+def _cmd_launch(args) -> int:
+    from .executor import check_workers, make_executor
+    from .runs import dem_launch
+
+    args.data_dir = args.data_dir.resolve()  # workers run in their own folders: absolute paths
+    checkpoint = _checkpoint(args)
+    if args.scheduler is None:
+        check_workers(args.workers)
+    check_output_dir(args.data_dir, "--data-dir")
+    variant, specs = _sweep(args)
+    for line in dem_launch.cost_lines(specs):
+        _log(line)
+    if args.assemble_only:
+        try:
+            dem_launch.assemble_only(specs, args.tier, variant, args.data_dir, log=_log)
+        except dem_launch.NothingDone as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_MISSING
+        return 0
+    executor = make_executor(args.workers, args.scheduler)
+    try:
+        dem_launch.launch(specs, args.tier, variant, args.data_dir, executor, log=_log,
+                          progress=not args.no_progress, checkpoint_wall_s=checkpoint,
+                          ranks=args.ranks)
+    finally:
+        executor.shutdown()
+    return 0
+
+
+def _cmd_status(args) -> int:
+    from .runs import dem_launch
+
+    _, specs = _sweep(args)
+    for line in dem_launch.cost_lines(specs):
+        _log(line)
+    dem_launch.status(specs, args.data_dir.resolve(), _checkpoint(args), log=_log)
+    return 0
+
+
+def _cmd_fidelity(args) -> int:
+    from .dem import fidelity
+    from .executor import check_workers, make_executor
+    from .runs import dem_fidelity
+
+    try:
+        rungs = (fidelity.LADDER if args.rungs is None
+                 else tuple(fidelity.rung(n) for n in args.rungs))
+    except ValueError as exc:
+        raise OptionError(f"--{str(exc).replace('rung:', 'rungs:', 1)}") from None
+    checkpoint = _checkpoint(args)
+    if args.scheduler is None:
+        check_workers(args.workers)
+    tables = load_tables()
+    if args.action == "plan":
+        for line in dem_fidelity.plan_lines(tables, rungs):
+            _log(line)
+        return 0
+    data_dir = check_output_dir(args.data_dir.resolve(), "--data-dir")
+    if args.action == "assemble":
+        dem_fidelity.write_finished(tables, data_dir, log=_log)
+        return 0
+    for line in dem_fidelity.plan_lines(tables, rungs):
+        _log(line)
+    executor = make_executor(args.workers, args.scheduler)
+    try:
+        dem_fidelity.run_rungs(tables, data_dir, rungs, executor=executor, log=_log,
+                               progress=not args.no_progress, checkpoint_wall_s=checkpoint)
+    finally:
+        executor.shutdown()
+    return 0
+
+
+def _cmd_collision_check(args) -> int:
+    import math
+
+    from .dem import collision_check as cc
+
+    if args.ladder:
+        rows = cc.ladder(args.tier, args.ladder, args.engine)
+        print("| dt_factor | worst |error| over pairs and phases | worst pair |")
+        print("|---|---|---|")
+        for f in sorted({r["dt_factor"] for r in rows}):
+            sel = [r for r in rows if r["dt_factor"] == f]
+            w = max(sel, key=lambda r: abs(r["e_relative_error"]))
+            print(f"| {f:g} | {100 * abs(w['e_relative_error']):.2f} % | {w['name']} |")
+        best = cc.largest_passing(rows)
+        print(f"largest dt_factor within 2 %: {best}")
+        return 0 if best is not None else 1
+    res = cc.check(args.tier, args.engine)
+    print(f"tier {args.tier}: dt = {res[0]['dt_s']:.3e} s")
+    print("| pair | m_eff [kg] | e measured | e analytic | error | steps per contact |")
+    print("|---|---|---|---|---|---|")
+    worst = 0.0
+    for r in res:
+        worst = max(worst, abs(r["e_relative_error"]))
+        print(f"| {r['name']} | {r['m_eff_kg']:.4g} | {r['e_measured']:.4f} | "
+              f"{r['e_analytic']:.4f} | {100 * r['e_relative_error']:+.2f} % | "
+              f"{r['steps_per_contact']:.0f} |")
+    print(f"worst |error| = {100 * worst:.2f} % (criterion: 2 %)")
+    return 0 if worst <= 0.02 and all(math.isfinite(r["e_measured"]) for r in res) else 1
+
+
+def _cmd_rest_check(args) -> int:
+    from .dem import rest_check
+
+    try:
+        folder = args.bed_folder or rest_check.bed_folder_of(args.data_dir, args.mode,
+                                                             args.size, args.tier, args.rung)
+        _log(f"bed {folder}")
+        result = rest_check.run(folder, args.checks, newton_damping=args.damping,
+                                dt_scale=args.dt_scale)
+    except SpecError:
+        raise
+    except ValueError as exc:
+        raise OptionError(str(exc)) from None
+    dt = result["spec"]["dt"]
+    for r in result["checks"]:
+        print(f"{r['steps']:>8} steps ({1e3 * r['steps'] * dt:7.3f} ms): v_max {r['v_max']:.3e} "
+              f"m/s, {r['n_fast']:>5} grains above v_tol, {r['n_above_tenth']:>5} above "
+              "v_tol / 10")
+    print(rest_check.summary(result))
+    return 0
+
+
 #: The longest error line printed; the messages quote excerpts, this is the backstop.
 MAX_ERROR_CHARS = 600
 
@@ -344,28 +591,23 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     args = _parser().parse_args(argv)
     logs.configure(args.verbosity)
+    commands = {
+        "check-tables": _cmd_check_tables,
+        "figure": lambda a: _cmd_figures(a, produce=True),
+        "report": lambda a: _cmd_figures(a, produce=False),
+        "plan": _cmd_plan, "predict": _cmd_predict, "bench": _cmd_bench,
+        "provenance": _cmd_provenance, "launch": _cmd_launch, "status": _cmd_status,
+        "fidelity": _cmd_fidelity, "collision-check": _cmd_collision_check,
+        "rest-check": _cmd_rest_check,
+    }
     try:
-        if args.command == "check-tables":
-            return _cmd_check_tables(args)
-        if args.command == "figure":
-            return _cmd_figures(args, produce=True)
-        if args.command == "report":
-            return _cmd_figures(args, produce=False)
-        if args.command == "plan":
-            return _cmd_plan(args)
-        if args.command == "predict":
-            return _cmd_predict(args)
-        if args.command == "bench":
-            return _cmd_bench(args)
-        if args.command == "provenance":
-            return _cmd_provenance(args)
+        return commands[args.command](args)
     except INPUT_ERRORS as exc:
         print(f"error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SceneFailed as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_FAILED
-    raise AssertionError(f"unhandled command {args.command!r}")  # argparse guarantees one
 
 
 if __name__ == "__main__":  # pragma: no cover

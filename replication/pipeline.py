@@ -32,6 +32,7 @@ class Step:
     plot: str
     produce_kwargs: dict = field(default_factory=dict)
     issue: int = 0
+    plot_kwargs: dict = field(default_factory=dict)
 
     def _resolve(self, target: str) -> Callable:
         module_name, func_name = target.split(":")
@@ -51,7 +52,7 @@ class Step:
 
     def run_plot(self, ctx: RunContext) -> Section:
         """Draw the figure from its datasets and return its report section."""
-        return self._resolve(self.plot)(ctx)
+        return self._resolve(self.plot)(ctx, **self.plot_kwargs)
 
 
 STEPS: dict[str, Step] = {
@@ -59,12 +60,10 @@ STEPS: dict[str, Step] = {
               "replication.runs.table1_rft:produce", "replication.figures.fig4:plot", issue=3),
     "5": Step("5", "Fig. 5: Pair C power over one cycle (RFT)",
               "replication.runs.pairc_cycles:produce", "replication.figures.fig5:plot", issue=3),
-    "6": Step("6", "Fig. 6: walking (DEM)", "replication.runs.dem_pairs:produce",
-              "replication.figures.fig6:plot", {"mode": "walking"}, issue=4),
-    "7": Step("7", "Fig. 7: trudging (DEM)", "replication.runs.dem_pairs:produce",
-              "replication.figures.fig7:plot", {"mode": "trudging"}, issue=4),
-    "8": Step("8", "Fig. 8: skipping (DEM)", "replication.runs.dem_pairs:produce",
-              "replication.figures.fig8:plot", {"mode": "skipping"}, issue=4),
+    **{n: Step(n, f"Fig. {n}: {mode} (DEM)", "replication.runs.dem_pairs:produce",
+               "replication.figures.dem_pair_figure:plot", {"mode": mode}, issue=4,
+               plot_kwargs={"mode": mode, "figure": n})
+       for n, mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping"))},
     "dem_overview": Step("dem_overview", "DEM pairs at a glance: every big/small ratio",
                          "replication.figures.dem_overview:datasets",
                          "replication.figures.dem_overview:plot", issue=4),

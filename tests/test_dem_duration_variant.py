@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from replication.dem import launch, tiers
+from replication import cli
+from replication.dem import tiers
 from replication.dem.agreement import TRANSIENT_T_TILDE, half_turns_needed
-from replication.figures.dem_duration import departure
 from replication.dem.variants import STUDIES
+from replication.figures.dem_duration import departure
 from replication.runs import dem_pairs
 from replication.tables import load_tables
 
@@ -71,8 +72,9 @@ def test_bad_length_names_the_field(tables, bad):
 
 
 def test_launch_refuses_a_bad_length_before_running_anything(tmp_path, capsys):
-    assert launch.main(["--tier", "smoke", "--duration", "0", "--data-dir", str(tmp_path)]) == 2
-    assert "--duration" in capsys.readouterr().err
+    assert cli.main(["launch", "--tier", "smoke", "--set", "duration=0", "--data-dir",
+                     str(tmp_path)]) == 2
+    assert "duration_t_tilde: 0.0" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 

@@ -8,7 +8,6 @@ means are those factors.
 import math
 
 import numpy as np
-import pytest
 import xarray as xr
 
 from replication.context import RunContext

@@ -10,6 +10,7 @@ import math
 
 import pytest
 
+from replication import cli
 from replication.dem import rest_check, runner, tiers
 from replication.tables import load_tables
 
@@ -65,7 +66,7 @@ def test_bad_check_count_names_the_field(tmp_path, checks):
 
 
 def test_a_folder_without_a_bed_is_refused(tmp_path, capsys):
-    assert rest_check.main([str(tmp_path), "--checks", "2"]) == 2
+    assert cli.main(["rest-check", str(tmp_path), "--checks", "2"]) == 2
     assert "bed folder" in capsys.readouterr().err
     assert not (tmp_path / "rest_check").exists()
 

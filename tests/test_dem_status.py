@@ -1,4 +1,4 @@
-"""``launch --status``: how far each bed and run of a sweep has got, read from its folder.
+"""``replication status``: how far each bed and run of a sweep has got, read from its folder.
 
 Folders are made by hand here (a spec, a log line, a lock, a checkpoint, a result), so each
 state's answer is known without running YADE.
@@ -11,7 +11,8 @@ import os
 import numpy as np
 import pytest
 
-from replication.dem import launch, runner, tiers
+from replication import cli
+from replication.dem import runner, tiers
 from replication.tables import load_tables
 
 
@@ -95,8 +96,8 @@ def test_done_and_an_accepted_unsettled_parent(scenes):
 
 def test_launch_status_runs_nothing(tmp_path, capsys):
     data = tmp_path / "data"
-    assert launch.main(["--tier", "smoke", "--modes", "walking", "--status",
-                        "--data-dir", str(data)]) == 0
+    assert cli.main(["status", "--tier", "smoke", "--modes", "walking",
+                     "--data-dir", str(data)]) == 0
     out = capsys.readouterr().out
     assert out.count(": not started  [") == 4
     assert not list(data.rglob("*.npz")) and not list(data.rglob("*.gz"))

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from replication.dem import launch, tiers
+from replication import cli
+from replication.dem import tiers
 from replication.dem.variants import STUDIES
 from replication.runs import dem_pairs
 from replication.tables import load_tables
@@ -57,8 +58,9 @@ def test_bad_factor_names_the_field(tables, bad):
 
 
 def test_launch_refuses_a_bad_factor_before_running_anything(tmp_path, capsys):
-    assert launch.main(["--tier", "smoke", "--stiffness", "-1", "--data-dir", str(tmp_path)]) == 2
-    assert "--stiffness" in capsys.readouterr().err
+    assert cli.main(["launch", "--tier", "smoke", "--set", "stiffness=-1", "--data-dir",
+                     str(tmp_path)]) == 2
+    assert "stiffness_factor: -1.0" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 

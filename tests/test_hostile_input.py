@@ -246,33 +246,34 @@ def test_figure_workers_outside_one_to_the_cpus(capsys, tmp_path, monkeypatch, w
     (["--checkpoint", "0"], "--checkpoint: must be 1 to 86400 wall seconds, got 0.0"),
     (["--checkpoint", "-5"], "--checkpoint: must be 1 to 86400 wall seconds, got -5.0"),
     (["--checkpoint", "inf"], "--checkpoint: must be 1 to 86400 wall seconds, got inf"),
-    (["--workers", "0"], "--workers: must be a whole number from 1 to the"),
-    (["--workers", "100000"], "--workers: must be a whole number from 1 to the"),
+    (["--workers", "0"], "workers: must be a whole number from 1 to the"),
+    (["--workers", "100000"], "workers: must be a whole number from 1 to the"),
 ])
 def test_launch_refuses_before_running(capsys, tmp_path, monkeypatch, argv, field):
-    from replication.dem import launch, runner
+    from replication import cli
+    from replication.dem import runner
 
     monkeypatch.setattr(runner, "run_all", lambda *a, **k: pytest.fail("ran"))
-    status = launch.main(["--tier", "smoke", "--data-dir", str(tmp_path), *argv])
+    status = cli.main(["launch", "--tier", "smoke", "--data-dir", str(tmp_path), *argv])
     err = capsys.readouterr().err.strip()
     assert status == 2 and len(err.splitlines()) == 1 and field in err, err
     assert list(tmp_path.iterdir()) == []        # nothing written: no input.json, no folders
 
 
 def test_launch_data_dir_that_is_a_file(capsys, tmp_path):
-    from replication.dem import launch
+    from replication import cli
 
     (tmp_path / "file").write_text("keep")
-    assert launch.main(["--tier", "smoke", "--data-dir", str(tmp_path / "file")]) == 2
+    assert cli.main(["launch", "--tier", "smoke", "--data-dir", str(tmp_path / "file")]) == 2
     assert "a file is in the way" in capsys.readouterr().err
     assert (tmp_path / "file").read_text() == "keep"
 
 
 def test_launch_assemble_only_with_nothing_finished_exits_3(capsys, tmp_path):
-    from replication.dem import launch
+    from replication import cli
 
-    status = launch.main(["--tier", "smoke", "--modes", "walking", "--assemble-only",
-                          "--data-dir", str(tmp_path)])
+    status = cli.main(["launch", "--tier", "smoke", "--modes", "walking", "--assemble-only",
+                       "--data-dir", str(tmp_path)])
     assert status == 3
     assert "nothing was written" in capsys.readouterr().err
     assert not list(tmp_path.glob("*.nc"))
@@ -280,12 +281,12 @@ def test_launch_assemble_only_with_nothing_finished_exits_3(capsys, tmp_path):
 
 @pytest.mark.parametrize("argv, field", [
     (["plan", "--rungs", "nope"], "--rungs: 'nope' is not one of"),
-    (["run", "--workers", "0"], "--workers: must be a whole number from 1 to the"),
+    (["run", "--workers", "0"], "workers: must be a whole number from 1 to the"),
 ])
 def test_fidelity_refuses_bad_options(capsys, tmp_path, argv, field):
-    from replication.dem import fidelity
+    from replication import cli
 
-    assert fidelity._main([*argv, "--data-dir", str(tmp_path)]) == 2
+    assert cli.main(["fidelity", *argv, "--data-dir", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and field in err, err
 
@@ -405,10 +406,3 @@ def test_run_trace_counts_segments(tmp_path, events, meta, expected):
         lines = [json.dumps(e) for e in events] + ['{"event": "sta']   # a line cut by a kill
         (tmp_path / "log.jsonl").write_text("\n".join(lines))
     assert run_trace(tmp_path / "result.npz", meta) == expected
-
-
-def test_noise_refuses_one_seed_twice(capsys):
-    from replication.dem import noise
-
-    assert noise.main(["--seeds", "3", "3"]) == 2
-    assert "--seeds: 3 and 3 are the same bed" in capsys.readouterr().err

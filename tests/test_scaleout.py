@@ -234,9 +234,9 @@ def test_bad_executor_options_stop_with_one_clear_line(argv, field, tmp_path, ca
 
 
 def test_launch_passes_the_scheduler_through(monkeypatch, tmp_path):
-    """``replication.dem.launch --scheduler`` hands the address to the seam and the seam's
+    """``replication launch --scheduler`` hands the address to the seam and the seam's
     executor to ``run_all``."""
-    from replication.dem import launch
+    from replication import cli, executor
 
     seen = {}
 
@@ -255,10 +255,10 @@ def test_launch_passes_the_scheduler_through(monkeypatch, tmp_path):
         seen["executor"] = kw["executor"]
         raise Stop
 
-    monkeypatch.setattr(launch, "make_executor", fake_make_executor)
+    monkeypatch.setattr(executor, "make_executor", fake_make_executor)
     monkeypatch.setattr(runner, "run_all", fake_run_all)
     with pytest.raises(Stop):
-        launch.main(["--tier", "smoke", "--modes", "walking", "--data-dir", str(tmp_path),
+        cli.main(["launch", "--tier", "smoke", "--modes", "walking", "--data-dir", str(tmp_path),
                      "--scheduler", "tcp://10.1.2.3:8786"])
     assert seen["scheduler"] == "tcp://10.1.2.3:8786"
     assert isinstance(seen["executor"], FakeExecutor) and seen["shutdown"]

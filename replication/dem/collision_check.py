@@ -2,8 +2,8 @@
 
 Usage::
 
-    python -m replication.dem.collision_check --tier quick
-    python -m replication.dem.collision_check --tier paper --ladder 0.025 0.05 0.06 0.07
+    replication collision-check --tier quick
+    replication collision-check --tier paper --ladder 0.025 0.05 0.06 0.07
 
 Runs the tier's engine's ``collision.py`` (``yade_scripts/`` or ``lammps_scripts/``) with the
 tier's stiffness factor, time step, size classes and damping-fix period, and prints, per pair, the measured restitution, the analytic value of
@@ -12,17 +12,15 @@ t_c = pi / sqrt(k_n / m_eff - gamma_n^2 / 4), e_n = exp(-gamma_n t_c / 2)) and t
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 from replication.dem import lammps_env, runner, tiers
 from replication.dem.yade_env import find_yade
-from replication.tables import DEM_TIERS, load_tables
+from replication.tables import load_tables
 
 #: The pairs of the check: radii [m]; the bar is the walking test's small wheel (12.7e-6 kg).
 PAIRS = (
@@ -106,41 +104,3 @@ def largest_passing(rows, tolerance: float = TOLERANCE) -> float | None:
             break
         best = f
     return best
-
-
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--tier", default="quick", choices=DEM_TIERS)
-    ap.add_argument("--engine", default=None, choices=sorted(runner.SCRIPT_DIRS),
-                    help="the engine to check (default: the tier's)")
-    ap.add_argument("--ladder", type=float, nargs="+", default=None, metavar="DT_FACTOR",
-                    help="check these dt_factors at three contact-start phases each and name "
-                         "the largest that keeps every pair within 2 %%")
-    args = ap.parse_args(argv)
-    if args.ladder:
-        rows = ladder(args.tier, args.ladder, args.engine)
-        print("| dt_factor | worst |error| over pairs and phases | worst pair |")
-        print("|---|---|---|")
-        for f in sorted({r["dt_factor"] for r in rows}):
-            sel = [r for r in rows if r["dt_factor"] == f]
-            w = max(sel, key=lambda r: abs(r["e_relative_error"]))
-            print(f"| {f:g} | {100 * abs(w['e_relative_error']):.2f} % | {w['name']} |")
-        best = largest_passing(rows)
-        print(f"largest dt_factor within 2 %: {best}")
-        return 0 if best is not None else 1
-    res = check(args.tier, args.engine)
-    print(f"tier {args.tier}: dt = {res[0]['dt_s']:.3e} s")
-    print("| pair | m_eff [kg] | e measured | e analytic | error | steps per contact |")
-    print("|---|---|---|---|---|---|")
-    worst = 0.0
-    for r in res:
-        worst = max(worst, abs(r["e_relative_error"]))
-        print(f"| {r['name']} | {r['m_eff_kg']:.4g} | {r['e_measured']:.4f} | "
-              f"{r['e_analytic']:.4f} | {100 * r['e_relative_error']:+.2f} % | "
-              f"{r['steps_per_contact']:.0f} |")
-    print(f"worst |error| = {100 * worst:.2f} % (criterion: 2 %)")
-    return 0 if worst <= 0.02 and all(math.isfinite(r["e_measured"]) for r in res) else 1
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -17,9 +17,9 @@ sqrt(10) times the reference's steps and cover the window's first part; ``REFERE
 ``PAPER_HELD`` are the same two on beds held at rest first, as the quick tier's walking beds
 are, and ``PAPER_HELD`` is the paper-parameter reference of the quick tier's target.
 
-Reproduce: ``python -m replication.dem.fidelity run`` (every rung, two at a time, reusing
-finished runs; ``--rungs NAME ...`` for some), then ``python -m replication figure fidelity``;
-``python -m replication.dem.fidelity assemble`` writes the dataset from the finished runs alone.
+Reproduce: ``replication fidelity run`` (every rung, two at a time, reusing finished runs;
+``--rungs NAME ...`` for some), then ``replication figure fidelity``; ``replication fidelity
+assemble`` writes the dataset from the finished runs alone (``replication.runs.dem_fidelity``).
 """
 from __future__ import annotations
 
@@ -164,67 +164,12 @@ def study_runs(tables, rungs=LADDER, modes=STUDY_MODES) -> list[tuple[Rung, str,
     Within a rung the sizes alternate, so two workers build the rung's two beds side by side.
     """
     out = [(r, m, s) for r, m, _, s in ladder_specs(tables, rungs, modes)]
-    rung_cost = {r.name: max(_cost(s) for q, _, s in out if q.name == r.name) for r in rungs}
+    rung_cost = {r.name: max(cost(s) for q, _, s in out if q.name == r.name) for r in rungs}
     return sorted(out, key=lambda t: (-rung_cost[t[0].name], modes.index(t[1]), t[2].size))
 
 
-def _cost(spec: WheelRunSpec) -> float:
+def cost(spec: WheelRunSpec) -> float:
+    """Expected wall time of a run [s] at 1.2e6 particle-steps/s."""
     from .tiers import cost_estimate
 
     return cost_estimate(spec)["wall_s"]
-
-
-def _main(argv=None) -> int:
-    import argparse
-    import sys
-    from pathlib import Path
-
-    from replication.tables import load_tables
-
-    from . import runner
-
-    ap = argparse.ArgumentParser(description="run the DEM fidelity ladder (issue 5)")
-    ap.add_argument("command", choices=["run", "plan", "assemble"],
-                    help="plan: list the runs and their cost; run: run (or reuse) them; "
-                         "assemble: write data/dem_fidelity.nc from the finished runs only")
-    ap.add_argument("--data-dir", type=Path, default=Path(__file__).resolve().parents[2] / "data")
-    ap.add_argument("--rungs", nargs="+", default=None, help="rung names (default: all)")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--no-progress", action="store_true")
-    args = ap.parse_args(argv)
-    from replication.datasets import OutputError, check_output_dir
-    from replication.executor import check_workers
-
-    try:
-        check_workers(args.workers)
-        rungs = LADDER if args.rungs is None else tuple(rung(n) for n in args.rungs)
-        if args.command != "plan":
-            check_output_dir(args.data_dir, "--data-dir")
-    except OutputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:  # "workers: ..." or "rung: ..."
-        print(f"error: --{str(exc).replace('rung:', 'rungs:', 1)}", file=sys.stderr)
-        return 2
-    tables = load_tables()
-    if args.command == "assemble":
-        from replication.runs.dem_fidelity import write_finished
-
-        write_finished(tables, args.data_dir, log=lambda msg: print(msg, flush=True))
-        return 0
-    todo = study_runs(tables, rungs)
-    for r, m, s in todo:
-        print(f"{r.name:>26} {m:>8} {s.size:>5}: about {_cost(s) / 60:6.1f} min at 1.2e6 "
-              f"particle-steps/s", flush=True)
-    if args.command == "plan":
-        return 0
-    runner.run_all([s for _, _, s in todo], args.data_dir, workers=args.workers,
-                   log=lambda msg: print(msg, flush=True), progress=not args.no_progress,
-                   checkpoint_wall_s=300.0)
-    return 0
-
-
-if __name__ == "__main__":
-    import sys
-
-    sys.exit(_main())

@@ -2,9 +2,9 @@
 
 Usage::
 
-    python -m replication.dem.rest_check data/cache/dem/stiff_beds/<key> [--checks 40]
-    python -m replication.dem.rest_check --tier quick --mode walking --size small
-    python -m replication.dem.rest_check --rung "f=1 (paper)" --mode walking --size small
+    replication rest-check data/cache/dem/stiff_beds/<key> [--checks 40]
+    replication rest-check --tier quick --mode walking --size small
+    replication rest-check --rung "f=1 (paper)" --mode walking --size small
 
 A bed folder of the cache (``beds/`` from ``build_bed.py``, ``stiff_beds/`` from
 ``stiffen_bed.py``) holds the builder's ``input.json`` and the settled ``bed.yade.gz``.  The
@@ -19,10 +19,8 @@ nothing in the bed folder changes otherwise.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 from replication.dem import runner
@@ -113,37 +111,3 @@ def bed_folder_of(data_dir: Path, mode: str, size: str, tier: str | None = None,
     specs = (tiers.run_specs(tables, mode, tier) if rung is None
              else fidelity.rung_specs(tables, mode, fidelity.rung(rung)))
     return runner.bed_scene(specs[size].bed, data_dir).folder
-
-
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("bed_folder", type=Path, nargs="?", default=None)
-    ap.add_argument("--tier", default=None, help="the bed of this tier's run (with --mode, --size)")
-    ap.add_argument("--rung", default=None, help="the bed of this fidelity rung's run")
-    ap.add_argument("--mode", default="walking")
-    ap.add_argument("--size", default="small")
-    ap.add_argument("--data-dir", type=Path, default=Path(__file__).resolve().parents[2] / "data")
-    ap.add_argument("--checks", type=int, default=40, help="checks of 1000 steps")
-    ap.add_argument("--damping", type=float, default=0.0,
-                    help="NewtonIntegrator damping (0: as the runs; 0.5: as the builders settle)")
-    ap.add_argument("--dt-scale", type=float, default=1.0,
-                    help="the run's step times this factor in (0, 1]")
-    args = ap.parse_args(argv)
-    try:
-        folder = args.bed_folder or bed_folder_of(args.data_dir, args.mode, args.size,
-                                                  args.tier, args.rung)
-        print(f"bed {folder}", flush=True)
-        result = run(folder, args.checks, newton_damping=args.damping, dt_scale=args.dt_scale)
-    except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    dt = result["spec"]["dt"]
-    for r in result["checks"]:
-        print(f"{r['steps']:>8} steps ({1e3 * r['steps'] * dt:7.3f} ms): v_max {r['v_max']:.3e} m/s, {r['n_fast']:>5} grains above "
-              f"v_tol, {r['n_above_tenth']:>5} above v_tol / 10")
-    print(summary(result))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -12,7 +12,7 @@ The leapfrog stability limit of the stiffest contact between the two lightest gr
 dt_crit = 2 / omega_max, omega_max = sqrt(k_n_used / (m_min / 2)), i.e. sqrt(2) sqrt(m_min/k).
 A grain with several contacts is stiffer, so a step above ``STABILITY_SAFETY * dt_crit`` is
 refused.  Accuracy is a stricter matter: the restitution check (``yade_scripts/collision.py``,
-``python -m replication.dem.collision_check --tier quick``) passes within 2 % at dt_factor 0.025
+``replication collision-check --tier quick``) passes within 2 % at dt_factor 0.025
 and f >= 0.002 (measured; 0.03 fails the r_max-bar pair by 2.5 %).  Two effects set the error:
 the dashpot acts over whole steps at the start and end of a contact (about gamma_n dt, phase
 dependent: up to 2.7 % for r_max-bar over contact-start phases at 0.025), and an error that grows

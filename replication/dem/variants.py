@@ -13,9 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..vocabulary import MODES
 from . import knobs as _knobs
 from . import tiers
-from ..vocabulary import MODES
 
 
 @dataclass(frozen=True)

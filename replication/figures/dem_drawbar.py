@@ -13,9 +13,9 @@ from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
 from replication.dem import tiers
 from replication.dem.agreement import agreement, slope_through_origin
-from replication.figures.dem_pair_figure import COLOURS
 from replication.dem.knobs import dataset_path
 from replication.dem.variants import STUDIES
+from replication.figures.dem_pair_figure import COLOURS
 
 TITLE = "Beyond the paper: drawbar-pull scaling in DEM (Eq. 9)"
 STUDY = STUDIES["drawbar"]

@@ -19,6 +19,8 @@ from replication.dem.agreement import (
     half_turn_means,
     half_turns_needed,
 )
+from replication.dem.knobs import dataset_path
+from replication.dem.variants import STUDIES
 from replication.figures.dem_pair_figure import (
     bases_line,
     hub_gap,
@@ -26,8 +28,6 @@ from replication.figures.dem_pair_figure import (
     unavailable,
     variant_figure,
 )
-from replication.dem.knobs import dataset_path
-from replication.dem.variants import STUDIES
 
 TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean (issue 4)"
 

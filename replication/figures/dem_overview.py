@@ -12,10 +12,10 @@ from __future__ import annotations
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
 from replication.dem.agreement import CLAIM_TOLERANCE, agreement
-from replication.figures import subplots
-from replication.figures.dem_pair_figure import hub_gap
 from replication.dem.knobs import dataset_path
 from replication.dem.variants import overview
+from replication.figures import subplots
+from replication.figures.dem_pair_figure import hub_gap
 
 TITLE = "DEM pairs at a glance: every big/small ratio of the tier (issue 4)"
 

@@ -15,9 +15,10 @@ from matplotlib.figure import Figure
 
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
+from replication.dem import knobs
 from replication.dem.agreement import agreement, phase_means
 from replication.figures import subplots
-from replication.dem import knobs
+from replication.vocabulary import MODES
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
@@ -151,6 +152,15 @@ def section(ctx, mode: str, fig_label: str) -> Section:
     return Section(title, "\n".join(md), (path,))
 
 
+def plot(ctx, mode: str, figure: str) -> Section:
+    """Draw ``fig<figure>.png`` of ``mode``'s pair and return its report section; the last of
+    the modes (skipping, Fig. 8) adds the slopes across the modes."""
+    sec = section(ctx, mode, figure)
+    if mode != MODES[-1]:
+        return sec
+    return Section(sec.title, sec.markdown + "\n\n" + mode_slopes(ctx), sec.figures)
+
+
 def _phase_table(ds, agr) -> list[str]:
     """Report lines: where in the half turn the two curves part (``agreement.phase_means``)."""
     parts = 6
@@ -202,7 +212,7 @@ def mode_slopes(ctx) -> str:
     from replication.dem.agreement import slope_through_origin
 
     rows = {}
-    for mode in ("walking", "trudging", "skipping"):
+    for mode in MODES:
         try:
             rows[mode] = agreement(read_dataset(ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc"))
         except DatasetError:

@@ -13,13 +13,13 @@ import numpy as np
 
 from replication.context import Section
 from replication.dem import tiers
+from replication.dem.variants import STUDIES
 from replication.figures.dem_pair_figure import (
     bases_line,
     tier_and_variants,
     unavailable,
     variant_figure,
 )
-from replication.dem.variants import STUDIES
 
 TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
 QUANTITIES = ("P_tilde", "V_tilde")

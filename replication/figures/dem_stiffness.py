@@ -11,14 +11,14 @@ from __future__ import annotations
 from replication.context import Section
 from replication.dem import overlap, tiers
 from replication.dem.agreement import phase_means
+from replication.dem.knobs import dataset_path
+from replication.dem.variants import STUDIES
 from replication.figures.dem_pair_figure import (
     hub_gap,
     read_variants,
     unavailable,
     variant_figure,
 )
-from replication.dem.knobs import dataset_path
-from replication.dem.variants import STUDIES
 
 TITLE = "DEM pairs against contact stiffness (the tier's f and another, issue 4)"
 

@@ -9,8 +9,8 @@ import numpy as np
 
 from replication.context import RunContext, Section
 from replication.datasets import read_dataset
-from replication.figures import subplots
 from replication.dem.variants import STUDIES
+from replication.figures import subplots
 from replication.runs.drawbar_rft import OUTPUT
 
 TOLERANCE = 0.005  # the 0.5 % agreement between twin and base curves

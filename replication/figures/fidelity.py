@@ -155,7 +155,7 @@ def _against_paper(ds, paper: str) -> list[str]:
     """Every rung against the paper's contacts (rung ``paper``) over that rung's window."""
     if not any(has_run(ds, paper, m, s) for m in ds["mode"].values for s in ds["size"].values):
         return ["", f"Against the paper's contacts: rung `{paper}` not run yet "
-                f"(`python -m replication.dem.fidelity run --rungs \"{paper}\"`)."]
+                f"(`replication fidelity run --rungs \"{paper}\"`)."]
     paper_rung = fidelity.rung(paper)
     d = paper_rung.duration_t_tilde
     if paper_rung.rest_hold is not None:
@@ -164,7 +164,7 @@ def _against_paper(ds, paper: str) -> list[str]:
                 "are; this is the paper-parameter reference of the tier's target")
     else:
         beds = ("Caveat: some beds, this rung's small one among them, do not stay at rest when "
-                "run undamped (`python -m replication.dem.rest_check`; README, Known problems), "
+                "run undamped (`replication rest-check`; README, Known problems), "
                 f"so this reference is provisional (rung `{fidelity.PAPER_HELD}` holds them "
                 "at rest first)")
     rows = [r for r in table(ds, ref=paper) if r["rung"] != paper]
@@ -211,7 +211,7 @@ def _quick_tier_runs(ds, data_dir) -> list[str]:
                if not has_run(ds, fidelity.PAPER_HELD, m, s)]
     if missing:
         lines.append("Not run yet, so not judged: " + ", ".join(missing) +
-                     f" (`python -m replication.dem.fidelity run --rungs \"{fidelity.PAPER_HELD}\"`).")
+                     f" (`replication fidelity run --rungs \"{fidelity.PAPER_HELD}\"`).")
     lines += ["", "| mode | size | against | t~ window | P~ mean/rms | P~ mean rel | P~ curve | "
               "V~ mean/rms | V~ mean rel | V~ curve | within target |",
               "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -241,7 +241,7 @@ def _markdown(ds, rows, noise, tables, data_dir) -> list[str]:
     d = ds.attrs["study_duration_t_tilde"]
     paper = fidelity.rung(fidelity.PAPER)
     lines = [
-        f"Dataset `data/dem_fidelity.nc`; reproduce: `python -m replication.dem.fidelity run` "
+        f"Dataset `data/dem_fidelity.nc`; reproduce: `replication fidelity run` "
         f"(the runs, two at a time), then `{COMMAND}`. Every rung is the `quick` tier's scene "
         f"(bed 3.0 x 0.7 L, moving window 1 L behind / 1.5 L ahead, dt_factor 0.025, seed 1) "
         f"with one choice changed, run over t~ in [0, {float(d):g}] from the same initial state "

@@ -4,8 +4,8 @@
 and trudging, both sizes, and writes their series along dimensions ``rung``, ``mode``, ``size``
 and ``sample``, with each run's wall time, grains and steps (the cost axis of the error-against-
 run-time figure).  The runs are long (the ``f=1 (paper)`` rung costs about 11 min of one core per run
-here); launch them in the background with ``python -m replication.dem.fidelity run`` and this
-step then only assembles.
+here); launch them in the background with ``replication fidelity run`` and this step then only
+assembles.
 
 Reproduce: ``python -m replication figure fidelity``.
 """
@@ -201,7 +201,7 @@ def reusable_runs(tables, path: Path) -> tuple[xr.Dataset | None, set]:
 
 def write_finished(tables, data_dir: Path, log=print, reusable=None) -> Path:
     """Write ``data/dem_fidelity.nc`` from the runs that have finished, naming the others in
-    its ``missing_runs`` (``python -m replication.dem.fidelity assemble``: no run is started).
+    its ``missing_runs`` (``replication fidelity assemble``: no run is started).
 
     A run whose result is not in the cache is taken from the dataset already there when that
     holds the same run (``reusable_runs``, or ``reusable``, its answer when the caller has it
@@ -221,3 +221,18 @@ def write_finished(tables, data_dir: Path, log=print, reusable=None) -> Path:
                   spec=spec, wall_time_s=wall)
     log(f"computed {path}")
     return path
+
+
+def plan_lines(tables, rungs=fidelity.LADDER) -> list[str]:
+    """One line per run of ``rungs``, most expensive first: its expected wall time."""
+    return [f"{r.name:>26} {m:>8} {s.size:>5}: about {fidelity.cost(s) / 60:6.1f} min at 1.2e6 "
+            f"particle-steps/s" for r, m, s in fidelity.study_runs(tables, rungs)]
+
+
+def run_rungs(tables, data_dir: Path, rungs=fidelity.LADDER, *, executor=None, log=print,
+              progress=True, checkpoint_wall_s=300.0) -> list[Path]:
+    """Run (or reuse) every run of ``rungs``, most expensive first; the dataset is written by
+    ``write_finished`` (or the pipeline step) afterwards."""
+    return runner.run_all([s for _, _, s in fidelity.study_runs(tables, rungs)], data_dir,
+                          executor=executor, log=log, progress=progress,
+                          checkpoint_wall_s=checkpoint_wall_s)

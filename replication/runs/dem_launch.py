@@ -1,0 +1,85 @@
+"""Every DEM pair of a tier in one sweep, for a long run in the background.
+
+``replication launch --tier T [--modes M ...] [--set NAME=VALUE ...]`` runs both tests of each
+mode with the knobs of ``--set`` (``replication.dem.knobs``) and writes their datasets as
+``replication.runs.dem_pairs`` does; ``--assemble-only`` writes the datasets of the modes whose
+runs have finished, running nothing; ``replication status`` says how far each bed and run has
+got.  Relaunching the same command reuses finished beds and runs and resumes interrupted runs
+from their checkpoints.  The cost of each run is printed first (``tiers.cost_estimate``).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from replication.datasets import is_current
+from replication.dem import runner, tiers
+from replication.runs.dem_pairs import dataset_path, write_pair
+from replication.vocabulary import SIZES
+
+
+class NothingDone(RuntimeError):
+    """``--assemble-only`` found no mode whose runs are all done."""
+
+
+def pair_specs(tables, tier: str, modes, variant: dict) -> dict:
+    """``{mode: {size: WheelRunSpec}}`` of the sweep."""
+    return {m: tiers.run_specs(tables, m, tier, **variant) for m in modes}
+
+
+def cost_lines(specs: dict) -> list[str]:
+    """One line per run: its grains, steps and expected wall time."""
+    out = []
+    for runs in specs.values():
+        for r in (runs[s] for s in SIZES):
+            est = tiers.cost_estimate(r)
+            out.append(f"{r.mode} {r.size}: {est['grains']:.0f} grains, {est['steps']} steps of "
+                       f"{est['dt_s']:.3g} s, about {est['wall_s'] / 60:.0f} min at 1.2e6 "
+                       "particle-steps/s (the rate alone on a core; slower when the machine is "
+                       "shared)")
+    return out
+
+
+def status(specs: dict, data_dir: Path, checkpoint_wall_s: float, log=print) -> None:
+    """Log how far each bed and run of the sweep has got (runs nothing)."""
+    seen = set()
+    order = [runs[s] for runs in specs.values() for s in SIZES]
+    for scene in runner.sweep_scenes(order, data_dir, checkpoint_wall_s):
+        if scene.folder not in seen:
+            seen.add(scene.folder)
+            log(f"{scene.name}: {runner.scene_status(scene)}  [{scene.folder}]")
+
+
+def assemble_only(specs: dict, tier: str, variant: dict, data_dir: Path, log=print) -> int:
+    """Write the dataset of each mode whose runs are done; return how many were written."""
+    assembled = 0
+    for m, runs in specs.items():
+        res = {s: runner.wheel_scene(runs[s], data_dir).result_path for s in SIZES}
+        if all(runner.result_problem(p) is None for p in res.values()):
+            write_pair(data_dir, m, tier, runs, res, log=log, **_named(variant))
+            assembled += 1
+        else:
+            log(f"{m}: not all runs finished ({', '.join(str(p) for p in res.values())})")
+    if not assembled:
+        raise NothingDone(f"--assemble-only: no mode of {list(specs)} has both runs finished, so "
+                          "nothing was written; run them first (without --assemble-only)")
+    return assembled
+
+
+def launch(specs: dict, tier: str, variant: dict, data_dir: Path, executor, log=print,
+           progress=True, checkpoint_wall_s=300.0, ranks=1) -> None:
+    """Run (or reuse) every run of the sweep and write each mode's dataset."""
+    order = [runs[s] for runs in specs.values() for s in SIZES]
+    paths = runner.run_all(order, data_dir, executor=executor, log=log, progress=progress,
+                           checkpoint_wall_s=checkpoint_wall_s, ranks=ranks)
+    for i, (m, runs) in enumerate(specs.items()):
+        path = dataset_path(data_dir, m, tier, **variant)
+        if is_current(path, tiers.pair_spec(runs)):
+            log(f"reused {path}")
+            continue
+        write_pair(data_dir, m, tier, runs, {"small": paths[2 * i], "big": paths[2 * i + 1]},
+                   log=log, **_named(variant))
+
+
+def _named(variant: dict) -> dict:
+    """The knobs ``write_pair`` names itself from the runs left out (the pull)."""
+    return {k: v for k, v in variant.items() if k != "drawbar_ratio"}
