@@ -33,6 +33,7 @@ class Step:
     plot: str
     produce_kwargs: dict = field(default_factory=dict)
     issue: int = 0
+    plot_kwargs: dict = field(default_factory=dict)
 
     def _resolve(self, target: str) -> Callable:
         module_name, func_name = target.split(":")
@@ -52,7 +53,8 @@ class Step:
 
     def run_plot(self, ctx: RunContext) -> Section:
         """Draw the figure from its datasets and return its report section, keyed by the step."""
-        return dataclasses.replace(self._resolve(self.plot)(ctx), key=self.figure)
+        return dataclasses.replace(self._resolve(self.plot)(ctx, **self.plot_kwargs),
+                                   key=self.figure)
 
 
 STEPS: dict[str, Step] = {
@@ -60,24 +62,24 @@ STEPS: dict[str, Step] = {
               "replication.runs.table1_rft:produce", "replication.figures.fig4:plot", issue=3),
     "5": Step("5", "Fig. 5: Pair C power over one cycle (RFT)",
               "replication.runs.pairc_cycles:produce", "replication.figures.fig5:plot", issue=3),
-    "6": Step("6", "Fig. 6: walking (DEM)", "replication.runs.dem_pairs:produce",
-              "replication.figures.fig6:plot", {"mode": "walking"}, issue=4),
-    "7": Step("7", "Fig. 7: trudging (DEM)", "replication.runs.dem_pairs:produce",
-              "replication.figures.fig7:plot", {"mode": "trudging"}, issue=4),
-    "8": Step("8", "Fig. 8: skipping (DEM)", "replication.runs.dem_pairs:produce",
-              "replication.figures.fig8:plot", {"mode": "skipping"}, issue=4),
+    **{n: Step(n, f"Fig. {n}: {mode} (DEM)", "replication.runs.dem_pairs:produce",
+               "replication.figures.dem_pair_figure:plot", {"mode": mode}, issue=4,
+               plot_kwargs={"mode": mode, "figure": n})
+       for n, mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping"))},
     "dem_overview": Step("dem_overview", "DEM pairs at a glance: every big/small ratio",
                          "replication.figures.dem_overview:datasets",
                          "replication.figures.dem_overview:plot", issue=4),
     "dem_seeds": Step("dem_seeds", "DEM pairs: run-to-run noise (a second bed seed)",
-                      "replication.runs.dem_seeds:produce", "replication.figures.dem_seeds:plot",
-                      issue=4),
+                      "replication.runs.dem_pairs:produce_study", "replication.figures.dem_seeds:plot",
+                      {"study": "seeds"}, issue=4),
     "dem_stiffness": Step("dem_stiffness", "DEM pairs against contact stiffness",
-                          "replication.runs.dem_stiffness:produce",
-                          "replication.figures.dem_stiffness:plot", issue=4),
+                          "replication.runs.dem_pairs:produce_study",
+                          "replication.figures.dem_stiffness:plot", {"study": "stiffness"},
+                          issue=4),
     "dem_duration": Step("dem_duration", "DEM pairs run longer: the scatter of a half turn's mean",
-                         "replication.runs.dem_duration:produce",
-                         "replication.figures.dem_duration:plot", issue=4),
+                         "replication.runs.dem_pairs:produce_study",
+                         "replication.figures.dem_duration:plot", {"study": "duration"},
+                         issue=4),
     "engines": Step("engines", "The paper's engine: LAMMPS against YADE from one bed",
                     "replication.runs.dem_cross_engine:produce",
                     "replication.figures.cross_engine:plot", issue=21),
@@ -100,8 +102,9 @@ STEPS: dict[str, Step] = {
                     "replication.runs.drawbar_rft:produce", "replication.figures.drawbar:plot",
                     issue=8),
     "drawbar_dem": Step("drawbar_dem", "Drawbar-pull scaling, Eq. 9 (DEM, trudging pair)",
-                        "replication.runs.dem_drawbar:produce",
-                        "replication.figures.dem_drawbar:plot", issue=8),
+                        "replication.runs.dem_pairs:produce_study",
+                        "replication.figures.dem_drawbar:plot", {"study": "drawbar"},
+                        issue=8),
     "gravity": Step("gravity", "Earth tests of low-gravity wheels (RFT)",
                     "replication.runs.gravity_transfer:produce",
                     "replication.figures.gravity_transfer:plot", issue=8),

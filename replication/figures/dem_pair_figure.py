@@ -15,9 +15,10 @@ from matplotlib.figure import Figure
 
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
+from replication.dem import knobs
 from replication.dem.agreement import agreement, phase_means
 from replication.figures import subplots
-from replication.runs import dem_pairs
+from replication.vocabulary import MODES
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
@@ -151,6 +152,15 @@ def section(ctx, mode: str, fig_label: str) -> Section:
     return Section(title, "\n".join(md), (path,))
 
 
+def plot(ctx, mode: str, figure: str) -> Section:
+    """Draw ``fig<figure>.png`` of ``mode``'s pair and return its report section; the last of
+    the modes (skipping, Fig. 8) adds the slopes across the modes."""
+    sec = section(ctx, mode, figure)
+    if mode != MODES[-1]:
+        return sec
+    return Section(sec.title, sec.markdown + "\n\n" + mode_slopes(ctx), sec.figures)
+
+
 def _phase_table(ds, agr) -> list[str]:
     """Report lines: where in the half turn the two curves part (``agreement.phase_means``)."""
     parts = 6
@@ -202,7 +212,7 @@ def mode_slopes(ctx) -> str:
     from replication.dem.agreement import slope_through_origin
 
     rows = {}
-    for mode in ("walking", "trudging", "skipping"):
+    for mode in MODES:
         try:
             rows[mode] = agreement(read_dataset(ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc"))
         except DatasetError:
@@ -237,8 +247,8 @@ def tier_and_variants(ctx, mode: str, own, values, field: str, name,
     ``name``: key -> its text in the missing list; ``base``: the base pair's fields other than
     the tier's (``tiers.run_specs`` keywords; None: the tier's own pair)."""
     base = base or {}
-    paths = {own: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **base)}
-    paths.update({v: dem_pairs.dataset_path(ctx.data_dir, mode, ctx.tier, **base, **{field: v})
+    paths = {own: knobs.dataset_path(ctx.data_dir, mode, ctx.tier, **base)}
+    paths.update({v: knobs.dataset_path(ctx.data_dir, mode, ctx.tier, **base, **{field: v})
                   for v in values})
     return read_variants(paths, name)
 
@@ -246,7 +256,7 @@ def tier_and_variants(ctx, mode: str, own, values, field: str, name,
 def bases_line(bases: dict) -> str:
     """Report text naming the pairs a study varies where they are not the tier's own
     ({mode: run_specs keywords}); "" when every base is the tier's pair."""
-    named = [f"{mode}: {dem_pairs.variant_words(kw)}" for mode, kw in bases.items() if kw]
+    named = [f"{mode}: {knobs.words(kw)}" for mode, kw in bases.items() if kw]
     return (" Varied pair other than the tier's own (it is the study's first row): "
             + "; ".join(named) + ".") if named else ""
 
