@@ -9,7 +9,8 @@ import dataclasses
 
 import pytest
 
-from replication.dem import launch, tiers
+from replication import cli
+from replication.dem import tiers
 from replication.runs import dem_pairs
 from replication.tables import load_tables
 
@@ -77,8 +78,9 @@ def test_dataset_name_refuses_an_unknown_field():
         dem_pairs.dataset_path("d", "walking", "quick", depth=1.0)
 
 
-@pytest.mark.parametrize("flag, value", [("--depth", "0"), ("--hold", "-1")])
-def test_launch_refuses_a_bad_bed_before_running_anything(tmp_path, capsys, flag, value):
-    assert launch.main(["--tier", "smoke", flag, value, "--data-dir", str(tmp_path)]) == 2
-    assert flag in capsys.readouterr().err
+@pytest.mark.parametrize("knob, value", [("depth", "0"), ("hold", "-1")])
+def test_launch_refuses_a_bad_bed_before_running_anything(tmp_path, capsys, knob, value):
+    assert cli.main(["launch", "--tier", "smoke", "--set", f"{knob}={value}",
+                     "--data-dir", str(tmp_path)]) == 2
+    assert knob in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []

@@ -133,3 +133,11 @@ def test_yade_on_the_lammps_bed_starts_from_the_same_state(smoke_lammps_pair):
     assert y["meta"]["n_grains_end"] + y["meta"]["removed_grains"] == \
         lm["meta"]["n_grains_end"] + lm["meta"]["removed_grains"]
     assert np.all(np.isfinite(y["P"]))
+
+
+def test_cross_engine_figure_names_the_producers_datasets():
+    from replication.figures import cross_engine as fig
+    from replication.runs import dem_cross_engine as runs
+
+    assert tuple(runs.DATASETS) == fig.DATASETS
+    assert runs.QUANTITIES == fig.QUANTITIES

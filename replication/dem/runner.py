@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from replication.datasets import code_fingerprint, spec_hash, write_text_atomic
+from replication.datasets import code_fingerprint, legacy_spec, spec_hash, write_text_atomic
 from replication.resources import scripts_dir
 
 from . import lammps_env
@@ -208,10 +208,42 @@ def result_problem(path: Path, unsettled_ok: bool = False) -> str | None:
             info = json.loads((path.parent / name).read_text())
         except (OSError, ValueError) as exc:
             return f"its companion {name} is unreadable ({type(exc).__name__})"
-        if isinstance(info, dict) and info.get("settled") is False and not unsettled_ok:
+        if isinstance(info, dict) and info.get("settled") is False and not unsettled_ok \
+                and not _held_at_rest(info):
             # build_bed.py writes the bed and exits 3 when the settling criterion is not met
             return f"{name} says the bed did not settle"
     return None
+
+
+def _held_at_rest(info: dict) -> bool:
+    """A LAMMPS bed whose rest hold passed (``lammps_scripts/build_bed.py``): settled by the
+    hold's stricter rule, whatever its builder's single undamped phase said before it."""
+    hold = info.get("hold")
+    return isinstance(hold, dict) and bool(hold.get("attempts")) and not hold.get("not_settled")
+
+
+def adopt_legacy_folder(scene) -> bool:
+    """Move a scene's result or checkpoint made before the identity change into its folder.
+
+    The cache folder is named by the hash of the keyed spec; before the identity change it was
+    the hash of ``legacy_spec`` of it (raw-byte fingerprints, YADE's engine as its options):
+    the same scene of the same code.  If only that folder exists, and no process runs in it,
+    it is renamed to the scene's and its ``spec.json`` rewritten, so a finished result is reused
+    and an interrupted run resumes.  True if a folder was adopted.
+    """
+    folder = Path(scene.folder)
+    if folder.exists():
+        return False
+    old = folder.parent / spec_hash(legacy_spec(scene.spec))[:16]
+    if old == folder or not old.is_dir() or _is_locked(old) \
+            or not _saved_spec_matches(old, legacy_spec(scene.spec)):
+        return False
+    try:
+        old.rename(folder)
+    except OSError:
+        return False
+    _write_json(folder / "spec.json", scene.spec)
+    return True
 
 
 def _saved_spec_matches(folder: Path, spec: dict) -> bool:
@@ -435,6 +467,8 @@ def execute(scene: Scene, *, log=_LOG.info, progress: bool = False) -> Path:
         YADE exited with an error or left no readable result.
     """
     folder = Path(scene.folder)
+    if adopt_legacy_folder(scene):
+        log(f"adopted {scene.name}: its folder from before the identity change")
     if not scene.force and _is_done(folder, scene.spec, scene.result, scene.unsettled_ok):
         log(f"reused {scene.name}: {scene.result_path}")
         return scene.result_path
@@ -466,10 +500,10 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
         log(f"computing {scene.name}: {' '.join(scene.command(exe))}")
         rc, tail = _launch(scene, exe, progress, lock_fd, log)
         problem = result_problem(result, scene.unsettled_ok)
-        if problem is None and (rc == 0 or (rc == NOT_SETTLED_EXIT and scene.unsettled_ok)):
-            if rc:
-                log(f"{scene.name}: written without meeting its settling criterion; the rest "
-                    "hold that needs it settles it")
+        if problem is None and rc in (0, NOT_SETTLED_EXIT):
+            if rc:  # result_problem accepted it: a hold's parent, or a bed its own hold settled
+                log(f"{scene.name}: its builder's undamped phase missed the settling criterion; "
+                    "a rest hold settles it")
             break
         if attempt == 1 and any(_CHECKPOINT_MISMATCH in line for line in tail):
             log(f"{scene.name}: its two checkpoint files disagree (killed while writing them); "
@@ -762,6 +796,8 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
             unique[key] = s  # a bed also used without a hold must meet its builder's criterion
     done: dict[str, Path] = {}
     for key, s in unique.items():
+        if adopt_legacy_folder(s):
+            log(f"adopted {s.name}: its folder from before the identity change")
         if not s.force and _is_done(Path(s.folder), s.spec, s.result, s.unsettled_ok):
             log(f"reused {s.name}: {s.result_path}")
             done[key] = s.result_path

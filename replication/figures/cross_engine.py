@@ -1,4 +1,4 @@
-"""LAMMPS against YADE from one bed, beside the seed noise (``data/dem_cross_engine.nc``).
+"""LAMMPS against YADE from one bed, beside the seed noise (``data/dem_cross_engine_*.nc``).
 
 Reads the dataset of :mod:`replication.runs.dem_cross_engine`; runs nothing.  Draws
 ``figures/dem_cross_engine.png`` (P~ and V~ of each case and size, both engines and the other
@@ -10,12 +10,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 from matplotlib.figure import Figure
 
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
-from replication.dem.fidelity_error import compare_series
-from replication.runs.dem_cross_engine import FILENAME, QUANTITIES, RUNS
+from replication.dem.fidelity_error import QUANTITIES, compare_series
+
+#: The datasets this figure reads (``replication.runs.dem_cross_engine.DATASETS``).
+DATASETS = ("dem_cross_engine_quick.nc", "dem_cross_engine_paper.nc")
 
 TITLE = "The paper's engine: LAMMPS against YADE from one bed"
 COMMAND = "python -m replication figure engines"
@@ -69,17 +72,23 @@ def _fmt(m):
 
 def plot(ctx) -> Section:
     """Draw ``figures/dem_cross_engine.png`` and return the report section."""
-    try:
-        ds = read_dataset(Path(ctx.data_dir) / FILENAME)
-    except DatasetError as exc:
-        return Section(TITLE, f"Not available: {exc}. Reproduce: `{COMMAND}`.")
+    found, missing = [], []
+    for name in DATASETS:
+        try:
+            found.append(read_dataset(Path(ctx.data_dir) / name))
+        except DatasetError as exc:
+            missing.append(f"`data/{name}`: not available ({exc})")
+    if not found:
+        return Section(TITLE, "Not available: " + "; ".join(missing) +
+                       f". Reproduce: `{COMMAND}`.")
+    ds = xr.concat(found, dim="case", join="outer") if len(found) > 1 else found[0]
     cases = list(ds["case"].values)
     fig = Figure(figsize=(11, 2.6 * len(cases)), layout="constrained")
     axes = fig.subplots(len(cases), 2 * len(ds["size"]), squeeze=False)
     for i, case in enumerate(cases):
         for j, (size, q) in enumerate((s, q) for s in ds["size"].values for q in QUANTITIES):
             ax = axes[i, j]
-            for run in RUNS:
+            for run in ds["run"].values:
                 t, y = _curve(ds, case, run, size, q)
                 color, ls, lw = STYLE[run]
                 ax.plot(t, y, color=color, ls=ls, lw=lw, label=run.replace("_", " "))
@@ -90,12 +99,13 @@ def plot(ctx) -> Section:
     out = Path(ctx.fig_dir) / "dem_cross_engine.png"
     fig.savefig(out, dpi=110)
     lines = [
-        f"Dataset `data/{FILENAME}`; reproduce: `{COMMAND}`. Each case runs its pair in LAMMPS "
+        f"Datasets `data/dem_cross_engine_*.nc`; reproduce: `{COMMAND}`. Each case runs its pair in LAMMPS "
         "on a LAMMPS bed, in YADE on the same bed read from its engine-neutral `bed.npz`, and "
         "in LAMMPS on a bed of the next seed. Engine difference: YADE against LAMMPS; seed "
         "noise: the other seed against LAMMPS; each as the relative difference of the window "
         "means, that difference over the reference curve's RMS, and the RMS of the curves' "
-        "difference over that RMS. An engine difference below the noise is not resolved.", "",
+        "difference over that RMS. An engine difference below the noise is not resolved.",
+        *(["", "Missing: " + "; ".join(missing) + "."] if missing else []), "",
         "| case | size | quantity | engine: mean | engine: mean / RMS | engine: curve | "
         "noise: mean | noise: mean / RMS | noise: curve |",
         "|---|---|---|---|---|---|---|---|---|"]

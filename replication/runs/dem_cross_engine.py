@@ -3,9 +3,11 @@
 Each case is a pair (small and big test) of a tier, run for a short window:
 
 - ``quick walking``, ``quick trudging``: the quick tier's pairs over the fidelity ladder's
-  window (``fidelity.STUDY_DURATION_T_TILDE``), at the tier's softened contacts;
+  window (``fidelity.STUDY_DURATION_T_TILDE``), at the tier's softened contacts, on beds held
+  at rest (``HELD``: trudging's LAMMPS beds, like the tier's walking ones; a bed as built may
+  flow undamped, docs/known_problems.md) — dataset ``dem_cross_engine_quick.nc``;
 - ``paper walking``: the paper tier's pair at f = 1 over t~ in [0, ``PAPER_WINDOW_T_TILDE``]
-  (on the paper tier's own LAMMPS beds).
+  (on the paper tier's own LAMMPS beds) — dataset ``dem_cross_engine_paper.nc``.
 
 Per case and size three runs: LAMMPS on its bed of the tier's seed; YADE on the same bed read
 from its engine-neutral ``bed.npz`` (``BedSpec.imported_from``: the same grains, walls and
@@ -14,12 +16,11 @@ seed, for the noise.  The engine difference (LAMMPS against YADE) and the seed n
 against seed 1, both LAMMPS) are measured alike (``fidelity_error.compare_series``): window
 means relative and in units of the curve's RMS, and the RMS of the curves' difference.
 
-YADE samples once more, at t = 0 (its first step); the samples compared are the interval means
-ending at t = k dt_sample, k >= 1, the same in both engines.
+Both engines sample the same: interval means ending at t = k dt_sample, k >= 1.
 
-Reproduce: ``python -m replication figure engines``.  Cost: the YADE runs, about 1e6
-particle-steps/s per core, dominate (the paper window's two YADE runs, about 1.4e9 and 2.2e9
-particle-steps).
+Reproduce: ``replication figure engines``.  Cost: the YADE runs dominate; a YADE run costs
+(grains x steps) / its particle-steps per second, and the paper window's steps are
+sqrt(1 / f) = 7 times the quick tier's per unit t~.
 """
 from __future__ import annotations
 
@@ -35,13 +36,17 @@ from replication.dem.assemble import dimensionless_series, load_result
 from replication.dem.fidelity import STUDY_DURATION_T_TILDE
 from replication.dem.specs import EngineOptions
 
-FILENAME = "dem_cross_engine.nc"
 #: The paper-stiffness case's window [units of sqrt(L/g)].
 PAPER_WINDOW_T_TILDE = 1.0
-#: The cases: (name, tier, mode, window [t~]).
-CASES = (("quick walking", "quick", "walking", STUDY_DURATION_T_TILDE),
-         ("quick trudging", "quick", "trudging", STUDY_DURATION_T_TILDE),
-         ("paper walking", "paper", "walking", PAPER_WINDOW_T_TILDE))
+#: Rest hold of the cases' beds [units of sqrt(2 r_min / g)] where their tier has none.
+HELD = 5.0
+#: The datasets, each a list of cases: (name, tier, mode, window [t~]).
+DATASETS = {
+    "dem_cross_engine_quick.nc": (("quick walking", "quick", "walking", STUDY_DURATION_T_TILDE),
+                                  ("quick trudging", "quick", "trudging",
+                                   STUDY_DURATION_T_TILDE)),
+    "dem_cross_engine_paper.nc": (("paper walking", "paper", "walking", PAPER_WINDOW_T_TILDE),),
+}
 #: The runs of a case: LAMMPS, YADE on LAMMPS's bed, LAMMPS on a bed of the next seed.
 RUNS = ("lammps", "yade", "lammps_seed2")
 QUANTITIES = ("P_tilde", "V_tilde")
@@ -52,11 +57,12 @@ def case_runs(tables, tier: str, mode: str, window: float) -> dict:
     paper tier's release."""
     version = tables.modelling.dem_tiers["paper"].engine_version
     lammps = EngineOptions(name="lammps", version=version)
-    seed = tiers.tier_of(tables, tier, mode).seeds[0]
+    t = tiers.tier_of(tables, tier, mode)
+    hold = None if t.rest_hold else HELD
     out = {name: {} for name in RUNS}
-    for name, s in (("lammps", seed), ("yade", seed), ("lammps_seed2", seed + 1)):
-        for size, r in tiers.run_specs(tables, mode, tier, seed=s,
-                                       duration_t_tilde=window).items():
+    for name, s in (("lammps", t.seeds[0]), ("yade", t.seeds[0]), ("lammps_seed2", t.seeds[0] + 1)):
+        for size, r in tiers.run_specs(tables, mode, tier, seed=s, duration_t_tilde=window,
+                                       rest_hold=hold).items():
             bed = dataclasses.replace(r.bed, engine=lammps)
             if name == "yade":
                 bed = dataclasses.replace(r.bed, engine=EngineOptions(), imported_from=lammps)
@@ -64,9 +70,9 @@ def case_runs(tables, tier: str, mode: str, window: float) -> dict:
     return out
 
 
-def all_runs(tables) -> dict:
-    """``{case: case_runs(...)}`` of every case."""
-    return {case: case_runs(tables, tier, mode, w) for case, tier, mode, w in CASES}
+def all_runs(tables, filename: str) -> dict:
+    """``{case: case_runs(...)}`` of every case of one dataset."""
+    return {case: case_runs(tables, tier, mode, w) for case, tier, mode, w in DATASETS[filename]}
 
 
 def spec_of(runs) -> dict:
@@ -78,39 +84,41 @@ def spec_of(runs) -> dict:
             "code": runner.code_of(flat)}
 
 
-def produce(ctx) -> list[Path]:
-    """Run (or reuse) every case's runs and write ``data/dem_cross_engine.nc``."""
-    path = Path(ctx.data_dir) / FILENAME
-    runs = all_runs(ctx.tables)
+def produce(ctx, datasets=tuple(DATASETS)) -> list[Path]:
+    """Run (or reuse) the cases of each of ``datasets`` and write it; its path each."""
+    return [produce_one(ctx, name) for name in datasets]
+
+
+def produce_one(ctx, filename: str) -> Path:
+    """Run (or reuse) the cases of one dataset of ``DATASETS`` and write it."""
+    path = Path(ctx.data_dir) / filename
+    runs = all_runs(ctx.tables, filename)
     spec = spec_of(runs)
     if not ctx.force and is_current(path, spec):
         ctx.log(f"reused {path}")
-        return [path]
+        return path
     order = [(c, n, s) for c in runs for n in RUNS for s in tiers.SIZES]
     paths = runner.run_all([runs[c][n][s] for c, n, s in order], ctx.data_dir,
                            executor=ctx.executor, log=ctx.log, progress=ctx.progress)
     results = {key: load_result(p) for key, p in zip(order, paths, strict=True)}
-    ds = assemble(runs, results)
+    ds = assemble(runs, results, filename)
     wall = float(np.nansum(ds["run_wall_time"].values))
     write_dataset(ds, path, title="DEM bar wheel: LAMMPS against YADE from one bed",
                   source="LAMMPS via lammps_scripts/bar_wheel.py; YADE via "
                          "yade_scripts/bar_wheel.py on the LAMMPS bed (import_bed.py)",
                   spec=spec, wall_time_s=wall)
     ctx.log(f"computed {path}")
-    return [path]
+    return path
 
 
-def assemble(runs: dict, results: dict) -> xr.Dataset:
+def assemble(runs: dict, results: dict, filename: str) -> xr.Dataset:
     """The dataset: (case, run, size, sample) curves of t~, P~, V~; per run its cost."""
     cases = list(runs)
     series = {}
     for key, res in results.items():
         c, n, s = key
         spec = runs[c][n][s]
-        dt_sample = spec.sample_interval_t_tilde * spec.t_scale
-        keep = res["t"] > 0.5 * dt_sample  # YADE's extra sample at t = 0 (see docstring)
-        trimmed = {k: v[keep] for k, v in res.items() if isinstance(v, np.ndarray)}
-        series[key] = dimensionless_series(trimmed, spec.bed.g, spec.bed.L, spec.M)
+        series[key] = dimensionless_series(res, spec.bed.g, spec.bed.L, spec.M)
     n = max(len(v["t_tilde"]) for v in series.values())
     shape = (len(cases), len(RUNS), len(tiers.SIZES))
     data = {q: np.full(shape + (n,), np.nan) for q in ("t_tilde",) + QUANTITIES}
@@ -139,5 +147,5 @@ def assemble(runs: dict, results: dict) -> xr.Dataset:
                                                    "long_name": "t sqrt(g/L)"})})
     ds["P_tilde"].attrs["long_name"] = "P / (M g sqrt(L g)), mean over the sample interval"
     ds["V_tilde"].attrs["long_name"] = "V_mean / sqrt(L g)"
-    ds.attrs["window_t_tilde"] = ", ".join(f"{c}: {w:g}" for c, _, _, w in CASES)
+    ds.attrs["window_t_tilde"] = ", ".join(f"{c}: {w:g}" for c, _, _, w in DATASETS[filename])
     return ds
