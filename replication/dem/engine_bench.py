@@ -3,8 +3,9 @@
 Measured here, side by side, on the quick tier's small walking bed built by LAMMPS and read
 into YADE (``BedSpec.imported_from``; both cached under the data folder):
 
-- particle-steps per second of one process in each engine, running the bar-wheel scene for
-  ``DURATION_T_TILDE`` from the same bed (the scripts' own wall time: start-up excluded);
+- particle-steps per second of one process in each engine, the two running at the same time
+  (so both see the same machine), each the bar-wheel scene for ``DURATION_T_TILDE`` from the
+  same bed (the scripts' own wall time: start-up excluded);
 - one LAMMPS run on two MPI ranks against two single-rank runs side by side (throughput on
   two cores);
 - the cost of one unit of t~ of a paper-stiffness run in each engine: the paper tier's bed
@@ -71,7 +72,9 @@ def run(data_dir: Path | None = None):
             s = runner.wheel_scene(run, data_dir, checkpoint_wall_s=1e9, ranks=ranks)
             return dataclasses.replace(s, folder=tmp / name)
 
-        one = {"lammps": _timed(scene(lam, "lammps")), "yade": _timed(scene(yade, "yade"))}
+        with ThreadPoolExecutor(2) as pool:
+            pair = pool.map(_timed, [scene(lam, "lammps"), scene(yade, "yade")])
+            one = dict(zip(("lammps", "yade"), pair, strict=True))
         two_ranks = _timed(scene(lam, "lammps_2ranks", ranks=2))
         start = time.perf_counter()
         with ThreadPoolExecutor(2) as pool:

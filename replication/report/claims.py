@@ -15,6 +15,7 @@ edge, or there is no interval at all).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -274,10 +275,19 @@ def _dem_pair(mode: str):
     return measure
 
 
+def _at_tier(tier: str, measure):
+    """``measure`` reading the datasets of ``tier`` instead of the report's."""
+    return lambda src: measure(dataclasses.replace(src, tier=tier))
+
+
 for _fig, _mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping")):
     claim(f"The {_mode} pair (4x the gravity) collapses: the same P~(t~) and V~(t~), so "
           "big/small = 1", f"Fig. {_fig}; Sec. Potential Extraplanetary Applications",
           f"python -m replication figure {_fig} --tier {{tier}}")(_dem_pair(_mode))
+    claim(f"The same at the paper's contact stiffness, in the paper's engine ({_mode})",
+          f"Fig. {_fig}; Sec. Potential Extraplanetary Applications (the paper's LAMMPS runs)",
+          f"replication launch --tier paper --modes {_mode} (then figure {_fig} --tier paper)"
+          )(_at_tier("paper", _dem_pair(_mode)))
 
 
 @claim("With a drawbar pull F_d' = s q F_d the twin's outputs scale as without it (proposed)",
