@@ -78,8 +78,14 @@ def _ensure_engines(session: nox.Session, *, lammps: bool = True) -> None:
 
 
 def _install(session: nox.Session, *extras: str) -> None:
+    """The package (editable) with ``extras``, at the versions of ``constraints.txt``."""
     spec = f".[{','.join(extras)}]" if extras else "."
-    session.install("-e", spec)
+    session.install("-c", str(HERE / "constraints.txt"), "-e", spec)
+
+
+#: pyproject.toml's dependency floors, installed exactly by ``nox -s minimum``.
+MINIMUM = ["numpy==2.0.0", "xarray==2024.6.0", "netCDF4==1.7.1", "matplotlib==3.9.0",
+           "pyyaml==6.0", "tqdm==4.60.0"]
 
 
 @nox.session
@@ -135,7 +141,35 @@ def bench(session: nox.Session) -> None:
 
 
 @nox.session
+def minimum(session: nox.Session) -> None:
+    """Unit tests at the declared minimum versions (no DEM engine, no wheel build)."""
+    session.install(*MINIMUM, "pytest>=7", "cf-xarray>=0.9", "pint>=0.24")
+    session.install("--no-deps", "-e", ".")
+    session.run("python", "-m", "pytest", "-q", "-m", "not yade and not lammps and not wheel",
+                *session.posargs)
+
+
+@nox.session(python=False)
+def archive(session: nox.Session) -> None:
+    """A tarball for an archive (e.g. Zenodo): the commit's tree with its datasets and figures;
+    ``-- --with-cache`` adds ``data/cache`` (raw runs and beds, large) as a second tarball."""
+    dist = HERE / "dist"
+    dist.mkdir(exist_ok=True)
+    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, check=True,
+                          capture_output=True, text=True).stdout.strip()
+    out = dist / f"granular-scaling-replication-{head}.tar.gz"
+    session.run("git", "archive", "--format=tar.gz", f"--prefix=replication-{head}/",
+                "-o", str(out), "HEAD", external=True)
+    session.log(f"wrote {out}")
+    if "--with-cache" in session.posargs and (HERE / "data" / "cache").is_dir():
+        cache = dist / f"granular-scaling-replication-{head}-cache.tar.gz"
+        session.run("tar", "-czf", str(cache), "-C", str(HERE / "data"), "cache", external=True)
+        session.log(f"wrote {cache}")
+
+
+@nox.session
 def lint(session: nox.Session) -> None:
     """ruff over the package, the YADE scripts and the tests."""
     session.install("ruff")
-    session.run("ruff", "check", "replication", "rft_model", "yade_scripts", "tests", "noxfile.py")
+    session.run("ruff", "check", "replication", "rft_model", "yade_scripts", "lammps_scripts",
+                "tests", "noxfile.py")

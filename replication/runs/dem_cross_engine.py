@@ -84,8 +84,14 @@ def spec_of(runs) -> dict:
             "code": runner.code_of(flat)}
 
 
-def produce(ctx, datasets=tuple(DATASETS)) -> list[Path]:
-    """Run (or reuse) the cases of each of ``datasets`` and write it; its path each."""
+def produce(ctx, datasets=None) -> list[Path]:
+    """Run (or reuse) the cases of each of ``datasets`` and write it; its path each.
+
+    Default: the quick cases, and the paper case too when ``ctx.tier`` is ``"paper"`` (its
+    YADE runs at f = 1 cost hours, which a quick-tier ``figure all`` does not spend).
+    """
+    if datasets is None:
+        datasets = [n for n in DATASETS if ctx.tier == "paper" or "paper" not in n]
     return [produce_one(ctx, name) for name in datasets]
 
 
