@@ -4,7 +4,7 @@ A small executable plays ``yade -n -j1 -x SCRIPT INPUT.json OUT_DIR``: it prints
 lines, writes ``result.npz`` (holding a value of its input, so a result can be traced to its
 spec) and counts its launches, so the tests see exactly when a scene is recomputed.  The scenes
 go through ``runner.run_scenes`` on a thread pool (an executor of the seam, and one that sees
-the monkeypatched ``find_yade``).  Real YADE runs are reused, recomputed and compared in
+the monkeypatched ``process.find_yade``).  Real YADE runs are reused, recomputed and compared in
 ``tests/test_scaleout.py``.
 """
 import gzip
@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from replication.dem import runner
+from replication.datasets import spec_hash
+from replication.dem import process, progress, runner
 
 FAKE_YADE = """#!{python}
 import json, os, sys
@@ -47,13 +48,13 @@ def fake_yade(tmp_path, monkeypatch):
     exe = tmp_path / "fake_yade"
     exe.write_text(FAKE_YADE.format(python=sys.executable))
     exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
-    monkeypatch.setattr(runner, "find_yade", lambda log=None: str(exe))
+    monkeypatch.setattr(process, "find_yade", lambda log=None: str(exe))
     return exe
 
 
 def scene(data: Path, value: float, **kw) -> runner.Scene:
     spec = {"value": value}
-    folder = data / "cache" / "dem" / "runs" / runner.spec_hash(spec)[:16]
+    folder = data / "cache" / "dem" / "runs" / spec_hash(spec)[:16]
     return runner.Scene("bar_wheel.py", spec, {"value": value, **kw.pop("extra", {})}, folder,
                         "result.npz", name=f"fake {value}", **kw)
 
@@ -259,7 +260,7 @@ def test_off_a_terminal_the_sweep_logs_plain_progress_lines(tmp_path):
 def test_a_scene_progress_line_names_fraction_t_tilde_rate_and_eta():
     ev = {"iter": 300, "n_total": 1200, "t_tilde": 4.0, "duration_t_tilde": 16.0,
           "steps_per_s": 10.0, "eta_s": 90.0}
-    assert runner._scene_line("walking small", ev) == (
+    assert progress._scene_line("walking small", ev) == (
         "walking small: 25 % (300/1200 steps), t~ 4.00/16, 10 steps/s, ETA 2 min")
 
 

@@ -3,6 +3,7 @@
 Folders are made by hand here (a spec, a log line, a lock, a checkpoint, a result), so each
 state's answer is known without running YADE.
 """
+import dataclasses
 import fcntl
 import gzip
 import json
@@ -90,7 +91,7 @@ def test_done_and_an_accepted_unsettled_parent(scenes):
     (bed.folder / "bed.json").write_text(json.dumps({"settled": False}))
     # a bed used without a hold must have settled; the parent of a hold need not
     assert runner.scene_status(bed) == "not started"
-    held_parent = runner.replace(bed, unsettled_ok=True)
+    held_parent = dataclasses.replace(bed, unsettled_ok=True)
     assert runner.scene_status(held_parent) == "done, not settled (a hold's parent: accepted)"
 
 
