@@ -18,7 +18,8 @@ from replication.datasets import DatasetError, read_dataset
 from replication.dem.fidelity_error import QUANTITIES, compare_series
 
 #: The datasets this figure reads (``replication.runs.dem_cross_engine.DATASETS``).
-DATASETS = ("dem_cross_engine_quick.nc", "dem_cross_engine_paper.nc")
+DATASETS = ("dem_cross_engine_walking.nc", "dem_cross_engine_trudging.nc",
+            "dem_cross_engine_paper.nc")
 
 TITLE = "The paper's engine: LAMMPS against YADE from one bed"
 COMMAND = "python -m replication figure engines"

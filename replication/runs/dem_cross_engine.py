@@ -5,7 +5,8 @@ Each case is a pair (small and big test) of a tier, run for a short window:
 - ``quick walking``, ``quick trudging``: the quick tier's pairs over the fidelity ladder's
   window (``fidelity.STUDY_DURATION_T_TILDE``), at the tier's softened contacts, on beds held
   at rest (``HELD``: trudging's LAMMPS beds, like the tier's walking ones; a bed as built may
-  flow undamped, docs/known_problems.md) — dataset ``dem_cross_engine_quick.nc``;
+  flow undamped, docs/known_problems.md) — datasets ``dem_cross_engine_walking.nc``,
+  ``dem_cross_engine_trudging.nc``;
 - ``paper walking``: the paper tier's pair at f = 1 over t~ in [0, ``PAPER_WINDOW_T_TILDE``]
   (on the paper tier's own LAMMPS beds) — dataset ``dem_cross_engine_paper.nc``.
 
@@ -42,9 +43,10 @@ PAPER_WINDOW_T_TILDE = 1.0
 HELD = 5.0
 #: The datasets, each a list of cases: (name, tier, mode, window [t~]).
 DATASETS = {
-    "dem_cross_engine_quick.nc": (("quick walking", "quick", "walking", STUDY_DURATION_T_TILDE),
-                                  ("quick trudging", "quick", "trudging",
-                                   STUDY_DURATION_T_TILDE)),
+    "dem_cross_engine_walking.nc": (("quick walking", "quick", "walking",
+                                     STUDY_DURATION_T_TILDE),),
+    "dem_cross_engine_trudging.nc": (("quick trudging", "quick", "trudging",
+                                      STUDY_DURATION_T_TILDE),),
     "dem_cross_engine_paper.nc": (("paper walking", "paper", "walking", PAPER_WINDOW_T_TILDE),),
 }
 #: The runs of a case: LAMMPS, YADE on LAMMPS's bed, LAMMPS on a bed of the next seed.
