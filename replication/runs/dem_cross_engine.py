@@ -149,8 +149,8 @@ def assemble(runs: dict, results: dict, filename: str) -> xr.Dataset:
     ds = xr.Dataset(
         {**{q: (dims, a, {"units": "1"}) for q, a in data.items() if q != "t_tilde"},
          **{k: (dims[:3], a, {"units": units[k]}) for k, a in scal.items()}},
-        coords={"case": ("case", cases), "run": ("run", list(RUNS)),
-                "size": ("size", list(tiers.SIZES)),
+        coords={"case": ("case", cases, {"units": "1"}), "run": ("run", list(RUNS), {"units": "1"}),
+                "size": ("size", list(tiers.SIZES), {"units": "1"}),
                 "t_tilde": (dims, data["t_tilde"], {"units": "1",
                                                    "long_name": "t sqrt(g/L)"})})
     ds["P_tilde"].attrs["long_name"] = "P / (M g sqrt(L g)), mean over the sample interval"
