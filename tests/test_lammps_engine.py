@@ -141,3 +141,15 @@ def test_cross_engine_figure_names_the_producers_datasets():
 
     assert tuple(runs.DATASETS) == fig.DATASETS
     assert runs.QUANTITIES == fig.QUANTITIES
+
+
+def test_an_imported_bed_is_judged_by_its_parent(tmp_path):
+    """A YADE bed read from a LAMMPS bed copies the file's own verdict; the runner judges the
+    LAMMPS bed (its hold), so the imported scene is never refused on the copied verdict."""
+    tables = load_tables()
+    run = tiers.run_specs(tables, "walking", "smoke")["small"]
+    lam = EngineOptions(name="lammps", version="20210929")
+    imported = dataclasses.replace(run.bed, rest_hold=1.0, imported_from=lam)
+    parent, scene = runner.bed_scenes(imported, tmp_path)
+    assert scene.unsettled_ok and scene.engine == "yade"
+    assert not parent.unsettled_ok and parent.engine == "lammps"

@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from replication.dem import runner
+from replication.dem.yade_env import find_yade
 
 
 def kill_after_first_checkpoint(scene) -> int:
@@ -15,7 +15,7 @@ def kill_after_first_checkpoint(scene) -> int:
     scene.prepare()
     folder = scene.folder
     with open(folder / "first_attempt.txt", "w") as out:
-        proc = subprocess.Popen(scene.command(runner.find_yade()), cwd=folder, stdout=out,
+        proc = subprocess.Popen(scene.command(find_yade()), cwd=folder, stdout=out,
                                 stderr=subprocess.STDOUT, start_new_session=True)
         try:
             while not ((folder / "checkpoint.npz").exists()

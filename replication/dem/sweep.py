@@ -160,9 +160,11 @@ def bed_scenes(bed, data_dir, ranks: int = 1) -> list[Scene]:
     """The scenes that make a bed, the ones it needs first (soft parent, then the bed).
 
     The parent of a rest hold is accepted even if its script did not meet its settling
-    criterion (``Scene.unsettled_ok``): the hold settles it.
+    criterion (``Scene.unsettled_ok``): the hold settles it.  An imported bed is its parent's
+    state exactly, so it is accepted whenever its parent is (the parent scene is judged).
     """
-    out = [bed_scene(bed, data_dir, ranks)]
+    first = bed_scene(bed, data_dir, ranks)
+    out = [replace(first, unsettled_ok=True) if bed.imported_from is not None else first]
     while bed.parent is not None:
         held = bed.rest_hold is not None and bed.imported_from is None
         bed = bed.parent
