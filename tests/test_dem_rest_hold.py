@@ -70,7 +70,7 @@ def test_a_bed_without_a_hold_keeps_its_hash_and_a_held_bed_starts_from_it(table
 
 
 def test_a_held_stiffened_bed_holds_the_stiffened_bed(tables):
-    bed = tiers.run_specs(tables, "walking", "paper")["small"].bed
+    bed = tiers.run_specs(tables, "walking", "paper_yade")["small"].bed
     held = _held(bed)
     assert held.parent == bed and held.parent.parent == bed.parent
     assert held.scene_kind == "rest_stiff_beds"
