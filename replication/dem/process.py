@@ -250,7 +250,7 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
         problem = result_problem(result, scene.unsettled_ok)
         if problem is None and rc in (0, NOT_SETTLED_EXIT):
             if rc:  # result_problem accepted it: a hold's parent, or a bed its own hold settled
-                log(f"{scene.name}: its builder's undamped phase missed the settling criterion; "
+                log(f"{scene.name}: written without meeting its settling criterion; "
                     "a rest hold settles it")
             break
         if attempt == 1 and any(_CHECKPOINT_MISMATCH in line for line in tail):
