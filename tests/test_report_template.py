@@ -52,9 +52,22 @@ def test_a_new_claim_is_one_registered_builder(tmp_path):
         claims.CLAIMS.pop()
 
 
-def test_the_committed_datasets_measure_every_claim():
+PAPER_TIER = "at the paper's contact stiffness"
+
+
+def test_the_committed_datasets_measure_every_claim_of_the_tier():
     src = claims.Sources(REPO / "data", load_tables(), "quick")
-    assert all(r.verdict != "not measured" for r in claims.rows(src))
+    rows = [r for r in claims.rows(src) if PAPER_TIER not in r.claim]
+    assert rows and all(r.verdict != "not measured" for r in rows)
+
+
+@pytest.mark.xfail(strict=True, reason="the paper tier's pairs are not computed yet "
+                   "(replication launch --tier paper; docs/paper_tier.md)")
+def test_the_committed_datasets_measure_the_paper_tier_claims():
+    src = claims.Sources(REPO / "data", load_tables(), "quick")
+    rows = [r for r in claims.rows(src) if PAPER_TIER in r.claim]
+    assert len(rows) == 3
+    assert all(r.verdict != "not measured" for r in rows)
 
 
 def test_template_orders_by_the_paper_and_keeps_unknown_steps(tmp_path):
