@@ -247,7 +247,7 @@ def _context(args, force: bool, executor=None, produce: bool = True) -> RunConte
     data_dir = args.data_dir.resolve()
     if produce:
         check_output_dir(data_dir, "--data-dir")
-    elif not data_dir.is_dir():
+    elif data_dir.exists() and not data_dir.is_dir():  # absent: nothing produced yet
         raise OutputError(f"--data-dir {data_dir}: not a folder; give the folder of the datasets")
     fig_dir = check_output_dir(args.fig_dir.resolve(), "--fig-dir")
     return RunContext(
