@@ -274,31 +274,6 @@ def _engine_errors(folder: Path) -> list[str]:
     return [line for line in lines if line.startswith("ERROR")][-3:]
 
 
-def run_scene(script: str, spec: dict, yade_input: dict, folder: Path, result: str, *,
-              name: str, force: bool = False, log=_LOG.info, progress: bool = True) -> Path:
-    """Run one scene in this process unless its result is current; return the result file.
-
-    Parameters
-    ----------
-    script : str
-        File name in ``yade_scripts/``.
-    spec : dict
-        The hashed, engine-neutral spec (stored as ``spec.json``).
-    yade_input : dict
-        What the script reads (the spec in the script's terms, plus file paths).
-    folder : Path
-        The scene's cache folder.
-    result : str
-        File name the script writes when done (``bed.yade.gz`` or ``result.npz``).
-
-    See Also
-    --------
-    execute, run_scenes
-    """
-    return execute(Scene(script, spec, yade_input, Path(folder), result, name, force=force),
-                   log=log, progress=progress)
-
-
 def scene_task(scene: Scene) -> tuple[str, list[str]]:
     """What a worker runs: one scene, its messages collected for the host to log.
 

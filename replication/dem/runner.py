@@ -28,7 +28,7 @@ from .cache import (
     result_problem,
     scene_code,
 )
-from .process import EngineMismatch, Scene, SceneFailed, execute, run_scene, scene_task
+from .process import EngineMismatch, Scene, SceneFailed, execute, scene_task
 from .progress import PROGRESS_LINE_S, SweepProgress
 from .sweep import (
     bed_scene,
@@ -46,7 +46,7 @@ __all__ = [
     "CHECKPOINTS", "COMPANIONS", "NOT_SETTLED_EXIT", "PROGRESS_LINE_S", "RESULT_KEYS",
     "SCENE_CODE", "SCRIPTS", "SCRIPT_DIRS", "EngineMismatch", "Scene", "SceneFailed",
     "SweepProgress", "adopt_legacy_folder", "bed_scene", "bed_scenes", "build_bed", "cache_dir",
-    "code_of", "engine_of", "execute", "keyed_spec", "result_problem", "run_all", "run_scene",
+    "code_of", "engine_of", "execute", "keyed_spec", "result_problem", "run_all",
     "run_scenes", "run_wheel", "scene_code", "scene_status", "scene_task", "sweep_scenes",
     "wheel_scene",
 ]
