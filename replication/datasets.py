@@ -87,7 +87,20 @@ _READABLE = 0o666 & ~_umask()  # what an ordinary open() would give a new file
 
 
 class DatasetError(RuntimeError):
-    """A dataset that is missing, unreadable, truncated or lacks the required attributes."""
+    """A dataset that is missing, unreadable, truncated or lacks the required attributes.
+
+    Parameters
+    ----------
+    message : str
+        The whole one-line message, path included.
+    reason : str, optional
+        The message without the path, for text that must not depend on where the data
+        folder is (REPORT.md). Defaults to `message`.
+    """
+
+    def __init__(self, message: str, reason: str | None = None):
+        super().__init__(message)
+        self.reason = message if reason is None else reason
 
 
 class OutputError(ValueError):
@@ -595,20 +608,24 @@ def read_dataset(path: Path | str) -> xr.Dataset:
     """
     path = Path(path)
     if not path.is_file():
-        raise DatasetError(f"{path}: no such dataset; run the pipeline that produces it")
+        reason = "no such dataset; run the pipeline that produces it"
+        raise DatasetError(f"{path}: {reason}", reason)
     try:
         with xr.open_dataset(path, engine="netcdf4") as ds:
             loaded = ds.load()
         stored = loaded.attrs.pop(CHECKSUM_ATTR, None)
         actual = None if stored is None else content_checksum(path)
     except Exception as exc:  # netCDF4 raises OSError, RuntimeError or ValueError by cause
-        raise DatasetError(f"{path}: unreadable ({type(exc).__name__}: {exc}); delete it and rerun") from None
+        reason = f"unreadable ({type(exc).__name__}: {exc}); delete it and rerun"
+        raise DatasetError(f"{path}: {reason}", reason) from None
     if stored is not None and stored != actual:
-        raise DatasetError(f"{path}: corrupted: its contents no longer match the {CHECKSUM_ATTR} "
-                           "stored when it was written; delete it and rerun what produces it")
+        reason = (f"corrupted: its contents no longer match the {CHECKSUM_ATTR} stored when "
+                  "it was written; delete it and rerun what produces it")
+        raise DatasetError(f"{path}: {reason}", reason)
     missing = [a for a in REQUIRED_ATTRS if a not in loaded.attrs]
     if missing:
-        raise DatasetError(f"{path}: missing provenance attributes {missing}; rerun to regenerate it")
+        reason = f"missing provenance attributes {missing}; rerun to regenerate it"
+        raise DatasetError(f"{path}: {reason}", reason)
     return loaded
 
 

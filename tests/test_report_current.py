@@ -14,7 +14,10 @@ REPO = Path(__file__).resolve().parents[1]
 def test_committed_report_is_redrawn_from_the_committed_datasets(tmp_path):
     assert cli.main(["report", "--tier", "quick", "--data-dir", str(REPO / "data"),
                      "--fig-dir", str(tmp_path)]) == 0
-    redrawn = (tmp_path / "REPORT.md").read_text().splitlines()
+    text = (tmp_path / "REPORT.md").read_text()
+    for folder in (REPO, tmp_path):
+        assert str(folder) not in text, f"REPORT.md names {folder}: it must not depend on the checkout"
+    redrawn = text.splitlines()
     committed = (REPO / "figures" / "REPORT.md").read_text().splitlines()
     changed = [f"line {i + 1}: {a!r} != {b!r}"
                for i, (a, b) in enumerate(zip(committed, redrawn, strict=False)) if a != b]

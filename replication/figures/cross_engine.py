@@ -78,7 +78,7 @@ def plot(ctx) -> Section:
         try:
             found.append(read_dataset(Path(ctx.data_dir) / name))
         except DatasetError as exc:
-            missing.append(f"`data/{name}`: not available ({exc})")
+            missing.append(f"`data/{name}`: not available ({exc.reason})")
     if not found:
         return Section(TITLE, "Not available: " + "; ".join(missing) +
                        f". Reproduce: `{COMMAND}`.")
