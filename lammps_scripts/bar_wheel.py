@@ -18,13 +18,15 @@ frame) and P = -omega T_y [W]; snapshots at ``snapshot_t_tilde``; with
 ``frame_interval_t_tilde``, frames of every grain and bar sphere (float32, ``frames.npz``).
 Grains above ``exit_height_L`` L, behind the rear wall or beyond the front, are deleted and
 counted; the moving window (``conveyor``) copies the bed's first ``segment_L`` L ahead of the
-front wall and deletes grains far behind.  Checkpoints every ``checkpoint_wall_s``
-(``checkpoint.restart`` + ``checkpoint.npz``); a rerun with the same OUT_DIR resumes.  Result:
-``OUT_DIR/result.npz`` with the YADE script's schema.
+front wall and deletes grains far behind.  Checkpoints every ``checkpoint_wall_s``: a folder
+``checkpoint/`` (LAMMPS's restart file, the samples, the frames and the window, each stamped with
+its step) written whole under another name, then renamed; a rerun with the same OUT_DIR resumes
+from it.  Result: ``OUT_DIR/result.npz`` with the YADE script's schema.
 """
 import json
 import math
 import os
+import shutil
 import sys
 import time
 
@@ -134,12 +136,14 @@ class Recorder:
         self.removed = 0
         self.wall_before = 0.0
 
-    def state(self):
+    def state(self, wall_s=None):
+        """The arrays of ``result.npz`` (and of a checkpoint, with the wall time ``wall_s`` [s]
+        spent so far)."""
         d = {f"series_{k}": np.array(v) for k, v in self.series.items()}
         d.update({f"snap_{k}": v for k, v in self.snaps.items()})
         d["scalars"] = np.array([np.nan if self.turns is None else self.turns,
                                  np.nan if self.last_angle is None else self.last_angle,
-                                 self.removed, self.wall_before])
+                                 self.removed, self.wall_before if wall_s is None else wall_s])
         return d
 
     def restore(self, d):
@@ -212,7 +216,7 @@ def main(run_path, out_dir):
     every = max(1, int(round(run["sample_interval_t_tilde"] * t_scale / dt)))
     n_total = int(math.ceil(math.ceil(run["duration_t_tilde"] * t_scale / dt) / every)) * every
     frame_every = run.get("frame_interval_t_tilde")
-    resumed = os.path.exists("checkpoint.restart") and os.path.exists("checkpoint.npz")
+    resumed = recover_checkpoint()
     bed = lc.read_bed(bed_file)
     walls = bed["meta"]["walls"]
     seg_L = run["conveyor"]["segment_L"] * L if run.get("conveyor") else None
@@ -221,8 +225,10 @@ def main(run_path, out_dir):
         first = bed["x"] - bed["r"] < seg_L
         segment = (bed["x"][first], bed["z"][first], bed["r"][first])
     if resumed:
-        info = json.load(open("wheel.json"))
-        lmp = lc.new_lammps(None, m["r_max"], m["r_min"], dt, restart="checkpoint.restart")
+        with open(os.path.join(CHECKPOINT, "wheel.json")) as fh:
+            info = json.load(fh)
+        lmp = lc.new_lammps(None, m["r_max"], m["r_min"], dt,
+                            restart=os.path.join(CHECKPOINT, "state.restart"))
         lc.set_law(lmp, m, run["stiffness_factor"])
         rank = lc.Rank(lmp)
         win = Window(run, lmp, rank, info["rear"], info["front"], walls["floor"], segment)
@@ -245,11 +251,7 @@ def main(run_path, out_dir):
     lmp.command(f"fix sample all ave/time 1 {every} {every} c_torque_z v_hub_vx")
     rec = Recorder(run, ends)
     if resumed:
-        rec.restore(np.load("checkpoint.npz"))
-        if os.path.exists("frames.npz"):
-            with np.load("frames.npz") as fr:
-                rec.frames = {"t": list(fr["t"]), "grains": list(fr["grains"]),
-                              "bar": list(fr["bar"])}
+        restore_checkpoint(rec, info, int(lmp.extract_global("ntimestep")))
     else:
         lmp.command("reset_timestep 0")
     step0 = int(lmp.extract_global("ntimestep"))
@@ -318,9 +320,7 @@ def main(run_path, out_dir):
         if stop_reason:
             break
         if rank.bcast(now - last_ckpt > run["checkpoint_wall_s"]):
-            rec.wall_before += now - wall0
-            wall0 = now
-            checkpoint(lmp, rank, rec, win, info)
+            checkpoint(lmp, rank, rec, win, info, wall_s=rec.wall_before + now - wall0)
             last_ckpt = time.time()
     wall = rec.wall_before + time.time() - wall0
     d = rec.state()
@@ -333,23 +333,23 @@ def main(run_path, out_dir):
         write_frames(rank, rec)
     lc.save_atomic(rank, "result.npz", lambda tmp: np.savez(open(tmp, "wb"), **d))
     if rank.root:
-        for f in ("checkpoint.restart", "checkpoint.npz"):
-            if os.path.exists(f):
-                os.remove(f)
+        shutil.rmtree(CHECKPOINT, ignore_errors=True)
     lc.log(rank, {"event": "done", "stop_reason": stop_reason or "duration",
                   "wall_time_s": wall, "iter": step})
     lmp.close()
 
 
-def write_frames(rank, rec):
-    """Movie frames beside the run (``frames.npz``): t [s], grains (x, z, r), bar (x, z)."""
+def write_frames(rank, rec, path="frames.npz", step=None):
+    """Movie frames (``frames.npz`` beside the run): t [s], grains (x, z, r), bar (x, z); in a
+    checkpoint, stamped with its ``step``."""
     fr = rec.frames
+    stamp = {} if step is None else {"step": np.array(step)}
 
     def writer(tmp):
         with open(tmp, "wb") as fh:
             np.savez(fh, t=np.array(fr["t"]), grains=_ragged(fr["grains"]),
-                     bar=np.array(fr["bar"], dtype=np.float32))
-    lc.save_atomic(rank, "frames.npz", writer)
+                     bar=np.array(fr["bar"], dtype=np.float32), **stamp)
+    lc.save_atomic(rank, path, writer)
 
 
 def _ragged(frames):
@@ -361,18 +361,65 @@ def _ragged(frames):
     return out
 
 
-def checkpoint(lmp, rank, rec, win, info):
-    """``checkpoint.restart`` (LAMMPS's state, contact histories included) and
-    ``checkpoint.npz`` (the samples so far), each written to a temporary name, then renamed."""
-    lmp.command("write_restart checkpoint.tmp.restart")
+#: The checkpoint folder, the one being written, and the one it replaces (kept until the new
+#: one is in place, so that a kill between the two renames leaves one whole checkpoint).
+CHECKPOINT, CHECKPOINT_NEW, CHECKPOINT_OLD = "checkpoint", "checkpoint.new", "checkpoint.old"
+
+
+def checkpoint(lmp, rank, rec, win, info, wall_s):
+    """Write ``checkpoint/``: ``state.restart`` (LAMMPS's state, contact histories included),
+    ``samples.npz``, ``frames.npz`` and ``wheel.json``, each stamped with the step.
+
+    All four go into ``checkpoint.new/``, which then replaces ``checkpoint/`` by two renames;
+    :func:`recover_checkpoint` completes a replacement a kill interrupted.
+    """
+    step = int(lmp.extract_global("ntimestep"))
     if rank.root:
-        os.replace("checkpoint.tmp.restart", "checkpoint.restart")
-    lc.save_atomic(rank, "wheel.json", lambda tmp: open(tmp, "w").write(json.dumps(
-        {**info, "rear": win.rear, "front": win.front})))
-    if rec.frames["t"]:
-        write_frames(rank, rec)
-    lc.save_atomic(rank, "checkpoint.npz", lambda tmp: np.savez(open(tmp, "wb"), **rec.state()))
-    lc.log(rank, {"event": "checkpoint", "iter": int(lmp.extract_global("ntimestep"))})
+        shutil.rmtree(CHECKPOINT_NEW, ignore_errors=True)
+        os.mkdir(CHECKPOINT_NEW)
+    rank.bcast(None)  # the folder exists before any rank writes into it
+    lmp.command(f"write_restart {CHECKPOINT_NEW}/state.restart")
+    lc.save_atomic(rank, os.path.join(CHECKPOINT_NEW, "samples.npz"),
+                   lambda tmp: np.savez(open(tmp, "wb"), step=np.array(step), **rec.state(wall_s)))
+    write_frames(rank, rec, os.path.join(CHECKPOINT_NEW, "frames.npz"), step)
+    lc.save_atomic(rank, os.path.join(CHECKPOINT_NEW, "wheel.json"),
+                   lambda tmp: open(tmp, "w").write(json.dumps(
+                       {**info, "rear": win.rear, "front": win.front, "step": step})))
+    if rank.root:
+        if os.path.isdir(CHECKPOINT):
+            os.replace(CHECKPOINT, CHECKPOINT_OLD)
+        os.replace(CHECKPOINT_NEW, CHECKPOINT)
+        shutil.rmtree(CHECKPOINT_OLD, ignore_errors=True)
+    rank.bcast(None)
+    lc.log(rank, {"event": "checkpoint", "iter": step})
+
+
+def recover_checkpoint():
+    """Whether there is a checkpoint to resume, after finishing or undoing a replacement a kill
+    interrupted: a half-written ``checkpoint.new/`` is dropped, and a ``checkpoint.old/`` left
+    without a ``checkpoint/`` is put back.  Every rank sees the same folder."""
+    shutil.rmtree(CHECKPOINT_NEW, ignore_errors=True)
+    if not os.path.isdir(CHECKPOINT) and os.path.isdir(CHECKPOINT_OLD):
+        try:
+            os.replace(CHECKPOINT_OLD, CHECKPOINT)
+        except FileNotFoundError:  # another rank did it first
+            pass
+    return os.path.isfile(os.path.join(CHECKPOINT, "samples.npz"))
+
+
+def restore_checkpoint(rec, info, step):
+    """Fill ``rec`` from ``checkpoint/``, refusing files whose step stamps disagree with the
+    restart file's ``step`` (the runner restarts from zero on "checkpoint mismatch")."""
+    with np.load(os.path.join(CHECKPOINT, "samples.npz")) as d:
+        stamps = {"samples.npz": int(d["step"]), "wheel.json": int(info["step"])}
+        rec.restore(d)
+    with np.load(os.path.join(CHECKPOINT, "frames.npz")) as fr:
+        stamps["frames.npz"] = int(fr["step"])
+        rec.frames = {"t": list(fr["t"]), "grains": list(fr["grains"]), "bar": list(fr["bar"])}
+    wrong = {f: s for f, s in stamps.items() if s != step}
+    if wrong:
+        raise RuntimeError(f"checkpoint mismatch: state.restart at step {step}, "
+                           + ", ".join(f"{f} at {s}" for f, s in wrong.items()))
 
 
 if __name__ == "__main__":

@@ -153,3 +153,85 @@ def test_an_imported_bed_is_judged_by_its_parent(tmp_path):
     parent, scene = runner.bed_scenes(imported, tmp_path)
     assert scene.unsettled_ok and scene.engine == "yade"
     assert not parent.unsettled_ok and parent.engine == "lammps"
+
+
+def _kill_after_first_checkpoint(scene):
+    """Start ``scene``, SIGKILL it once ``checkpoint/`` holds a whole checkpoint; the exit code."""
+    import os
+    import signal
+    import subprocess
+    import time
+
+    scene.prepare()
+    exe = scene.find_engine(lambda m: None)
+    with open(scene.folder / "first_attempt.txt", "w") as out:
+        proc = subprocess.Popen(scene.command(exe), cwd=scene.folder, stdout=out,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            while not (scene.folder / "checkpoint" / "samples.npz").exists():
+                if proc.poll() is not None:
+                    pytest.fail(f"the run ended (exit {proc.returncode}) before a checkpoint")
+                time.sleep(0.1)
+            os.killpg(proc.pid, signal.SIGKILL)
+        finally:
+            proc.wait()
+    return proc.returncode
+
+
+def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps_pair, tmp_path):
+    """SIGKILL the smoke walking run after its first checkpoint, twice.
+
+    First, as if the kill had come between the two renames that replace a checkpoint (the old
+    folder set aside, a half-written new one): the relaunch resumes from the old one, keeps the
+    sampling clock, the frame clock and every sample taken before the checkpoint exactly (the
+    uninterrupted run is the reference; after the resume LAMMPS rebuilds its neighbour lists,
+    so later samples are another realization of the flow, not bit-equal).  Second, with a
+    checkpoint file stamped with another step: the relaunch says so and starts from zero, and
+    one rank from the same bed is deterministic, so the result is the reference to the bit.
+    """
+    import shutil
+    import signal
+
+    runs, paths, data = smoke_lammps_pair
+    run = runs["small"]
+    reference = load_result(paths["small"])
+    with np.load(paths["small"].parent / "frames.npz") as fr:
+        ref_frames = fr["t"]
+    bed = runner.bed_scene(run.bed, data)
+    shutil.copytree(bed.folder, runner.bed_scene(run.bed, tmp_path).folder)
+
+    scene = runner.wheel_scene(run, tmp_path, checkpoint_wall_s=0.5)
+    ckpt = scene.folder / "checkpoint"
+    assert _kill_after_first_checkpoint(scene) == -signal.SIGKILL
+    ckpt.rename(scene.folder / "checkpoint.old")
+    (scene.folder / "checkpoint.new").mkdir()
+    (scene.folder / "checkpoint.new" / "samples.npz").write_bytes(b"half")
+    logs = []
+    (resumed_path,) = runner.run_all([run], tmp_path, checkpoint_wall_s=0.5, progress=False,
+                                     log=logs.append)
+    starts = [json.loads(line) for line in (scene.folder / "log.jsonl").read_text().splitlines()
+              if '"start"' in line]
+    assert starts[-1]["resumed"] is True and starts[-1]["iter"] > 0
+    resumed = load_result(resumed_path)
+    assert resumed["meta"]["resumed"] is True
+    np.testing.assert_array_equal(resumed["t"], reference["t"])
+    n_before = starts[-1]["iter"] // starts[-1]["sample_every"]
+    assert 1 <= n_before < len(reference["t"])
+    for k in ("x", "z", "T_y", "P", "V_mean", "angle"):
+        np.testing.assert_array_equal(resumed[k][:n_before], reference[k][:n_before], err_msg=k)
+    with np.load(resumed_path.parent / "frames.npz") as fr:
+        np.testing.assert_array_equal(fr["t"], ref_frames)
+    assert not any((scene.folder / f).exists() for f in runner.CHECKPOINTS)
+
+    resumed_path.unlink()
+    assert _kill_after_first_checkpoint(scene) == -signal.SIGKILL
+    info = json.loads((ckpt / "wheel.json").read_text())
+    (ckpt / "wheel.json").write_text(json.dumps({**info, "step": info["step"] + 1}))
+    logs = []
+    (again,) = runner.run_all([run], tmp_path, checkpoint_wall_s=1e9, progress=False,
+                              log=logs.append)
+    assert any("checkpoint files disagree" in m for m in logs)
+    restarted = load_result(again)
+    assert restarted["meta"]["resumed"] is False
+    for k in ("t", "x", "z", "T_y", "P"):
+        np.testing.assert_array_equal(restarted[k], reference[k], err_msg=k)

@@ -94,8 +94,10 @@ def cache_dir(data_dir: Path, kind: str, spec: dict) -> Path:
 RESULT_KEYS = {"result.npz": ("meta_json",), "bed.npz": ("x", "z", "r", "meta_json")}
 #: Files written beside a result that its readers need too.
 COMPANIONS = {"bed.yade.gz": ("bed.json",), "bed.npz": ("bed.json",)}
-#: Checkpoint files of either engine (a run resumes from them).
-CHECKPOINTS = ("checkpoint.yade.gz", "checkpoint.npz", "checkpoint.restart")
+#: Checkpoint files and folders of either engine (a run resumes from them): YADE's pair, and
+#: LAMMPS's folder with the two it may leave while replacing it.
+CHECKPOINTS = ("checkpoint.yade.gz", "checkpoint.npz", "checkpoint", "checkpoint.new",
+               "checkpoint.old")
 #: The exit status of a bed script that wrote its bed without meeting its settling criterion.
 NOT_SETTLED_EXIT = 3
 

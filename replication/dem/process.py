@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import logging
+import shutil
 import subprocess
 import time
 from dataclasses import dataclass
@@ -130,7 +131,10 @@ class Scene:
 
 def _clear(folder: Path, *names: str) -> None:
     for f in names:
-        (folder / f).unlink(missing_ok=True)
+        if (folder / f).is_dir():
+            shutil.rmtree(folder / f)
+        else:
+            (folder / f).unlink(missing_ok=True)
 
 
 def _launch(scene: Scene, exe: str, progress: bool, lock_fd: int,

@@ -304,7 +304,7 @@ def scene_status(scene: Scene) -> str:
         where = f"last event {ev.get('event', '?')!r}"
     state = "running" if _is_locked(folder) else "stopped"
     resume = (", a checkpoint to resume from"
-              if any((folder / f).is_file() for f in ("checkpoint.yade.gz", "checkpoint.restart"))
+              if any((folder / f).is_file() for f in ("checkpoint.yade.gz", "checkpoint/samples.npz"))
               else "")
     age = time.time() - log_path.stat().st_mtime
     return f"{state}: {where}{resume} (logged {age / 60:.0f} min ago)"
