@@ -85,7 +85,7 @@ def _install(session: nox.Session, *extras: str) -> None:
 
 #: pyproject.toml's dependency floors, installed exactly by ``nox -s minimum``.
 MINIMUM = ["numpy==2.0.0", "xarray==2024.6.0", "netCDF4==1.7.1", "matplotlib==3.9.0",
-           "pyyaml==6.0", "tqdm==4.60.0"]
+           "pyyaml==6.0", "scipy==1.13.0", "tqdm==4.60.0"]
 
 
 @nox.session

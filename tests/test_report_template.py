@@ -66,7 +66,7 @@ def test_the_committed_datasets_measure_every_claim_of_the_tier():
 def test_the_committed_datasets_measure_the_paper_tier_claims():
     src = claims.Sources(REPO / "data", load_tables(), "quick")
     rows = [r for r in claims.rows(src) if PAPER_TIER in r.claim]
-    assert len(rows) == 3
+    assert len(rows) == 4
     assert all(r.verdict != "not measured" for r in rows)
 
 

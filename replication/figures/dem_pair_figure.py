@@ -128,8 +128,7 @@ def section(ctx, mode: str, fig_label: str) -> Section:
     P, V = agr["P_tilde"], agr["V_tilde"]
     stop = (ds.attrs.get("stop_reason_small"), ds.attrs.get("stop_reason_big"))
     md = [
-        f"DEM (YADE 2023.02a, LAMMPS gran/hooke/history mapped to FrictViscoMat with exact "
-        f"m_eff gamma_n dashpots), tier `{ctx.tier}`; dataset `{path_ds.name}`. "
+        f"DEM ({ds.attrs.get('source', '?')}), tier `{ctx.tier}`; dataset `{path_ds.name}`. "
         f"Reproduce: `{command}`.", "",
         f"Steady window t~ in [{agr['window'][0]:.2f}, {agr['window'][1]:.2f}]: the last "
         f"{agr['half_turns']} whole half turn(s) of the bar (T_half = pi sqrt(g~) = "
@@ -147,7 +146,8 @@ def section(ctx, mode: str, fig_label: str) -> Section:
         f"{float(ds['run_wall_time'].sel(size='big')) / 60:.1f} min.", "",
         _overlap_line(ctx, mode), "",
         _beds_line(ds), "",
-        *_phase_table(ds, agr),
+        *_phase_table(ds, agr), "",
+        *_seed_lines(ctx, mode),
     ]
     return Section(title, "\n".join(md), (path,))
 
@@ -207,25 +207,60 @@ def _overlap_line(ctx, mode: str) -> str:
             "similarity the pair relies on.")
 
 
-def mode_slopes(ctx) -> str:
-    """Slopes through the origin of <X_b> against <X_s> across the three modes (markdown)."""
-    from replication.dem.agreement import slope_through_origin
+def _seed_lines(ctx, mode: str) -> list[str]:
+    """Report lines: the big/small ratios with 95 % intervals over every seed's half turns,
+    and, with two seeds or more, where the phase-averaged curves part against the seeds'
+    spread (``replication.dem.statistics``)."""
+    from replication.dem import statistics
+    from replication.dem.replicates import seed_pairs
 
-    rows = {}
+    sets = seed_pairs(ctx.data_dir, mode, ctx.tier)
+    try:
+        iv = statistics.pair_intervals(sets)
+    except ValueError as exc:
+        return [f"Intervals over seeds and half turns: none ({exc})."]
+    md = [f"Over {len(sets)} seed(s) (seeds "
+          f"{', '.join(str(spec_of(d)['runs']['small']['bed']['seed']) for d in sets)}; the longest "
+          "pair of each), one sample per steady half turn, big/small with its 95 % interval "
+          f"(Fieller, t-based; `replication.dem.statistics`): P~ {iv['P_tilde'].text()}, "
+          f"V~ {iv['V_tilde'].text()}."]
+    if len(sets) < 2:
+        return md
+    md += ["", "Phase-averaged curves over the seeds (twelfths of the half turn; mean of the "
+           "seeds' phase means, +- their seed-to-seed s.d.); parting: (big - small) over the "
+           "pooled seed s.d.", "",
+           "| phase | P~ s | P~ b | P~ parting | V~ s | V~ b | V~ parting |",
+           "|---|---|---|---|---|---|---|"]
+    for r in statistics.phase_curves(sets, 12):
+        md.append(f"| {r['phase']:.2f} | {r['P_tilde_small']:.4f} +- {r['P_tilde_small_sd']:.4f} "
+                  f"| {r['P_tilde_big']:.4f} +- {r['P_tilde_big_sd']:.4f} | "
+                  f"{r['P_tilde_parting']:+.2f} | {r['V_tilde_small']:.4f} +- "
+                  f"{r['V_tilde_small_sd']:.4f} | {r['V_tilde_big']:.4f} +- "
+                  f"{r['V_tilde_big_sd']:.4f} | {r['V_tilde_parting']:+.2f} |")
+    return md
+
+
+def mode_slopes(ctx) -> str:
+    """Slopes through the origin of <X_b> against <X_s> across the three modes, with their
+    95 % intervals over every seed's half turns (markdown)."""
+    from replication.dem import statistics
+    from replication.dem.replicates import seed_pairs
+
+    by_mode = {}
     for mode in MODES:
         try:
-            rows[mode] = agreement(read_dataset(ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc"))
+            by_mode[mode] = seed_pairs(ctx.data_dir, mode, ctx.tier)
         except DatasetError:
             pass
-    if len(rows) < 2:
+    if len(by_mode) < 2:
         return "Mode-level slopes: need at least two modes' datasets."
-    out = []
-    for name in ("P_tilde", "V_tilde"):
-        s = [rows[m][name]["small"] for m in rows]
-        b = [rows[m][name]["big"] for m in rows]
-        out.append(f"{name}: {slope_through_origin(s, b):.4f}")
+    try:
+        found = statistics.mode_slopes(by_mode)
+    except ValueError as exc:
+        return f"Mode-level slopes: no interval ({exc})."
     return (f"Mode level (least squares through the origin of <X~_b> against <X~_s> across "
-            f"{', '.join(rows)}): " + "; ".join(out) + ".")
+            f"{', '.join(by_mode)}, 95 % interval, delta method, t-based): "
+            + "; ".join(f"{q}: {iv.text(4)}" for q, iv in found.items()) + ".")
 
 
 def read_variants(paths: dict, name) -> tuple[dict, list[str]]:

@@ -14,7 +14,6 @@ edge, or there is no interval at all).
 """
 from __future__ import annotations
 
-import copy
 import dataclasses
 import math
 from collections.abc import Callable
@@ -211,68 +210,75 @@ def _eq8(src):
             "holds" if worst <= BAND else "misses")
 
 
-def _runs_key(spec: dict) -> dict:
-    """A pair's runs without what replicates vary: the bed seed and the run length."""
-    runs = copy.deepcopy(spec["runs"])
-    for run in runs.values():
-        for key in ("duration_t_tilde", "snapshot_t_tilde"):
-            run.pop(key, None)
-        run.get("bed", {}).pop("seed", None)
-    return runs
+def seed_pairs(src: Sources, mode: str) -> list:
+    """One pair per bed seed of ``mode`` at the tier (``replication.dem.replicates``);
+    :class:`Missing` without the tier's own pair."""
+    from replication.dem.replicates import seed_pairs as pairs
+
+    try:
+        return pairs(src.data_dir, mode, src.tier)
+    except DatasetError:
+        raise Missing(f"dataset `dem_{mode}_{src.tier}.nc` missing") from None
 
 
-def replicates(src: Sources, mode: str) -> list:
-    """The datasets of ``mode`` at the tier that repeat its pair on other seeds or for longer:
-    the tier's own pair first, then every other whose runs differ from it in those two only."""
-    base = src.read(f"dem_{mode}_{src.tier}.nc")
-    key = _runs_key(spec_of(base))
-    found = [base]
-    for path in sorted(Path(src.data_dir).glob(f"dem_{mode}_*_{src.tier}.nc")):
-        try:
-            ds = read_dataset(path)
-        except DatasetError:
-            continue
-        if ds.attrs.get("tier") == src.tier and _runs_key(spec_of(ds)) == key:
-            found.append(ds)
-    return found
+def interval_verdict(iv, tol: float = BAND, centre: float = 1.0) -> str:
+    """*holds* when the interval lies inside the band ``centre +- tol``, *misses* when it lies
+    wholly outside, *not resolved* otherwise (or when it is unbounded)."""
+    if not iv.bounded:
+        return "not resolved"
+    if centre - tol <= iv.low and iv.high <= centre + tol:
+        return "holds"
+    if iv.high < centre - tol or iv.low > centre + tol:
+        return "misses"
+    return "not resolved"
 
 
-def _pooled(sets: list, name: str) -> tuple[float, float | None, int, int]:
-    """Mean and standard error of the one-half-turn ratios, the longest run of each seed
-    pooled; (mean, s.e. or None, half turns, seeds)."""
-    from replication.dem.agreement import half_turn_means
-
-    longest = {}
-    for ds in sets:
-        seed = spec_of(ds)["runs"]["small"]["bed"]["seed"]
-        turns = half_turn_means(ds)
-        if len(turns) > len(longest.get(seed, [])):
-            longest[seed] = turns
-    r = np.array([t[f"{name}_ratio"] for turns in longest.values() for t in turns], float)
-    r = r[np.isfinite(r)]
-    if r.size < 2:
-        return (float(r.mean()) if r.size else float("nan")), None, int(r.size), len(longest)
-    return float(r.mean()), float(r.std(ddof=1) / math.sqrt(r.size)), int(r.size), len(longest)
+def _describe(iv, seeds: int) -> str:
+    n_s, n_b = iv.n[0], iv.n[1]
+    return f"{iv.text()} over {n_s}/{n_b} half turns of {seeds} seed(s)"
 
 
 def _dem_pair(mode: str):
     def measure(src):
-        from replication.dem.agreement import agreement
+        from replication.dem.statistics import pair_intervals
 
-        sets = replicates(src, mode)
-        own = agreement(sets[0])
+        sets = seed_pairs(src, mode)
         bed = spec_of(sets[0])["runs"]["small"]["bed"]
         engine = str(sets[0].attrs.get("source", "DEM")).split(" ")[0]
         parts, verdicts = [], []
+        try:
+            intervals = pair_intervals(sets)
+        except ValueError:  # one half turn of one seed: no interval
+            from replication.dem.agreement import agreement
+
+            own = agreement(sets[0])
+            return (f"{engine}, tier {src.tier} (f = {bed['contact']['stiffness_factor']:g}), "
+                    f"big/small: P~ {own['P_tilde']['ratio']:.2f}, V~ "
+                    f"{own['V_tilde']['ratio']:.2f} (one half turn of one seed, no interval)",
+                    "not resolved")
         for name, label in (("P_tilde", "P~"), ("V_tilde", "V~")):
-            m, se, n, seeds = _pooled(sets, name)
-            spread = (f"{m:.2f} +- {se:.2f} over {n} half turns of {seeds} seed(s)"
-                      if se is not None else "one half turn, no interval")
-            parts.append(f"{label} {own[name]['ratio']:.2f} ({spread})")
-            verdicts.append(f"{label} {verdict(m, se)}")
+            parts.append(f"{label} {_describe(intervals[name], len(sets))}")
+            verdicts.append(f"{label} {interval_verdict(intervals[name])}")
         return (f"{engine}, tier {src.tier} (f = {bed['contact']['stiffness_factor']:g}), "
-                f"big/small: " + "; ".join(parts), ", ".join(verdicts))
+                "big/small, 95 % interval: " + "; ".join(parts), ", ".join(verdicts))
     return measure
+
+
+def mode_slopes(src: Sources) -> dict:
+    """``{quantity: Interval}``: the slopes of big against small through the origin across
+    the three modes, over every seed's pair at the tier (``statistics.mode_slopes``)."""
+    from replication.dem.statistics import mode_slopes as slopes
+    from replication.vocabulary import MODES
+
+    return slopes({m: seed_pairs(src, m) for m in MODES})
+
+
+def _dem_slopes(src):
+    found = mode_slopes(src)
+    parts = [f"{label} {found[q].text()}" for q, label in (("P_tilde", "P~"), ("V_tilde", "V~"))]
+    return (f"tier {src.tier}, slopes across the three modes, 95 % interval: " + "; ".join(parts),
+            ", ".join(f"{label} {interval_verdict(found[q])}"
+                      for q, label in (("P_tilde", "P~"), ("V_tilde", "V~"))))
 
 
 def _at_tier(tier: str, measure):
@@ -288,6 +294,14 @@ for _fig, _mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping")):
           f"Fig. {_fig}; Sec. Potential Extraplanetary Applications (the paper's LAMMPS runs)",
           f"replication launch --tier paper --modes {_mode} (then figure {_fig} --tier paper)"
           )(_at_tier("paper", _dem_pair(_mode)))
+
+claim("Across the three modes, the best-fit slopes of <P~_b> against <P~_s> and of <V~_b> "
+      "against <V~_s> are 1", "Figs. 6-8 together; the slopes of Fig. 4 for the DEM",
+      "python -m replication figure dem_overview --tier {tier}")(_dem_slopes)
+claim("The same at the paper's contact stiffness, in the paper's engine (slopes)",
+      "Figs. 6-8 together (the paper's LAMMPS runs)",
+      "replication launch --tier paper (then figure dem_overview --tier paper)"
+      )(_at_tier("paper", _dem_slopes))
 
 
 @claim("With a drawbar pull F_d' = s q F_d the twin's outputs scale as without it (proposed)",

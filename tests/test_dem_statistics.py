@@ -1,0 +1,73 @@
+"""The intervals of ``replication.dem.statistics``, checked against what they promise.
+
+Expected values are analytic or from simulation of known truths, never from the code: a 95 %
+interval must cover the true ratio (or slope) of synthetic normal samples in 95 % of draws,
+and, for small errors, agree with the normal-theory interval of the log ratio.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from replication.dem.statistics import Interval, ratio_interval, slope_interval
+
+#: Draws per coverage check; the binomial standard error of a 95 % coverage is then 0.0034.
+DRAWS = 4000
+#: Coverage band: 95 % within 3 binomial standard errors, plus 1 % for the t approximation of
+#: Welch-Satterthwaite (exact only for equal variances).
+BAND = (0.95 - 3 * 0.0034 - 0.01, 0.95 + 3 * 0.0034 + 0.01)
+
+
+def test_fieller_interval_covers_the_true_ratio_95_percent_of_the_time():
+    rng = np.random.default_rng(1)
+    true = 2.2 / 2.0
+    hits = 0
+    for _ in range(DRAWS):
+        small = rng.normal(2.0, 0.3, 10)
+        big = rng.normal(2.2, 0.5, 12)
+        hits += ratio_interval(small, big).contains(true)
+    assert BAND[0] <= hits / DRAWS <= BAND[1]
+
+
+def test_fieller_interval_with_small_errors_is_the_log_ratio_interval():
+    """For errors small against the means, Fieller's interval tends to the delta method's
+    r exp(+-z sqrt(v_b / m_b^2 + v_s / m_s^2)) (z the normal quantile: many samples)."""
+    rng = np.random.default_rng(2)
+    small, big = rng.normal(5.0, 0.2, 4000), rng.normal(6.0, 0.3, 4000)
+    iv = ratio_interval(small, big)
+    r = big.mean() / small.mean()
+    se = math.sqrt(big.var(ddof=1) / big.size / big.mean() ** 2
+                   + small.var(ddof=1) / small.size / small.mean() ** 2)
+    assert iv.value == pytest.approx(r)
+    assert iv.low == pytest.approx(r * math.exp(-1.95996 * se), rel=1e-4)
+    assert iv.high == pytest.approx(r * math.exp(1.95996 * se), rel=1e-4)
+
+
+def test_a_small_mean_not_resolved_from_zero_gives_an_unbounded_ratio():
+    rng = np.random.default_rng(3)
+    iv = ratio_interval(rng.normal(0.05, 1.0, 6), rng.normal(1.0, 0.1, 6))
+    assert not iv.bounded and not iv.resolves()
+    assert "unbounded" in iv.text()
+
+
+def test_two_samples_are_the_least_an_interval_takes():
+    with pytest.raises(ValueError, match="at least two"):
+        ratio_interval([1.0], [1.0, 1.1])
+
+
+def test_slope_interval_covers_the_true_slope_95_percent_of_the_time():
+    """Three modes, big = 1.04 small in the mean, different spreads and sample counts."""
+    rng = np.random.default_rng(4)
+    modes = {"a": (1.0, 0.15, 8), "b": (2.5, 0.3, 10), "c": (0.6, 0.2, 6)}
+    hits = 0
+    for _ in range(DRAWS):
+        pairs = {m: (rng.normal(mu, sd, n), rng.normal(1.04 * mu, 1.3 * sd, n))
+                 for m, (mu, sd, n) in modes.items()}
+        hits += slope_interval(pairs).contains(1.04)
+    assert BAND[0] <= hits / DRAWS <= BAND[1]
+
+
+def test_resolving_3_percent_means_a_half_width_of_at_most_3_percent():
+    assert Interval(1.0, 0.971, 1.029, 10, (5, 5)).resolves()
+    assert not Interval(1.0, 0.96, 1.04, 10, (5, 5)).resolves()
+    assert not Interval(1.0, -math.inf, math.inf, 10, (5, 5)).resolves()
