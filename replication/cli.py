@@ -277,7 +277,8 @@ def _cmd_figures(args, *, produce: bool) -> int:
     executor = make_executor(args.workers, args.scheduler) if produce else None
     ctx = dataclasses.replace(ctx, executor=executor)
     try:
-        which = list(STEPS) if getattr(args, "which", "all") == "all" else [args.which]
+        which = ([k for k, s in STEPS.items() if s.in_all]
+                 if getattr(args, "which", "all") == "all" else [args.which])
         sections, missing, failed = [tables_section(ctx)], [], set()
 
         def attempt(key, action):

@@ -34,6 +34,8 @@ class Step:
     produce_kwargs: dict = field(default_factory=dict)
     issue: int = 0
     plot_kwargs: dict = field(default_factory=dict)
+    #: drawn by ``figure all`` (and so in REPORT.md); False for what is asked for by name
+    in_all: bool = True
 
     def _resolve(self, target: str) -> Callable:
         module_name, func_name = target.split(":")
@@ -105,6 +107,11 @@ STEPS: dict[str, Step] = {
                         "replication.runs.dem_pairs:produce_study",
                         "replication.figures.dem_drawbar:plot", {"study": "drawbar"},
                         issue=8),
+    **{f"movie_{mode}": Step(f"movie_{mode}", f"Movie: the {mode} pair side by side (DEM)",
+                             "replication.runs.dem_pairs:produce",
+                             "replication.figures.movie:plot", {"mode": mode}, issue=22,
+                             plot_kwargs={"mode": mode}, in_all=False)
+       for mode in ("walking", "trudging", "skipping")},
     "gravity": Step("gravity", "Earth tests of low-gravity wheels (RFT)",
                     "replication.runs.gravity_transfer:produce",
                     "replication.figures.gravity_transfer:plot", issue=8),

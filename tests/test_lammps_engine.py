@@ -235,3 +235,37 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     assert restarted["meta"]["resumed"] is False
     for k in ("t", "x", "z", "T_y", "P"):
         np.testing.assert_array_equal(restarted[k], reference[k], err_msg=k)
+
+
+def test_the_movie_shows_both_tests_at_common_t_in_units_of_L(smoke_lammps_pair, tmp_path):
+    """Frames of both runs at the same t~ (to a sample interval: a frame is taken at the first
+    sample past each multiple of the frame interval), grains in units of L about the hub, and a
+    GIF with one image per drawn frame."""
+    from PIL import Image
+
+    from replication.figures import movie
+
+    runs, _, data = smoke_lammps_pair
+    frames = {s: movie.load_frames(r, data, "smoke") for s, r in runs.items()}
+    n = min(len(f["t_tilde"]) for f in frames.values())
+    assert n >= runs["small"].duration_t_tilde / runs["small"].frame_interval_t_tilde
+    dt = runs["small"].sample_interval_t_tilde
+    assert np.all(np.abs(frames["small"]["t_tilde"][:n] - frames["big"]["t_tilde"][:n]) <= dt)
+    for size, run in runs.items():
+        gx, gz, gd = frames[size]["grains"][0]
+        bx, bz = frames[size]["bar"][0]
+        # the bar horizontal at t = 0: n touching spheres span L - d, centred on the hub
+        assert abs(bx.mean()) < 1e-6
+        assert np.ptp(bx) == pytest.approx(1 - run.sphere_diameter / run.bed.L, rel=1e-3)
+        assert np.all(gz <= 0.5 * gd.max() + 1e-9) and np.all(gd > 0)  # the bed's top: z = 0
+    out = movie.render(frames, runs, tmp_path / "movie_walking", "walking")
+    with Image.open(out[0]) as gif:
+        assert gif.n_frames == math.ceil(n / movie.STRIDE)
+
+
+def test_a_tier_without_frames_says_which_field_records_them(tmp_path):
+    from replication.figures import movie
+
+    run = tiers.run_specs(load_tables(), "walking", "quick")["small"]
+    with pytest.raises(movie.FramesMissing, match="frame_interval_t_tilde"):
+        movie.load_frames(run, tmp_path, "quick")
