@@ -102,3 +102,21 @@ def test_an_unknown_knob_or_flag_is_named():
         Variant.of("walking", depth_cm=3.0)
     with pytest.raises(ValueError, match="--set 'size=2'"):
         knobs.parse_settings(["size=2"])
+
+
+def test_a_tiers_pair_is_produced_on_every_seed_of_the_tier(monkeypatch):
+    """Figs. 6-8 at a tier with two seeds (the paper tier) produce the pair on both beds."""
+    import types
+
+    from replication.runs import dem_pairs
+    from replication.tables import load_tables
+
+    seen = []
+    monkeypatch.setattr(dem_pairs, "produce_variants", lambda ctx, vs: seen.extend(vs) or [])
+    tables = load_tables()
+    ctx = types.SimpleNamespace(tables=tables, tier="paper")
+    dem_pairs.produce(ctx, "walking")
+    seeds = tables.modelling.dem_tiers["paper"].seeds
+    assert len(seeds) >= 2
+    assert [v.get("seed") for v in seen] == [None, *seeds[1:]]
+    assert seen[0] == Variant.of("walking")

@@ -123,7 +123,8 @@ def section(ctx, mode: str, fig_label: str) -> Section:
     except DatasetError as err:
         return Section(title, f"Not available: {err}. Produce it with `{command}`.", ())
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
-    path = ctx.fig_dir / f"fig{fig_label}.png"
+    path = ctx.fig_dir / (f"fig{fig_label}.png" if ctx.tier == "quick"
+                          else f"fig{fig_label}_{ctx.tier}.png")
     agr = draw(ds, path, mode, fig_label, ctx.data_dir)
     P, V = agr["P_tilde"], agr["V_tilde"]
     stop = (ds.attrs.get("stop_reason_small"), ds.attrs.get("stop_reason_big"))

@@ -33,9 +33,9 @@ def cost_lines(specs: dict) -> list[str]:
         for r in (runs[s] for s in SIZES):
             est = tiers.cost_estimate(r)
             out.append(f"{r.mode} {r.size}: {est['grains']:.0f} grains, {est['steps']} steps of "
-                       f"{est['dt_s']:.3g} s, about {est['wall_s'] / 60:.0f} min at 1.2e6 "
-                       "particle-steps/s (the rate alone on a core; slower when the machine is "
-                       "shared)")
+                       f"{est['dt_s']:.3g} s, about {est['wall_s'] / 60:.0f} min at "
+                       f"{est['rate']:.2g} particle-steps/s ({r.engine}, two runs on two idle "
+                       "cores; slower when the machine is shared)")
     return out
 
 

@@ -68,9 +68,16 @@ def produce_variants(ctx, variants) -> list[Path]:
 
 
 def produce(ctx, mode: str, **values) -> list[Path]:
-    """Run (or reuse) both tests of ``mode`` at ``ctx.tier`` with the knobs of ``values`` (none:
-    the tier's own pair, Figs. 6-8); return ``[the dataset's path]``."""
-    return produce_variants(ctx, [Variant.of(mode, **values)])
+    """Run (or reuse) both tests of ``mode`` at ``ctx.tier`` with the knobs of ``values``;
+    return their datasets' paths.
+
+    With no ``values``: the tier's own pair (Figs. 6-8) on each of the tier's bed seeds, its
+    first seed's dataset first (the others are ``dem_<mode>_seed<k>_<tier>.nc``)."""
+    if values:
+        return produce_variants(ctx, [Variant.of(mode, **values)])
+    seeds = ctx.tables.modelling.dem_tiers[ctx.tier].seeds
+    return produce_variants(ctx, [Variant.of(mode)] + [Variant.of(mode, seed=s)
+                                                        for s in seeds[1:]])
 
 
 def produce_study(ctx, study: str) -> list[Path]:
