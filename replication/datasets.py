@@ -756,6 +756,11 @@ def code_fingerprint(*roots: Path | str) -> str:
     return out
 
 
+#: The identity change :func:`legacy_spec` undoes, in words.
+IDENTITY_CHANGE = ("the identity change (code fingerprints of code text, engine name and "
+                   "release in every DEM spec)")
+
+
 def legacy_spec(spec):
     """The spec as it was written before this package's identity change: code fingerprints of
     raw bytes (not :func:`code_text`), and a YADE scene's engine as its options alone (no
@@ -774,12 +779,14 @@ def legacy_spec(spec):
     return spec
 
 
-def carry_across(path: Path | str, ds: xr.Dataset, spec: Mapping) -> Path:
-    """Rewrite a dataset made before the identity change under ``spec``'s new identity.
+def carry_across(path: Path | str, ds: xr.Dataset, spec: Mapping, why: str = IDENTITY_CHANGE) -> Path:
+    """Rewrite a dataset made before an identity change under ``spec``'s new identity.
 
     Its data are kept as they are; ``spec_json``/``spec_hash`` become the new spec's,
     ``git_commit`` this checkout's, and ``carried_across`` records the former hash and commit
-    (the software versions of the original run were not recorded).
+    (the software versions of the original run were not recorded).  ``why``: what changed in
+    the identity while the runs and the code that reduces them stayed the same (default: the
+    change :func:`legacy_spec` undoes), for the ``history`` line.
     """
     old = {"spec_hash": ds.attrs.get("spec_hash"), "git_commit": ds.attrs.get("git_commit"),
            "software_versions": ds.attrs.get("software_versions", "not recorded")}
@@ -787,10 +794,9 @@ def carry_across(path: Path | str, ds: xr.Dataset, spec: Mapping) -> Path:
     out.attrs["carried_across"] = canonical_json(old)
     write_dataset(out, path, title=ds.attrs["title"], source=ds.attrs["source"], spec=spec,
                   wall_time_s=float(ds.attrs["wall_time_s"]),
-                  note="carried across the identity change (code fingerprints of code text, "
-                       "engine name and release in every DEM spec): the same runs of the same "
-                       f"code, formerly spec_hash {str(old['spec_hash'])[:12]}")
-    _LOG.info(f"carried {path} across the identity change (same runs and code; new spec hash)")
+                  note=f"carried across {why}: the same runs of the same code, formerly "
+                       f"spec_hash {str(old['spec_hash'])[:12]}")
+    _LOG.info(f"carried {path} across {why} (same runs and code; new spec hash)")
     return Path(path)
 
 

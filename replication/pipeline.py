@@ -98,7 +98,7 @@ STEPS: dict[str, Step] = {
                      "replication.runs.dem_fidelity:produce", "replication.figures.fidelity:plot",
                      issue=5),
     "extremes": Step("extremes", "DEM stiff and extreme cases",
-                     "replication.runs.dem_extremes:produce", "replication.runs.dem_extremes:plot",
+                     "replication.runs.dem_extremes:produce", "replication.figures.dem_extremes:plot",
                      issue=5),
     "drawbar": Step("drawbar", "Drawbar-pull scaling, Eq. 9 (RFT)",
                     "replication.runs.drawbar_rft:produce", "replication.figures.drawbar:plot",

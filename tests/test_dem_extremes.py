@@ -3,9 +3,10 @@
 The cheap cases (``replication.dem.extremes.CHEAP``) run here at the smoke tier's numerics
 over 0.5 units of sqrt(L/g) on a 4 x 0.3 L fixed bed (a few minutes in all, the Moon bed's
 settling the longest); ``python -m replication figure extremes`` runs them for longer into a
-dataset, checked in ``test_committed_extremes``.  The stiff case (f = 10) runs on a bed
-stiffened from the soft one, in the dataset only (tens of stages and steps too small for the
-suite); here its step rule and its bed are checked.
+dataset, checked in ``test_committed_extremes``; the cases, rows of knob values, give the very
+run specs that dataset holds.  The stiff case (f = 10) runs on a bed stiffened from the soft
+one, in the dataset only (tens of stages and steps too small for the suite); here its step rule
+and its bed are checked.
 """
 import dataclasses
 import json
@@ -15,11 +16,13 @@ import shutil
 import numpy as np
 import pytest
 
-from replication.dem import extremes, runner
+from replication.datasets import read_dataset, spec_hash, spec_of
+from replication.dem import energy, extremes, runner
 from replication.dem.assemble import load_result
+from replication.runs import dem_extremes
 from replication.tables import load_tables
 
-pytestmark = pytest.mark.yade
+DATASET = runner.SCRIPTS.parent / "data" / dem_extremes.FILENAME
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +37,7 @@ def _run(spec, data_dir):
     return load_result(path)
 
 
+@pytest.mark.yade
 @pytest.mark.parametrize("case", extremes.CHEAP)
 def test_cheap_case_completes_finite_without_creating_energy(case, data_dir):
     tables = load_tables()
@@ -41,7 +45,7 @@ def test_cheap_case_completes_finite_without_creating_energy(case, data_dir):
     res = _run(spec, data_dir)
     assert res["meta"]["stop_reason"] == "duration"
     assert res["meta"]["dt"] == pytest.approx(spec.bed.contact.dt, rel=1e-12)
-    bal = extremes.energy_balance(spec, res)
+    bal = energy.energy_balance(spec, res)
     assert bal["finite"]
     assert bal["work"] > 0.0, "the motor must do work on the bed"
     # energy conservation: gains of grains and wheel cannot exceed the motor's work; 1 % of the
@@ -80,6 +84,7 @@ def test_stiff_case_step_follows_the_rule():
     assert [st["stiffness_factor"] for st in bed.stages()][-1] == 10.0
 
 
+@pytest.mark.yade
 def test_escaped_grains_are_removed_and_counted(data_dir):
     """With the exit height lowered to 0.1 L, the fast skipping bar throws grains out of the
     domain: the run still finishes, and grains at the end plus removed equal the settled bed."""
@@ -95,12 +100,32 @@ def test_escaped_grains_are_removed_and_counted(data_dir):
     assert np.all(np.isfinite(res["P"]))
 
 
-@pytest.mark.skipif(not (runner.SCRIPTS.parent / "data" / "dem_extremes.nc").is_file(),
-                    reason="data/dem_extremes.nc not produced (python -m replication figure extremes)")
-def test_committed_extremes():
-    from replication.datasets import read_dataset
+committed = pytest.mark.skipif(
+    not DATASET.is_file(),
+    reason="data/dem_extremes.nc not produced (python -m replication figure extremes)")
 
-    ds = read_dataset(runner.SCRIPTS.parent / "data" / "dem_extremes.nc")
+
+@committed
+def test_the_case_rows_give_the_committed_runs():
+    """Each case's run spec is the one the committed dataset holds, field for field, so its
+    raw run (keyed by the spec's hash) and the dataset are current."""
+    runs = dem_extremes.specs(load_tables())
+    stored = spec_of(read_dataset(DATASET))
+    assert list(runs) == list(extremes.CASES)
+    assert set(stored["runs"]) == set(runs)
+    for case, spec in runs.items():
+        assert json.loads(json.dumps(spec.to_json())) == stored["runs"][case], case
+        assert spec_hash(spec.to_json()) == spec_hash(stored["runs"][case]), case
+
+
+def test_an_unknown_case_is_named():
+    with pytest.raises(ValueError, match="case: 'mars_twin' is not one of"):
+        extremes.case_spec(load_tables(), "mars_twin")
+
+
+@committed
+def test_committed_extremes():
+    ds = read_dataset(DATASET)
     assert set(ds["case"].values) == set(extremes.DATASET_CASES)
     for case in ds["case"].values:
         c = ds.sel(case=case)

@@ -6,8 +6,9 @@ values it accepts, its tag in a dataset's name, its words in a dataset's title, 
 changes in both run specs of the pair.  A value of ``None`` keeps the tier's; a knob not named
 is the tier's.  Adding a knob is adding a row; its tag joins the names in the table's order.
 
-The pair knobs (the first six) tag the datasets they make; the others are the numerical
-choices of the fidelity ladder (``replication.dem.fidelity``), which writes one dataset.
+The pair knobs (the first six) tag the datasets they make; then come the numerical choices
+of the fidelity ladder (``replication.dem.fidelity``), and last the inputs the extreme cases
+(``replication.dem.extremes``) move far from the paper's; each of those two writes one dataset.
 """
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..scaling import scaled_twin
 from .specs import BedWindow, WheelRunSpec
 
 
@@ -85,6 +87,15 @@ def _snapshots(v, base, got) -> dict:
     return {"run.snapshot_t_tilde": tuple(f * d for f in v)}
 
 
+def _gravity(v, base, got) -> dict:
+    """The scaled twin at gravity ``v`` [m/s^2] with the same grains and bar (q = v / g,
+    r = s = 1): omega' = sqrt(q) omega."""
+    twin = scaled_twin(g=base.bed.g, L=base.bed.L, M=got.get("run.M", base.M),
+                       D=base.sphere_diameter, omega=got.get("run.omega", base.omega),
+                       q=v / base.bed.g, r=1.0, s=1.0)
+    return {"bed.g": twin.g, "run.M": twin.M, "run.omega": twin.omega}
+
+
 KNOBS: tuple[Knob, ...] = (
     Knob("drawbar_ratio", "pull", float, _finite(0.0, False),
          "give F_d / (M g) as a finite number >= 0",
@@ -145,6 +156,18 @@ KNOBS: tuple[Knob, ...] = (
          lambda v: "_snap" + "-".join(f"{f:g}" for f in v),
          lambda v: "snapshots at " + ", ".join(f"{f:g}" for f in v) + " of the run",
          _snapshots),
+    # the extreme cases' inputs
+    Knob("mass_factor", "mass", float, _finite(0.0, True),
+         "give M used / M of the pair as a finite number > 0",
+         lambda v: f"_m{v:g}", lambda v: f"{v:g} times the mass",
+         lambda v, b, _: {"run.M": v * b.M}),
+    Knob("omega_factor", "omega", float, _finite(0.0, True),
+         "give omega used / omega of the pair as a finite number > 0",
+         lambda v: f"_om{v:g}", lambda v: f"{v:g} times omega",
+         lambda v, b, _: {"run.omega": v * b.omega}),
+    Knob("gravity", "gravity", float, _finite(0.0, True),
+         "give the twin's gravity in m/s^2 as a finite number > 0",
+         lambda v: f"_g{v:g}", lambda v: f"the scaled twin at g = {v:g} m/s^2", _gravity),
 )
 BY_NAME = {k.name: k for k in KNOBS}
 BY_FLAG = {k.flag: k for k in KNOBS}

@@ -5,7 +5,8 @@ Runs every case of ``replication.dem.extremes.DATASET_CASES`` for ``DURATION_T_T
 series stayed finite, the energy check, the removed grains, the step and the cost.
 
 Reproduce: ``python -m replication figure extremes`` (a few minutes of one core for the cheap
-cases; the stiff case, f = 10, stiffens its bed first).
+cases; the stiff case, f = 10, stiffens its bed first); its table in the report is drawn by
+``replication.figures.dem_extremes``.
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ import numpy as np
 import xarray as xr
 
 from replication.datasets import code_fingerprint, reuse_costly, write_dataset
-from replication.dem import extremes, runner
+from replication.dem import energy, extremes, runner
 from replication.dem.assemble import dimensionless_series, load_result
 from replication.dem.yade_env import find_yade, yade_version
 
@@ -25,16 +26,23 @@ DURATION_T_TILDE = 1.0
 
 
 def specs(tables) -> dict:
+    """``{case: WheelRunSpec}`` of the dataset's cases, ``DURATION_T_TILDE`` long."""
     return {c: extremes.case_spec(tables, c, DURATION_T_TILDE) for c in extremes.DATASET_CASES}
+
+
+def dataset_spec(runs: dict) -> dict:
+    """The dataset's spec: every case's run spec, the scene code that runs them and the code of
+    the energy check that reduces them (``replication.dem.energy``)."""
+    return {"kind": "dem_extremes", "runs": {c: s.to_json() for c, s in runs.items()},
+            "code": {"scenes": runner.code_of(runs.values()),
+                     "host": code_fingerprint(Path(energy.__file__))}}
 
 
 def produce(ctx) -> list[Path]:
     """Run (or reuse) the extreme cases and write their dataset."""
     path = Path(ctx.data_dir) / FILENAME
     runs = specs(ctx.tables)
-    spec = {"kind": "dem_extremes", "runs": {c: s.to_json() for c, s in runs.items()},
-            "code": {"scenes": runner.code_of(runs.values()),
-                     "host": code_fingerprint(Path(extremes.__file__))}}
+    spec = dataset_spec(runs)
     if reuse_costly(path, spec, force=ctx.force, log=ctx.log):
         return [path]
     paths = runner.run_all(list(runs.values()), ctx.data_dir, executor=ctx.executor, force=ctx.force,
@@ -52,7 +60,7 @@ def produce(ctx) -> list[Path]:
         g, L, M = s.bed.g, s.bed.L, s.M
         for name, v in dimensionless_series(res, g, L, M).items():
             series[name][i, :len(v)] = v
-        bal = extremes.energy_balance(s, res)
+        bal = energy.energy_balance(s, res)
         meta = res["meta"]
         for key, v in (("motor_work", bal["work"]), ("energy_excess", bal["excess"]),
                        ("grain_potential_gain", bal["grain_potential_gain"]),
@@ -81,32 +89,3 @@ def produce(ctx) -> list[Path]:
     ctx.log(f"computed {path}")
     return [path]
 
-
-def plot(ctx):
-    """The report section of the extreme cases (a table; no figure)."""
-    from replication.context import Section
-    from replication.datasets import DatasetError, read_dataset
-
-    try:
-        ds = read_dataset(Path(ctx.data_dir) / FILENAME)
-    except DatasetError as exc:
-        return Section("DEM stiff and extreme cases (issue 5)", f"Not available: {exc}")
-    lines = [f"Dataset `data/{FILENAME}`; reproduce: `python -m replication figure extremes`. "
-             f"Each case runs {float(ds.attrs['duration_t_tilde']):g} units of sqrt(L/g) on a "
-             f"{extremes.BED_LENGTH_L:g} x {extremes.BED_DEPTH_L:g} L fixed bed at the smoke tier's "
-             "numerics unless the case sets them (see `replication.dem.extremes`); the step follows "
-             "the spec's rule. Energy check: grains' potential gain + wheel's energy gain - motor "
-             "work must be <= 0 (a necessary condition; the grains' final kinetic energy is not "
-             "recorded).", "",
-             "| case | f | g [m/s^2] | M [kg] | omega [rad/s] | dt [s] | ended by | finite | motor work [J] "
-             "| excess / work | removed grains | wall [min] |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for c in ds["case"].values:
-        s = ds.sel(case=c)
-        w = float(s["motor_work"])
-        lines.append(f"| {c} | {float(s['stiffness_factor']):g} | {float(s['g']):g} | "
-                     f"{float(s['M']):.3g} | {float(s['omega']):.3g} | {float(s['dt']):.3g} | "
-                     f"{str(s['stop_reason'].values)} | {'yes' if int(s['finite']) else 'NO'} | "
-                     f"{w:.3g} | {float(s['energy_excess']) / w:+.3f} | "
-                     f"{int(s['removed_grains'])} | {float(s['run_wall_time']) / 60:.1f} |")
-    return Section("DEM stiff and extreme cases (issue 5)", "\n".join(lines))
