@@ -16,7 +16,7 @@ import shutil
 import numpy as np
 import pytest
 
-from replication.datasets import read_dataset, spec_hash, spec_of
+from replication.datasets import dataset_problem, read_dataset, spec_hash, spec_of
 from replication.dem import energy, extremes, runner
 from replication.dem.assemble import load_result
 from replication.runs import dem_extremes
@@ -116,6 +116,9 @@ def test_the_case_rows_give_the_committed_runs():
     for case, spec in runs.items():
         assert json.loads(json.dumps(spec.to_json())) == stored["runs"][case], case
         assert spec_hash(spec.to_json()) == spec_hash(stored["runs"][case]), case
+    spec = dem_extremes.dataset_spec(runs)
+    assert spec["code"]["scenes"] == stored["code"]["scenes"]
+    assert dataset_problem(DATASET, spec) is None
 
 
 def test_an_unknown_case_is_named():
