@@ -1,7 +1,10 @@
 """Shared test helpers."""
+import math
 from pathlib import Path
 
+import numpy as np
 import pytest
+import xarray as xr
 
 from replication.datasets import is_current, read_dataset, spec_of
 from replication.dem import tiers
@@ -38,3 +41,34 @@ def committed_variant_beds():
         return out
 
     return check
+
+
+@pytest.fixture
+def synthetic_pair():
+    """A function: (P~ factor, V~ factor, f, seed, held) -> (dataset, spec) of a synthetic
+    walking pair whose big/small ratios of the steady means are the two factors.
+
+    The pair has g_tilde = 1 (half turn pi) and a run of 5 + 2 pi: its steady window is two
+    whole half turns, over which the small test's P~ = 0.5 + sin(2 t) averages 0.5; the big
+    test's curves are the small one's times a factor.
+    """
+    t_end = 5.0 + 2.0 * math.pi
+
+    def pair(p_factor, v_factor, f=0.02, seed=1, held=True):
+        t = np.linspace(0.0, t_end, 4001)
+        small = 0.5 + np.sin(2.0 * (t - 5.0))
+        z = 0.2 + 0.1 * np.cos(2.0 * (t - 5.0))
+        two = lambda a, b: (("size", "sample"), np.stack([a, b]), {"units": "1"})  # noqa: E731
+        ds = xr.Dataset(
+            {"P_tilde": two(small, p_factor * small), "V_tilde": two(small, v_factor * small),
+             "z_over_L": two(z, z - 0.01), "g_tilde": (("size",), np.ones(2), {"units": "1"})},
+            coords={"size": ("size", ["small", "big"], {"units": "1"}),
+                    "t_tilde": (("size", "sample"), np.stack([t, t]), {"units": "1"})},
+            attrs={"mode": "walking"})
+        bed = {"contact": {"stiffness_factor": f}, "depth_L": 1.0, "seed": seed}
+        if held:
+            bed["rest_hold"] = 5.0
+        run = {"bed": bed, "duration_t_tilde": t_end}
+        return ds, {"kind": "test_pair", "runs": {"small": run, "big": run}}
+
+    return pair

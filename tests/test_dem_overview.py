@@ -1,40 +1,13 @@
-"""The at-a-glance table of every DEM pair, on synthetic pairs whose ratios are set by hand.
-
-Each synthetic pair has g_tilde = 1 (half turn pi) and a walking run of 5 + 2 pi: its steady
-window is two whole half turns, over which the small test's P~ = 0.5 + sin(2 t) averages 0.5.
-The big test's curves are the small one's times a factor, so the big/small ratios of the steady
-means are those factors.
+"""The at-a-glance table of every DEM pair, on synthetic pairs whose ratios are set by hand
+(``synthetic_pair`` of ``conftest``).
 """
 import math
-
-import numpy as np
-import xarray as xr
 
 from replication.context import RunContext
 from replication.datasets import write_dataset
 from replication.figures import dem_overview
 from replication.runs import dem_pairs
 from replication.tables import load_tables
-
-T_END = 5.0 + 2.0 * math.pi
-
-
-def _pair(p_factor, v_factor, f=0.02, seed=1, held=True):
-    t = np.linspace(0.0, T_END, 4001)
-    small = 0.5 + np.sin(2.0 * (t - 5.0))
-    z = 0.2 + 0.1 * np.cos(2.0 * (t - 5.0))
-    two = lambda a, b: (("size", "sample"), np.stack([a, b]), {"units": "1"})  # noqa: E731
-    ds = xr.Dataset(
-        {"P_tilde": two(small, p_factor * small), "V_tilde": two(small, v_factor * small),
-         "z_over_L": two(z, z - 0.01), "g_tilde": (("size",), np.ones(2), {"units": "1"})},
-        coords={"size": ("size", ["small", "big"], {"units": "1"}),
-                "t_tilde": (("size", "sample"), np.stack([t, t]), {"units": "1"})},
-        attrs={"mode": "walking"})
-    bed = {"contact": {"stiffness_factor": f}, "depth_L": 1.0, "seed": seed}
-    if held:
-        bed["rest_hold"] = 5.0
-    run = {"bed": bed, "duration_t_tilde": T_END}
-    return ds, {"kind": "test_pair", "runs": {"small": run, "big": run}}
 
 
 def _ctx(tmp_path):
@@ -48,10 +21,10 @@ def _write(ctx, pair, **where):
     write_dataset(ds, path, title="synthetic", source="test", spec=spec, wall_time_s=0.0)
 
 
-def test_ratios_spec_and_band_of_each_pair(tmp_path):
+def test_ratios_spec_and_band_of_each_pair(tmp_path, synthetic_pair):
     ctx = _ctx(tmp_path)
-    _write(ctx, _pair(1.02, 0.99))                                   # within 3 % in both
-    _write(ctx, _pair(1.5, 1.0, seed=2, held=False), seed=2)        # power off by 50 %
+    _write(ctx, synthetic_pair(1.02, 0.99))                             # within 3 % in both
+    _write(ctx, synthetic_pair(1.5, 1.0, seed=2, held=False), seed=2)  # power off by 50 %
     section = dem_overview.plot(ctx)
     rows = [line for line in section.markdown.splitlines() if line.startswith("| walking")]
     assert len(rows) == 2

@@ -1,8 +1,8 @@
 """The table of DEM variants: a knob and a study are each one row.
 
 A synthetic knob (the hub's start height) and a synthetic study (walking at two of them) are
-added as one row each; the dataset names, titles, the command line's ``--set``, the producer and
-the overview take them up with nothing else changed.  The rows already there keep the specs of
+added as one row each; the dataset names, titles, the command line's ``--set``, the producer,
+the overview and the one study figure take them up with nothing else changed.  The rows already there keep the specs of
 the committed datasets (their names are checked here; their hashes by the datasets' tests).
 """
 import dataclasses
@@ -10,15 +10,18 @@ import dataclasses
 import pytest
 
 from replication.context import RunContext
+from replication.datasets import write_dataset
 from replication.dem import knobs, tiers, variants
 from replication.dem.variants import STUDIES, Study, Variant
+from replication.figures.dem_study import StudyFigure
 from replication.runs import dem_pairs
 from replication.tables import load_tables
 
 HUB = knobs.Knob("hub_height_L", "hub", float, lambda v: v > 0.0,
                  "give the hub's start height in units of L, > 0",
                  lambda v: f"_hub{v:g}", lambda v: f"hub {v:g} L up",
-                 lambda v, base, got: {"run.hub_height_L": float(v)})
+                 lambda v, base, got: {"run.hub_height_L": float(v)},
+                 lambda spec: spec.hub_height_L)
 
 
 @pytest.fixture
@@ -70,6 +73,37 @@ def test_a_new_study_is_one_row(tmp_path, monkeypatch, with_hub_knob):
     assert hubs == [tiers.HUB_HEIGHT_L, 0.1, 0.2]
     rows = [v.path("", "quick").name for v in variants.overview("quick") if v.mode == "walking"]
     assert rows[-2:] == [p.name for p in paths]
+
+
+def test_a_new_study_is_drawn_by_the_one_study_figure(tmp_path, with_hub_knob, synthetic_pair):
+    """The study figure reads each pair of the study's row beside the tier's own, names each by
+    the compared knob's value (the tier's own read from its spec), draws ``dem_hub.png`` and
+    names what is missing."""
+    ctx = RunContext(tier="quick", force=False, data_dir=tmp_path / "data",
+                     fig_dir=tmp_path / "figures", tables=load_tables(), log=lambda m: None)
+    for v, factor in ((Variant("walking"), 1.1), (with_hub_knob.variants[0], 1.2)):
+        ds, spec = synthetic_pair(factor, 1.0)
+        write_dataset(ds, v.path(ctx.data_dir, "quick"), title="synthetic", source="test",
+                      spec=spec, wall_time_s=0.0)
+    figure = StudyFigure(
+        "hub", "Hub height", lambda v: f"hub {v.get('hub_height_L'):g} L", "pairs by hub",
+        lambda ctx, command, names: f"{command}: {names}",
+        lambda ctx, sets, agr: [f"| {m} | {v.get('hub_height_L'):g} | {a['P_tilde']['ratio']:.2f} |"
+                                for m, by in agr.items() for v, a in by.items()])
+    section = figure.section(ctx)
+    lines = section.markdown.splitlines()
+    assert lines[0] == ("python -m replication figure dem_hub --tier quick: "
+                        "`dem_walking_hub0.1_quick.nc`, `dem_walking_seed3_hub0.2_quick.nc`")
+    assert lines[2].startswith("Missing: walking hub 0.2 L: ")
+    assert lines[4:] == [f"| walking | {tiers.HUB_HEIGHT_L:g} | 1.10 |", "| walking | 0.1 | 1.20 |"]
+    assert section.figures[0].name == "dem_hub.png" and section.figures[0].is_file()
+
+
+@pytest.mark.parametrize("knob", [k for k in knobs.KNOBS if k.read], ids=lambda k: k.name)
+def test_a_knob_reads_back_the_value_it_sets(tables, knob):
+    value = {"seed": 3}.get(knob.name, 0.5)
+    spec = Variant.of("walking", **{knob.name: value}).specs(tables, "smoke")["small"]
+    assert knob.read(spec) == pytest.approx(value, rel=1e-12)
 
 
 @pytest.mark.parametrize("study, names", [

@@ -119,7 +119,7 @@ LADDER = (
     # not held at rest (the tier's are)
     Rung("f=0.02 depth 1.0 L", "bed", 0.02, bed_depth_L=1.0, modes=("walking",)),
     # the scene of the quick walking and trudging pairs at f = 0.05 on beds held at rest
-    # (``replication.runs.dem_stiffness``), the candidates for a stiffer tier
+    # (the study ``stiffness`` of ``replication.dem.variants``), the candidates for a stiffer tier
     Rung("f=0.05 held", "bed", 0.05, rest_hold=5.0),
     # the reference and the paper's contacts on beds held at rest (the quick tier's walking and
     # skipping beds are held); the paper's beds stiffen and settle at half the default settling

@@ -44,6 +44,9 @@ class Knob:
     apply : callable
         (value, the tier's spec, the overrides so far) -> {"contact.FIELD" | "bed.FIELD" |
         "run.FIELD": new value}.
+    read : callable or None
+        A run spec -> the knob's value in it (the tier's own value, for the pair a study sets
+        its variants beside); None for a knob no study compares.
     """
 
     name: str
@@ -54,6 +57,7 @@ class Knob:
     tag: Callable[[Any], str]
     words: Callable[[Any], str]
     apply: Callable[[Any, WheelRunSpec, dict], dict]
+    read: Callable[[WheelRunSpec], Any] | None = None
 
     def check(self, value) -> None:
         """Raise ``ValueError`` naming the knob when ``value`` is not one it accepts."""
@@ -100,28 +104,33 @@ KNOBS: tuple[Knob, ...] = (
     Knob("drawbar_ratio", "pull", float, _finite(0.0, False),
          "give F_d / (M g) as a finite number >= 0",
          lambda v: f"_pull{v:g}" if v else "", lambda v: f"pulled back by F_d = {v:g} M g",
-         lambda v, b, _: {"run.drawbar_force": v * b.M * b.bed.g}),
+         lambda v, b, _: {"run.drawbar_force": v * b.M * b.bed.g},
+         lambda s: s.drawbar_force / (s.M * s.bed.g)),
     Knob("seed", "seed", int, lambda v: isinstance(v, int) and v >= 0,
          "give the bed's random seed as a whole number >= 0, or None for the tier's",
-         lambda v: f"_seed{v}", lambda v: f"bed seed {v}", lambda v, b, _: {"bed.seed": v}),
+         lambda v: f"_seed{v}", lambda v: f"bed seed {v}", lambda v, b, _: {"bed.seed": v},
+         lambda s: s.bed.seed),
     Knob("stiffness_factor", "stiffness", float, _finite(0.0, True),
          "give k used / k paper as a finite number > 0 (1 = the paper's contacts), or None for "
          "the tier's",
          lambda v: f"_f{v:g}", lambda v: f"stiffness factor {v:g}",
-         lambda v, b, _: {"contact.stiffness_factor": float(v)}),
+         lambda v, b, _: {"contact.stiffness_factor": float(v)},
+         lambda s: s.bed.contact.stiffness_factor),
     Knob("bed_depth_L", "depth", float, _finite(0.0, True),
          "give the bed's depth in units of L as a finite number > 0, or None for the tier's",
          lambda v: f"_d{v:g}", lambda v: f"beds {v:g} L deep",
-         lambda v, b, _: {"bed.depth_L": float(v)}),
+         lambda v, b, _: {"bed.depth_L": float(v)}, lambda s: s.bed.depth_L),
     Knob("rest_hold", "hold", float, _finite(0.0, False),
          "give the hold in units of sqrt(2 r_min / g) as a finite number >= 0 (0: beds as "
          "built), or None for the tier's",
          lambda v: f"_hold{v:g}" if v else "_asbuilt",
          lambda v: f"beds held at rest for {v:g} sqrt(2 r_min / g)" if v else "beds as built",
-         lambda v, b, _: {"bed.rest_hold": float(v) or None}),
+         lambda v, b, _: {"bed.rest_hold": float(v) or None},
+         lambda s: s.bed.rest_hold or 0.0),
     Knob("duration_t_tilde", "duration", float, _finite(0.0, True),
          "give the run length in t_tilde as a finite number > 0, or None for the tier's",
-         lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long", _duration),
+         lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long", _duration,
+         lambda s: s.duration_t_tilde),
     # the fidelity ladder's numerical choices
     Knob("dt_factor", "dt", float, _finite(0.0, True),
          "give dt / sqrt(m_min / k) as a finite number > 0",

@@ -80,6 +80,11 @@ class Study:
     variants: tuple
     tiers: tuple | None = None
 
+    @property
+    def step(self) -> str:
+        """Its pipeline step (``replication.pipeline.STEPS``)."""
+        return "drawbar_dem" if self.name == "drawbar" else f"dem_{self.name}"
+
     def at(self, tier: str) -> tuple:
         """Its variants at ``tier`` (none where it does not run)."""
         return self.variants if self.tiers is None or tier in self.tiers else ()

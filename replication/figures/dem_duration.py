@@ -1,11 +1,12 @@
 """The DEM pairs run longer than their tier, beside the tier's pair: a half turn's mean scatters.
 
 Reads ``data/dem_<mode>_<tier>.nc`` (Figs. 6-8) and ``dem_<mode>_t<d>_<tier>.nc`` (made by
-:mod:`replication.runs.dem_duration`); runs nothing.  Per mode and run length: the steady means
-and big/small ratios over the whole steady window (``replication.dem.agreement``), the same for
-each of its half turns (``agreement.half_turn_means``), and how far the longer runs' curves depart
-from the tier's over the time both cover (same beds, same inputs: a deterministic engine repeats
-them until the tier's run ends).
+:mod:`replication.runs.dem_pairs`, the study ``duration``); runs nothing.  Per mode and run
+length: the steady means and big/small ratios over the whole steady window
+(``replication.dem.agreement``), the same for each of its half turns
+(``agreement.half_turn_means``), and how far the longer runs' curves depart from the tier's over
+the time both cover (same beds, same inputs: a deterministic engine repeats them until the
+tier's run ends).
 """
 from __future__ import annotations
 
@@ -19,27 +20,13 @@ from replication.dem.agreement import (
     half_turn_means,
     half_turns_needed,
 )
-from replication.dem.knobs import dataset_path
-from replication.dem.variants import STUDIES
-from replication.figures.dem_pair_figure import (
-    bases_line,
-    hub_gap,
-    tier_and_variants,
-    unavailable,
-    variant_figure,
-)
+from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
+from replication.figures.dem_study import StudyFigure
 
 TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean (issue 4)"
 
 #: [-] the tolerance of the pairs' claim
 TOLERANCE = CLAIM_TOLERANCE
-
-
-def _datasets(ctx, mode, durations) -> tuple[dict, list[str]]:
-    """({duration: dataset} with the tier's own run length first, [what is missing])."""
-    own = tiers.tier_of(ctx.tables, ctx.tier, mode).duration_t_tilde
-    return tier_and_variants(ctx, mode, own, durations, "duration_t_tilde",
-                             lambda d: f"{mode} {d:g} t~")
 
 
 def departure(short, long, size: str, name: str = "P_tilde") -> tuple[float, float]:
@@ -64,44 +51,28 @@ def _ratios(rows, name) -> str:
     return ", ".join(f"{r[f'{name}_ratio']:.3f}" for r in rows)
 
 
-def plot(ctx) -> Section:
-    """Draw ``figures/dem_duration.png`` and return its report section."""
-    command = f"python -m replication figure dem_duration --tier {ctx.tier}"
-    study = STUDIES["duration"]
-    variants = {m: study.values(ctx.tier, m) for m in study.modes(ctx.tier)}
-    if not variants:
-        return Section(TITLE, f"No longer runs are defined for tier `{ctx.tier}` "
-                       "(`replication.dem.variants.STUDIES`).", ())
-    sets, agr, missing, path = variant_figure(
-        ctx, {m: _datasets(ctx, m, ds) for m, ds in variants.items()}, "dem_duration.png",
-        lambda d: f"{d:g} t~",
-        "DEM pairs over the tier's run length and longer (steady windows start at the grey lines)")
-    if path is None:
-        return unavailable(TITLE, missing, command)
-    bases = {m: {} for m in variants}
-    names = ", ".join(f"`{dataset_path('', m, ctx.tier, duration_t_tilde=d).name}`"
-                      for m, durations in variants.items() for d in durations)
-    md = [f"Each pair again over a longer run, both tests on the same beds, everything else equal "
-          f"(`replication.runs.dem_duration`, tier `{ctx.tier}`; the tier's own run length comes "
-          f"first); datasets {names}. Reproduce: `{command}`. The steady "
-          "window is the last whole half turns after the transient (`replication.dem.agreement`); "
-          "per half turn: the big/small ratio of the means over each of its half turns, in time "
-          "order (`agreement.half_turn_means`); their spread is the scatter of a one-half-turn "
-          "mean on one pair of beds. Departure: the largest |P~_long - P~_tier| over the tier "
-          "run's RMS on the samples both hold, small / big, and the first t~ where it exceeds "
-          "1e-6 (an engine that repeats itself gives 0 and none). Hub gap: z_b/L - z_s/L over the "
-          "sixths of the half turn, lowest to highest (negative: the big bar rides lower)."
-          + bases_line(bases), ""]
-    if missing:
-        md += ["Missing: " + "; ".join(missing) + ".", ""]
-    md += ["| mode | run t~ | window t~ | half turns | P~ big/small | per half turn | "
-           "V~ big/small | per half turn | hub gap | departure from the tier's run: small, big |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+def _intro(ctx, command: str, names: str) -> str:
+    return (f"Each pair again over a longer run, both tests on the same beds, everything else "
+            f"equal (`replication.runs.dem_pairs`, tier `{ctx.tier}`; the tier's own run length "
+            f"comes first); datasets {names}. Reproduce: `{command}`. The steady "
+            "window is the last whole half turns after the transient "
+            "(`replication.dem.agreement`); per half turn: the big/small ratio of the means over "
+            "each of its half turns, in time order (`agreement.half_turn_means`); their spread "
+            "is the scatter of a one-half-turn mean on one pair of beds. Departure: the largest "
+            "|P~_long - P~_tier| over the tier run's RMS on the samples both hold, small / big, "
+            "and the first t~ where it exceeds 1e-6 (an engine that repeats itself gives 0 and "
+            f"none). Hub gap: {HUB_GAP_WORDS}.")
+
+
+def _table(ctx, sets, agr) -> list[str]:
+    md = ["| mode | run t~ | window t~ | half turns | P~ big/small | per half turn | "
+          "V~ big/small | per half turn | hub gap | departure from the tier's run: small, big |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
     per_half_turn = {}
     for mode, by_d in agr.items():
         own = next(iter(sets[mode].values()))
-        for d, a in by_d.items():
-            ds = sets[mode][d]
+        for v, a in by_d.items():
+            ds, d = sets[mode][v], v.get("duration_t_tilde")
             rows = per_half_turn[mode, d] = half_turn_means(ds)
             if ds is own:
                 dep = "(the tier's run)"
@@ -116,8 +87,18 @@ def plot(ctx) -> Section:
                       f"{a['P_tilde']['ratio']:.3f} | {_ratios(rows, 'P_tilde')} | "
                       f"{a['V_tilde']['ratio']:.3f} | {_ratios(rows, 'V_tilde')} | {hub_gap(ds)} | "
                       f"{dep} |")
-    md += ["", *_cost_of_the_claim(sets, agr, per_half_turn)]
-    return Section(TITLE, "\n".join(md), (path,))
+    return md + ["", *_cost_of_the_claim(sets, agr, per_half_turn)]
+
+
+FIGURE = StudyFigure(
+    "duration", TITLE, lambda v: f"{v.get('duration_t_tilde'):g} t~",
+    "DEM pairs over the tier's run length and longer (steady windows start at the grey lines)",
+    _intro, _table)
+
+
+def plot(ctx) -> Section:
+    """Draw ``figures/dem_duration.png`` and return its report section."""
+    return FIGURE.section(ctx)
 
 
 def _cost_of_the_claim(sets, agr, per_half_turn) -> list[str]:
@@ -135,10 +116,10 @@ def _cost_of_the_claim(sets, agr, per_half_turn) -> list[str]:
           f"| half turns for {TOLERANCE * 100:g} % | run t~ | wall time |", "|---|---|---|---|---|---|---|---|---|"]
     rows = 0
     for mode, by_d in agr.items():
-        for d, a in by_d.items():
+        for v, a in by_d.items():
             if a["half_turns"] < 2:
                 continue
-            ds = sets[mode][d]
+            ds, d = sets[mode][v], v.get("duration_t_tilde")
             rate = max(float(ds["run_wall_time"].sel(size=s)) / d for s in tiers.SIZES)
             for name in ("P_tilde", "V_tilde"):
                 n = half_turns_needed([r[f"{name}_ratio"] for r in per_half_turn[mode, d]],

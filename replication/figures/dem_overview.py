@@ -15,7 +15,7 @@ from replication.dem.agreement import CLAIM_TOLERANCE, agreement
 from replication.dem.knobs import dataset_path
 from replication.dem.variants import overview
 from replication.figures import subplots
-from replication.figures.dem_pair_figure import hub_gap
+from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
 
 TITLE = "DEM pairs at a glance: every big/small ratio of the tier (issue 4)"
 
@@ -119,9 +119,8 @@ def plot(ctx) -> Section:
           f" within the claim: |ratio - 1| <= {BAND:g}. The power's mean is a small difference "
           "of large swings in walking, and so is trudging's velocity, so their ratios are "
           "ill-conditioned there: (<X~>_b - <X~>_s) / RMS_s says how far apart the means are "
-          "in units of the small test's curve. Hub gap: z_b/L - "
-          "z_s/L over the sixths of the half turn, lowest to highest (negative: the big bar "
-          f"rides lower). Reproduce: `python -m replication figure dem_overview --tier "
+          f"in units of the small test's curve. Hub gap: {HUB_GAP_WORDS}. "
+          "Reproduce: `python -m replication figure dem_overview --tier "
           f"{ctx.tier}` (draws from the datasets; `figure all` makes them).", ""]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]

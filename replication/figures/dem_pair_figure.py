@@ -5,7 +5,8 @@ hub, so their geometric similarity can be judged; (b) P_tilde and (c) V_tilde ag
 with the RFT prediction of both tests as a third pair of (dashed) curves when
 ``data/rft_dem_pairs.nc`` is there (issue 6: xi calibrated at each test's gravity).
 Reads datasets only (made by :mod:`replication.runs.dem_pairs` and
-:mod:`replication.runs.rft_dem_pairs`); never runs an engine.
+:mod:`replication.runs.rft_dem_pairs`); never runs an engine.  The studies' figures, each pair
+beside its variants, are drawn by :mod:`replication.figures.dem_study`.
 """
 from __future__ import annotations
 
@@ -15,17 +16,11 @@ from matplotlib.figure import Figure
 
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
-from replication.dem import knobs
 from replication.dem.agreement import agreement, phase_means
-from replication.figures import subplots
 from replication.vocabulary import MODES
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
-
-#: Line styles of a pair's variants (``draw_variants``), in order.
-#: One line style per pair of a variant figure, the base pair first (solid).
-VARIANT_LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
 
 
 def _snapshot(ax, ds, size, j):
@@ -263,49 +258,9 @@ def mode_slopes(ctx) -> str:
             + "; ".join(f"{q}: {iv.text(4)}" for q, iv in found.items()) + ".")
 
 
-def read_variants(paths: dict, name) -> tuple[dict, list[str]]:
-    """({key: dataset}, [what is missing]) for {key: dataset path}; ``name``: key -> its
-    text in the missing list (e.g. "walking seed 2")."""
-    out, missing = {}, []
-    for key, path in paths.items():
-        try:
-            out[key] = read_dataset(path)
-        except DatasetError as err:
-            missing.append(f"{name(key)}: {err}")
-    return out, missing
-
-
-def tier_and_variants(ctx, mode: str, own, values, field: str, name,
-                      base: dict | None = None) -> tuple[dict, list[str]]:
-    """``read_variants`` of the base pair of ``mode`` (key ``own``, its value of the varied
-    field) and of its variants (``dataset_path(..., field=value)`` for each of ``values``);
-    ``name``: key -> its text in the missing list; ``base``: the base pair's fields other than
-    the tier's (``tiers.run_specs`` keywords; None: the tier's own pair)."""
-    base = base or {}
-    paths = {own: knobs.dataset_path(ctx.data_dir, mode, ctx.tier, **base)}
-    paths.update({v: knobs.dataset_path(ctx.data_dir, mode, ctx.tier, **base, **{field: v})
-                  for v in values})
-    return read_variants(paths, name)
-
-
-def bases_line(bases: dict) -> str:
-    """Report text naming the pairs a study varies where they are not the tier's own
-    ({mode: run_specs keywords}); "" when every base is the tier's pair."""
-    named = [f"{mode}: {knobs.words(kw)}" for mode, kw in bases.items() if kw]
-    return (" Varied pair other than the tier's own (it is the study's first row): "
-            + "; ".join(named) + ".") if named else ""
-
-
-def variant_sets(by_mode: dict) -> tuple[dict, dict, list[str]]:
-    """(sets, agreements, missing) from {mode: read_variants(...)}: a mode enters the sets
-    only with its pair and at least one variant."""
-    sets, agr, missing = {}, {}, []
-    for mode, (got, miss) in by_mode.items():
-        missing += miss
-        if len(got) > 1:
-            sets[mode] = got
-            agr[mode] = {k: agreement(ds) for k, ds in got.items()}
-    return sets, agr, missing
+#: What ``hub_gap`` gives, in the words of a report.
+HUB_GAP_WORDS = ("z_b/L - z_s/L over the sixths of the half turn, lowest to highest (negative: "
+                 "the big bar rides lower)")
 
 
 def hub_gap(ds) -> str:
@@ -313,59 +268,3 @@ def hub_gap(ds) -> str:
     steady window (``agreement.phase_means``): "lowest to highest" as markdown text."""
     gaps = [r["z_over_L_big"] - r["z_over_L_small"] for r in phase_means(ds, 6)]
     return f"{min(gaps):+.3f} to {max(gaps):+.3f}"
-
-
-def variant_figure(ctx, by_mode: dict, name: str, label, title: str):
-    """Draw ``figures/<name>`` of a pair and its variants, if there is anything to draw.
-
-    ``by_mode``: {mode: read_variants(...)}; ``label`` and ``title`` as for ``draw_variants``.
-    Returns (sets, agreements, missing, path) as ``variant_sets`` gives them, with ``path``
-    None when no mode has its pair and a variant (nothing drawn).
-    """
-    sets, agr, missing = variant_sets(by_mode)
-    if not sets:
-        return sets, agr, missing, None
-    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
-    path = ctx.fig_dir / name
-    draw_variants(sets, agr, path, label, title)
-    return sets, agr, missing, path
-
-
-def unavailable(title: str, missing: list[str], command: str) -> Section:
-    """The report section of a variant figure with nothing to draw: what is missing, and the
-    command that produces it."""
-    return Section(title, "Not available: " + "; ".join(missing)
-                   + f". Produce them with `{command}`.", ())
-
-
-def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
-    """Per mode (columns), P~ and V~ (rows) of a pair and its variants, one line style each.
-
-    ``sets``: {mode: {key: dataset}}, ``agr``: {mode: {key: agreement(dataset)}}, ``label``:
-    key -> its legend text (e.g. "seed 2", "f = 0.02"); the steady windows start at the grey
-    lines.
-    """
-    modes = list(sets)
-    fig, axes = subplots(2, len(modes), figsize=(max(5.5 * len(modes), 8.0), 8.0), squeeze=False,
-                             constrained_layout=True)
-    for col, mode in enumerate(modes):
-        for row, name in enumerate(("P_tilde", "V_tilde")):
-            ax = axes[row, col]
-            if len(sets[mode]) > len(VARIANT_LINESTYLES):
-                raise ValueError(f"{mode}: {len(sets[mode])} pairs to draw, line styles for "
-                                 f"{len(VARIANT_LINESTYLES)}; add styles to VARIANT_LINESTYLES")
-            for (key, ds), ls in zip(sets[mode].items(), VARIANT_LINESTYLES, strict=False):
-                for size in ("small", "big"):
-                    ax.plot(ds["t_tilde"].sel(size=size).values, ds[name].sel(size=size).values,
-                            color=COLOURS[size], ls=ls, lw=0.7, label=f"{size}, {label(key)}")
-                ax.axvline(agr[mode][key]["window"][0], color="0.6", ls=ls, lw=0.7)
-            ax.set_xlabel(r"$\tilde t$")
-            ax.set_ylabel(r"$\tilde P$" if name == "P_tilde" else r"$\tilde V$")
-            ax.set_title(f"{mode}, big/small:\n" + "\n".join(
-                f"{label(k)}: {a[name]['ratio']:.3f}" for k, a in agr[mode].items()),
-                fontsize=8)
-            if row == 0:
-                ax.legend(fontsize=7, ncol=2)
-    fig.suptitle(title, fontsize=10)
-    fig.savefig(path, dpi=130)
-

@@ -1,7 +1,7 @@
 """Run-to-run noise of the DEM pairs: the tier's pair against its replicates on other beds.
 
 Reads ``data/dem_<mode>_<tier>.nc`` (Figs. 6-7) and ``dem_<mode>_seed<n>_<tier>.nc`` (made by
-:mod:`replication.runs.dem_seeds`); runs nothing.  Per mode and seed: the steady means and the
+:mod:`replication.runs.dem_pairs`, the study ``seeds``); runs nothing.  Per mode and seed: the steady means and the
 big/small ratios of ``replication.dem.agreement``; over the seeds: the mean ratio, its sample
 standard deviation and standard error, and how much each test's own mean moves between beds.
 """
@@ -12,18 +12,10 @@ import math
 import numpy as np
 
 from replication.context import Section
-from replication.dem import tiers
-from replication.dem.variants import STUDIES
-from replication.figures.dem_pair_figure import (
-    bases_line,
-    tier_and_variants,
-    unavailable,
-    variant_figure,
-)
+from replication.figures.dem_study import StudyFigure
 
 TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
 QUANTITIES = ("P_tilde", "V_tilde")
-STUDY = STUDIES["seeds"]
 
 
 def seed_spread(values) -> dict:
@@ -34,36 +26,19 @@ def seed_spread(values) -> dict:
     return {"mean": float(x.mean()), "sd": sd, "sem": sd / math.sqrt(len(x)), "n": len(x)}
 
 
-def _datasets(ctx, mode) -> tuple[dict, list[str]]:
-    """({seed: dataset} with the tier's own seed first, [what is missing])."""
-    own = tiers.tier_of(ctx.tables, ctx.tier, mode).seeds[0]
-    return tier_and_variants(ctx, mode, own, STUDY.values(ctx.tier, mode), "seed",
-                             lambda seed: f"{mode} seed {seed}")
+def _intro(ctx, command: str, names: str) -> str:
+    return (f"Each pair of Figs. 6-7 again on beds of another seed, everything else equal "
+            f"(`replication.runs.dem_pairs`, tier `{ctx.tier}`); datasets {names}. Reproduce: "
+            f"`{command}`. Means over each run's steady window (`replication.dem.agreement`).")
 
 
-def plot(ctx) -> Section:
-    """Draw ``figures/dem_seeds.png`` and return its report section."""
-    command = f"python -m replication figure dem_seeds --tier {ctx.tier}"
-    sets, agr, missing, path = variant_figure(
-        ctx, {m: _datasets(ctx, m) for m in STUDY.modes(ctx.tier)}, "dem_seeds.png",
-        lambda seed: f"seed {seed}",
-        "DEM pairs on beds of two seeds (steady windows start at the grey lines)")
-    if path is None:
-        return unavailable(TITLE, missing, command)
-    bases = {m: {} for m in STUDY.modes(ctx.tier)}
-    names = ", ".join(f"`{v.path('', ctx.tier).name}`" for v in STUDY.at(ctx.tier))
-    md = [f"{'Each pair' if any(bases.values()) else 'Each pair of Figs. 6-7'} again on beds of "
-          f"another seed, everything else equal (`replication.runs.dem_seeds`, tier "
-          f"`{ctx.tier}`); datasets {names}. Reproduce: `{command}`. Means over each run's "
-          "steady window (`replication.dem.agreement`)." + bases_line(bases), ""]
-    if missing:
-        md += ["Missing: " + "; ".join(missing) + ".", ""]
-    md += ["| mode | seed | window [t~] | <P~>_s | <P~>_b | P~ big/small | <V~>_s | <V~>_b | "
-           "V~ big/small |", "|---|---|---|---|---|---|---|---|---|"]
+def _table(ctx, sets, agr) -> list[str]:
+    md = ["| mode | seed | window [t~] | <P~>_s | <P~>_b | P~ big/small | <V~>_s | <V~>_b | "
+          "V~ big/small |", "|---|---|---|---|---|---|---|---|---|"]
     for mode, by_seed in agr.items():
-        for seed, a in by_seed.items():
+        for v, a in by_seed.items():
             P, V = a["P_tilde"], a["V_tilde"]
-            md.append(f"| {mode} | {seed} | {a['window'][0]:.1f}-{a['window'][1]:.1f} | "
+            md.append(f"| {mode} | {v.get('seed')} | {a['window'][0]:.1f}-{a['window'][1]:.1f} | "
                       f"{P['small']:.4g} | {P['big']:.4g} | {P['ratio']:.4f} | {V['small']:.4g} | "
                       f"{V['big']:.4g} | {V['ratio']:.4f} |")
     md += ["", "Over the seeds: the ratio's mean +- sample s.d. (its standard error), and each "
@@ -79,4 +54,14 @@ def plot(ctx) -> Section:
                 rel[size] = m["sd"] / abs(m["mean"]) if m["mean"] else math.nan
             md.append(f"| {mode} | {name} | {r['mean']:.3f} +- {r['sd']:.3f} | {r['sem']:.3f} | "
                       f"{rel['small']:.3f} | {rel['big']:.3f} |")
-    return Section(TITLE, "\n".join(md), (path,))
+    return md
+
+
+FIGURE = StudyFigure(
+    "seeds", TITLE, lambda v: f"seed {v.get('seed')}",
+    "DEM pairs on beds of two seeds (steady windows start at the grey lines)", _intro, _table)
+
+
+def plot(ctx) -> Section:
+    """Draw ``figures/dem_seeds.png`` and return its report section."""
+    return FIGURE.section(ctx)

@@ -59,7 +59,7 @@ def plot(ctx: RunContext) -> Section:
               "implementation carries every unit of g, L, M, D, omega, xi and F_d consistently. "
               "The DEM half of this check (the trudging pair at F~ = "
               + " and ".join(f"{r:g}" for r in STUDIES["drawbar"].values("quick", "trudging"))
-              + ", `replication.runs.dem_drawbar`) is the section \"drawbar-pull scaling in "
+              + ", `replication.runs.dem_pairs`) is the section \"drawbar-pull scaling in "
               "DEM\" below.",
               "", "Reproduce: `python -m replication figure drawbar`."]
     return Section("Beyond the paper: drawbar-pull scaling (Eq. 9)", "\n".join(lines), (out,))

@@ -1,0 +1,161 @@
+"""One figure and report section per DEM study: each pair of the study beside the tier's own.
+
+A study is a row of ``replication.dem.variants.STUDIES`` (its variants and the knob it
+compares); a :class:`StudyFigure` adds what its section says: the title, a pair's label, the
+figure's title, the opening text and the table.  From those, :meth:`StudyFigure.section` reads
+the datasets of every pair the study makes (``replication.runs.dem_pairs.produce_study``), draws
+``figures/dem_<study>.png`` (P~ and V~ of each mode's pairs: ``draw_variants``, unless the study
+draws its own) and returns the section, or what is missing and the command that makes it.
+Reads datasets only; runs nothing.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from replication.context import Section
+from replication.datasets import DatasetError, read_dataset
+from replication.dem import knobs
+from replication.dem.agreement import agreement
+from replication.dem.variants import STUDIES, Study, Variant
+from replication.figures import subplots
+from replication.figures.dem_pair_figure import COLOURS
+
+#: One line style per pair of a study's figure, the tier's own pair first (solid).
+VARIANT_LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
+
+
+def compared(ctx, study: Study, v: Variant) -> Variant:
+    """``v`` with the knob ``study`` compares set: to the tier's own value where ``v`` leaves
+    it (``Knob.read`` of its small test), so that every pair has a value to be named by."""
+    if v.get(study.compares) is not None:
+        return v
+    own = knobs.BY_NAME[study.compares].read(v.specs(ctx.tables, ctx.tier)["small"])
+    return Variant.of(v.mode, **v.kw, **{study.compares: own})
+
+
+def read_variants(paths: dict, name) -> tuple[dict, list[str]]:
+    """({key: dataset}, [what is missing]) for {key: dataset path}; ``name``: key -> its
+    text in the missing list (e.g. "walking seed 2")."""
+    out, missing = {}, []
+    for key, path in paths.items():
+        try:
+            out[key] = read_dataset(path)
+        except DatasetError as err:
+            missing.append(f"{name(key)}: {err}")
+    return out, missing
+
+
+def variant_sets(by_mode: dict) -> tuple[dict, dict, list[str]]:
+    """(sets, agreements, missing) from {mode: read_variants(...)}: a mode enters the sets
+    only with two of its pairs or more."""
+    sets, agr, missing = {}, {}, []
+    for mode, (got, miss) in by_mode.items():
+        missing += miss
+        if len(got) > 1:
+            sets[mode] = got
+            agr[mode] = {k: agreement(ds) for k, ds in got.items()}
+    return sets, agr, missing
+
+
+def unavailable(title: str, missing: list[str], command: str) -> Section:
+    """The report section of a study with nothing to draw: what is missing, and the command
+    that produces it."""
+    return Section(title, "Not available: " + "; ".join(missing)
+                   + f". Produce them with `{command}`.", ())
+
+
+def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
+    """Per mode (columns), P~ and V~ (rows) of a pair and its variants, one line style each.
+
+    ``sets``: {mode: {key: dataset}}, ``agr``: {mode: {key: agreement(dataset)}}, ``label``:
+    key -> its legend text (e.g. "seed 2", "f = 0.02"); the steady windows start at the grey
+    lines.
+    """
+    modes = list(sets)
+    fig, axes = subplots(2, len(modes), figsize=(max(5.5 * len(modes), 8.0), 8.0), squeeze=False,
+                         constrained_layout=True)
+    for col, mode in enumerate(modes):
+        for row, name in enumerate(("P_tilde", "V_tilde")):
+            ax = axes[row, col]
+            if len(sets[mode]) > len(VARIANT_LINESTYLES):
+                raise ValueError(f"{mode}: {len(sets[mode])} pairs to draw, line styles for "
+                                 f"{len(VARIANT_LINESTYLES)}; add styles to VARIANT_LINESTYLES")
+            for (key, ds), ls in zip(sets[mode].items(), VARIANT_LINESTYLES, strict=False):
+                for size in ("small", "big"):
+                    ax.plot(ds["t_tilde"].sel(size=size).values, ds[name].sel(size=size).values,
+                            color=COLOURS[size], ls=ls, lw=0.7, label=f"{size}, {label(key)}")
+                ax.axvline(agr[mode][key]["window"][0], color="0.6", ls=ls, lw=0.7)
+            ax.set_xlabel(r"$\tilde t$")
+            ax.set_ylabel(r"$\tilde P$" if name == "P_tilde" else r"$\tilde V$")
+            ax.set_title(f"{mode}, big/small:\n" + "\n".join(
+                f"{label(k)}: {a[name]['ratio']:.3f}" for k, a in agr[mode].items()),
+                fontsize=8)
+            if row == 0:
+                ax.legend(fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=10)
+    fig.savefig(path, dpi=130)
+
+
+@dataclass(frozen=True)
+class StudyFigure:
+    """What the report section of one study says beside its table row in ``STUDIES``.
+
+    Attributes
+    ----------
+    study : str
+        The study's key in ``STUDIES``; its figure is ``figures/dem_<study>.png``.
+    title : str
+        The section's title.
+    label : callable
+        A pair (a :class:`Variant` with the compared knob set, :func:`compared`) -> its name in
+        the legends and the missing list, e.g. "seed 2".
+    figure_title : str
+        The figure's title.
+    intro : callable
+        (ctx, the command that makes the figure, the study's datasets as markdown) -> the
+        section's opening text.
+    table : callable
+        (ctx, sets, agreements) -> the lines after it: ``sets`` is {mode: {pair: dataset}} and
+        the agreements {mode: {pair: ``agreement``}}, each mode's own pair first.
+    draw : callable
+        (sets, agreements, path, label, figure_title) -> None; default ``draw_variants``.
+    """
+
+    study: str
+    title: str
+    label: Callable[[Variant], str]
+    figure_title: str
+    intro: Callable
+    table: Callable
+    draw: Callable = draw_variants
+
+    def read(self, ctx) -> dict:
+        """{mode: ({pair: dataset}, [what is missing])}, each mode's own pair first."""
+        s = STUDIES[self.study]
+        out = {}
+        for mode, vs in s.by_mode(ctx.tier).items():
+            paths = {compared(ctx, s, v): v.path(ctx.data_dir, ctx.tier)
+                     for v in (Variant(mode), *vs)}
+            out[mode] = read_variants(paths, lambda v, m=mode: f"{m} {self.label(v)}")
+        return out
+
+    def section(self, ctx) -> Section:
+        """Draw ``figures/dem_<study>.png`` and return the study's report section."""
+        s = STUDIES[self.study]
+        command = f"python -m replication figure {s.step} --tier {ctx.tier}"
+        if not s.at(ctx.tier):
+            return Section(self.title, f"No variants of the study `{s.name}` are defined for "
+                           f"tier `{ctx.tier}` (`replication.dem.variants.STUDIES`).", ())
+        sets, agr, missing = variant_sets(self.read(ctx))
+        if not sets:
+            return unavailable(self.title, missing, command)
+        ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+        path = ctx.fig_dir / f"dem_{s.name}.png"
+        self.draw(sets, agr, path, self.label, self.figure_title)
+        names = ", ".join(f"`{v.path('', ctx.tier).name}`" for v in s.at(ctx.tier))
+        md = [self.intro(ctx, command, names), ""]
+        if missing:
+            md += ["Missing: " + "; ".join(missing) + ".", ""]
+        md += self.table(ctx, sets, agr)
+        return Section(self.title, "\n".join(md), (path,))
