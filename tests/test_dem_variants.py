@@ -106,6 +106,24 @@ def test_a_knob_reads_back_the_value_it_sets(tables, knob):
     assert knob.read(spec) == pytest.approx(value, rel=1e-12)
 
 
+def test_the_extreme_cases_knobs_are_rows_too(tables):
+    """Mass, omega and the gravity twin set both tests of a pair, from the command line too; the
+    twin keeps each test's g~ = g / (L omega^2)."""
+    assert knobs.parse_settings(["mass=10", "omega=3", "gravity=1.62"]) == {
+        "mass_factor": 10.0, "omega_factor": 3.0, "gravity": 1.62}
+    own = tiers.run_specs(tables, "walking", "smoke")
+    faster = Variant.of("walking", mass_factor=10.0, omega_factor=3.0).specs(tables, "smoke")
+    moon = Variant.of("walking", gravity=1.62)
+    for size in tiers.SIZES:
+        a, b, c = own[size], faster[size], moon.specs(tables, "smoke")[size]
+        assert (b.M, b.omega) == (10.0 * a.M, 3.0 * a.omega)
+        assert (c.bed.g, c.M, c.bed.L) == (pytest.approx(1.62), a.M, a.bed.L)
+        assert c.bed.g / (c.bed.L * c.omega**2) == pytest.approx(
+            a.bed.g / (a.bed.L * a.omega**2), rel=1e-12)
+    assert moon.path("", "smoke").name == "dem_walking_g1.62_smoke.nc"
+    assert moon.words() == "the scaled twin at g = 1.62 m/s^2"
+
+
 @pytest.mark.parametrize("study, names", [
     ("seeds", ["dem_walking_seed2_quick.nc", "dem_trudging_seed2_quick.nc"]),
     ("stiffness", ["dem_walking_f0.002_quick.nc", "dem_walking_f0.1_quick.nc",
