@@ -2,8 +2,9 @@
 
 A knob is one row of ``KNOBS``: its name (the keyword of ``tiers.run_specs`` and of a
 :class:`~replication.dem.variants.Variant`), its command-line name (``--set FLAG=VALUE``), the
-values it accepts, its tag in a dataset's name, its words in a dataset's title, and what it
-changes in both run specs of the pair.  A value of ``None`` keeps the tier's; a knob not named
+values it accepts, its tag in a dataset's name, its words in a dataset's title, what it
+changes in both run specs of the pair and, for a knob a study compares, how to read its value
+back from a spec.  A value of ``None`` keeps the tier's; a knob not named
 is the tier's.  Adding a knob is adding a row; its tag joins the names in the table's order.
 
 The pair knobs (the first six) tag the datasets they make; then come the numerical choices

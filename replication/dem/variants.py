@@ -4,7 +4,8 @@ A :class:`Variant` is a base pair (a mode, at the tier a study runs at) plus nam
 (``replication.dem.knobs.KNOBS``: seed, stiffness, depth, hold, duration, pull, ...).  A
 :class:`Study` is a named list of variants, the knob its figure compares, and the tiers it runs
 at; its figure sets each variant beside the tier's own pair of that mode.  One producer
-(``replication.runs.dem_pairs.produce_study``) runs every study, and the overview
+(``replication.runs.dem_pairs.produce_study``) runs every study, one figure
+(``replication.figures.dem_study.StudyFigure``) draws each, and the overview
 (``replication.figures.dem_overview``) takes its rows from this table.  A new study is one row
 of ``STUDIES``; a new knob is one row of ``KNOBS``.
 """
