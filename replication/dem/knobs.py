@@ -2,12 +2,14 @@
 
 A knob is one row of ``KNOBS``: its name (the keyword of ``tiers.run_specs`` and of a
 :class:`~replication.dem.variants.Variant`), its command-line name (``--set FLAG=VALUE``), the
-values it accepts, its tag in a dataset's name, its words in a dataset's title, and what it
-changes in both run specs of the pair.  A value of ``None`` keeps the tier's; a knob not named
+values it accepts, its tag in a dataset's name, its words in a dataset's title, what it
+changes in both run specs of the pair and, for a knob a study compares, how to read its value
+back from a spec.  A value of ``None`` keeps the tier's; a knob not named
 is the tier's.  Adding a knob is adding a row; its tag joins the names in the table's order.
 
-The pair knobs (the first six) tag the datasets they make; the others are the numerical
-choices of the fidelity ladder (``replication.dem.fidelity``), which writes one dataset.
+The pair knobs (the first six) tag the datasets they make; then come the numerical choices
+of the fidelity ladder (``replication.dem.fidelity``), and last the inputs the extreme cases
+(``replication.dem.extremes``) move far from the paper's; each of those two writes one dataset.
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..scaling import scaled_twin
 from .specs import BedWindow, WheelRunSpec
 
 
@@ -42,6 +45,9 @@ class Knob:
     apply : callable
         (value, the tier's spec, the overrides so far) -> {"contact.FIELD" | "bed.FIELD" |
         "run.FIELD": new value}.
+    read : callable or None
+        A run spec -> the knob's value in it (the tier's own value, for the pair a study sets
+        its variants beside); None for a knob no study compares.
     """
 
     name: str
@@ -52,6 +58,7 @@ class Knob:
     tag: Callable[[Any], str]
     words: Callable[[Any], str]
     apply: Callable[[Any, WheelRunSpec, dict], dict]
+    read: Callable[[WheelRunSpec], Any] | None = None
 
     def check(self, value) -> None:
         """Raise ``ValueError`` naming the knob when ``value`` is not one it accepts."""
@@ -85,32 +92,46 @@ def _snapshots(v, base, got) -> dict:
     return {"run.snapshot_t_tilde": tuple(f * d for f in v)}
 
 
+def _gravity(v, base, got) -> dict:
+    """The scaled twin at gravity ``v`` [m/s^2] with the same grains and bar (q = v / g,
+    r = s = 1): omega' = sqrt(q) omega."""
+    twin = scaled_twin(g=base.bed.g, L=base.bed.L, M=got.get("run.M", base.M),
+                       D=base.sphere_diameter, omega=got.get("run.omega", base.omega),
+                       q=v / base.bed.g, r=1.0, s=1.0)
+    return {"bed.g": twin.g, "run.M": twin.M, "run.omega": twin.omega}
+
+
 KNOBS: tuple[Knob, ...] = (
     Knob("drawbar_ratio", "pull", float, _finite(0.0, False),
          "give F_d / (M g) as a finite number >= 0",
          lambda v: f"_pull{v:g}" if v else "", lambda v: f"pulled back by F_d = {v:g} M g",
-         lambda v, b, _: {"run.drawbar_force": v * b.M * b.bed.g}),
+         lambda v, b, _: {"run.drawbar_force": v * b.M * b.bed.g},
+         lambda s: s.drawbar_force / (s.M * s.bed.g)),
     Knob("seed", "seed", int, lambda v: isinstance(v, int) and v >= 0,
          "give the bed's random seed as a whole number >= 0, or None for the tier's",
-         lambda v: f"_seed{v}", lambda v: f"bed seed {v}", lambda v, b, _: {"bed.seed": v}),
+         lambda v: f"_seed{v}", lambda v: f"bed seed {v}", lambda v, b, _: {"bed.seed": v},
+         lambda s: s.bed.seed),
     Knob("stiffness_factor", "stiffness", float, _finite(0.0, True),
          "give k used / k paper as a finite number > 0 (1 = the paper's contacts), or None for "
          "the tier's",
          lambda v: f"_f{v:g}", lambda v: f"stiffness factor {v:g}",
-         lambda v, b, _: {"contact.stiffness_factor": float(v)}),
+         lambda v, b, _: {"contact.stiffness_factor": float(v)},
+         lambda s: s.bed.contact.stiffness_factor),
     Knob("bed_depth_L", "depth", float, _finite(0.0, True),
          "give the bed's depth in units of L as a finite number > 0, or None for the tier's",
          lambda v: f"_d{v:g}", lambda v: f"beds {v:g} L deep",
-         lambda v, b, _: {"bed.depth_L": float(v)}),
+         lambda v, b, _: {"bed.depth_L": float(v)}, lambda s: s.bed.depth_L),
     Knob("rest_hold", "hold", float, _finite(0.0, False),
          "give the hold in units of sqrt(2 r_min / g) as a finite number >= 0 (0: beds as "
          "built), or None for the tier's",
          lambda v: f"_hold{v:g}" if v else "_asbuilt",
          lambda v: f"beds held at rest for {v:g} sqrt(2 r_min / g)" if v else "beds as built",
-         lambda v, b, _: {"bed.rest_hold": float(v) or None}),
+         lambda v, b, _: {"bed.rest_hold": float(v) or None},
+         lambda s: s.bed.rest_hold or 0.0),
     Knob("duration_t_tilde", "duration", float, _finite(0.0, True),
          "give the run length in t_tilde as a finite number > 0, or None for the tier's",
-         lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long", _duration),
+         lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long", _duration,
+         lambda s: s.duration_t_tilde),
     # the fidelity ladder's numerical choices
     Knob("dt_factor", "dt", float, _finite(0.0, True),
          "give dt / sqrt(m_min / k) as a finite number > 0",
@@ -145,6 +166,18 @@ KNOBS: tuple[Knob, ...] = (
          lambda v: "_snap" + "-".join(f"{f:g}" for f in v),
          lambda v: "snapshots at " + ", ".join(f"{f:g}" for f in v) + " of the run",
          _snapshots),
+    # the extreme cases' inputs
+    Knob("mass_factor", "mass", float, _finite(0.0, True),
+         "give M used / M of the pair as a finite number > 0",
+         lambda v: f"_m{v:g}", lambda v: f"{v:g} times the mass",
+         lambda v, b, _: {"run.M": v * b.M}),
+    Knob("omega_factor", "omega", float, _finite(0.0, True),
+         "give omega used / omega of the pair as a finite number > 0",
+         lambda v: f"_om{v:g}", lambda v: f"{v:g} times omega",
+         lambda v, b, _: {"run.omega": v * b.omega}),
+    Knob("gravity", "gravity", float, _finite(0.0, True),
+         "give the twin's gravity in m/s^2 as a finite number > 0",
+         lambda v: f"_g{v:g}", lambda v: f"the scaled twin at g = {v:g} m/s^2", _gravity),
 )
 BY_NAME = {k.name: k for k in KNOBS}
 BY_FLAG = {k.flag: k for k in KNOBS}
