@@ -48,15 +48,17 @@ SCENE_CODE = {
     # ladder), "stiff_xi"; on "rest_beds", "rest_xi"
     **{kind_on(bed, "xi"): tuple(dict.fromkeys(files + ("scene_io.py", "xi_calibration.py")))
        for bed, files in _BED_CODE.items()},
-    # LAMMPS (``lammps_scripts/``): a bed, and a run on it
+    # LAMMPS (``lammps_scripts/``): a bed, a run on it, and the xi plate on it
     "lammps_beds": ("lmp_common.py", "build_bed.py"),
     "lammps_runs": ("lmp_common.py", "build_bed.py", "bar_wheel.py"),
+    "lammps_xi": ("lmp_common.py", "build_bed.py", "xi_plate.py"),
     # YADE on a LAMMPS bed read from its bed.npz (``BedSpec.imported_from``)
     "imported_beds": ("contact_law.py", "scene_io.py", "import_bed.py"),
     "imported_runs": ("contact_law.py", "scene_io.py", "import_bed.py", "bar_wheel.py"),
+    "imported_xi": ("contact_law.py", "scene_io.py", "import_bed.py", "xi_calibration.py"),
 }
 #: Kinds whose key also fingerprints the LAMMPS scene that made their bed.
-_ON_LAMMPS_BEDS = ("imported_beds", "imported_runs")
+_ON_LAMMPS_BEDS = ("imported_beds", "imported_runs", "imported_xi")
 
 
 def engine_of(kind: str) -> str:
