@@ -9,6 +9,10 @@ least-squares slope through the origin of p = F_z / (L D) against depth over ``F
 2017, Eq. 7) argue xi = rho g xi_hat(mu, mu_w): xi(39.2)/xi(9.8) = 4 and
 xi(1.62)/xi(9.8) = 0.165 for the same grains.
 
+Engines: a plate runs in the engine of its bed (the tier's, or a case's ``engine``; see
+``BED_FIELDS``): YADE's ``yade_scripts/xi_calibration.py`` or LAMMPS's
+``lammps_scripts/xi_plate.py``, the same scene, sampling and result (``docs/engines.md``).
+
 Runs (each on its own settled bed, built by ``yade_scripts/build_bed.py`` through
 ``replication.dem.runner``; contact law and time-step rule those of the DEM bar-wheel runs,
 ``replication.dem.tiers``, at the stiffness pinned in ``STIFFNESS_FACTOR``):
@@ -53,8 +57,8 @@ import numpy as np
 import xarray as xr
 
 from replication.datasets import code_fingerprint, ensure_dataset, spec_hash
-from replication.dem import runner, tiers
-from replication.dem.specs import kind_on
+from replication.dem import lammps_env, runner, tiers
+from replication.dem.specs import EngineOptions, kind_on
 from replication.dem.yade_env import find_yade, yade_version
 
 # Parameters
@@ -115,7 +119,13 @@ N_BINS = 5
 #: Smallest number of samples a fit accepts.
 MIN_FIT_SAMPLES = 10
 
-SCRIPT = "xi_calibration.py"
+#: The plate's scene script in each engine's scripts folder (``runner.SCRIPT_DIRS``).
+SCRIPTS = {"yade": "xi_calibration.py", "lammps": "xi_plate.py"}
+SCRIPT = SCRIPTS["yade"]
+#: Case keys that set fields of its bed beyond the tier's (``BedSpec``): ``engine``
+#: (``EngineOptions``: the engine that builds the bed and runs the plate), ``imported_from``
+#: (a YADE bed read from that engine's bed of the same fields) and ``rest_hold``.
+BED_FIELDS = ("engine", "imported_from", "rest_hold")
 
 
 class CalibrationError(ValueError):
@@ -185,19 +195,25 @@ def stiffness_factor(tables, tier: str, case: dict | None = None) -> float:
 
 def bed_of(tables, tier: str, case: dict):
     """The ``BedSpec`` of a case (the tier's contact law and time step rule, the case's size
-    and stiffness)."""
+    and stiffness, and the fields of ``BED_FIELDS`` it names)."""
     L = case.get("L", plate_length(tables))
     base = tiers.bed_spec(tables, tier, case["g"], L, case["seed"])
     contact = replace(base.contact, stiffness_factor=stiffness_factor(tables, tier, case))
     soft = stiffness_factor(tables, tier) if case.get("stiffened") else None
+    for k in ("engine", "imported_from"):
+        if k in case and not isinstance(case[k], EngineOptions):
+            raise CalibrationError(f"case {k}: {case[k]!r}; give a replication.dem.specs."
+                                   "EngineOptions, e.g. EngineOptions('lammps', '20210929')")
     return replace(base, contact=contact, length_L=float(case["bed_L"][0]),
-                   depth_L=float(case["bed_L"][1]), stiffened_from=soft)
+                   depth_L=float(case["bed_L"][1]), stiffened_from=soft,
+                   **{k: case[k] for k in BED_FIELDS if k in case})
 
 
 def plate_kind(bed) -> str:
     """Cache kind of a plate run on ``bed`` (``runner.SCENE_CODE``): ``xi`` on a bed settled
     from its fill, ``stiff_xi`` on a stiffened bed, ``rest_`` before either on a bed held at
-    rest (its key then fingerprints the scripts that made the bed)."""
+    rest (its key then fingerprints the scripts that made the bed); ``lammps_xi`` on a LAMMPS
+    bed, ``imported_xi`` on a YADE bed read from one."""
     return kind_on(bed.scene_kind, "xi")
 
 
@@ -216,21 +232,21 @@ def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
                       "speed_factor": case["speed_factor"], "max_depth_L": max_depth_L,
                       "x_centre_L": 0.5 * bed.length_L, "start_gap_r": START_GAP_R},
             "sample_depth_L": SAMPLE_DEPTH_L,
-            "code": code_fingerprint(*(runner.SCRIPTS / f for f in runner.SCENE_CODE[
-                plate_kind(bed)]))}
+            "code": code_fingerprint(*runner.scene_code(plate_kind(bed)))}
 
 
-def yade_input(spec: dict, bed_file: Path, dt: float) -> dict:
-    """What ``yade_scripts/xi_calibration.py`` reads (``dt`` [s]: the bed's ``contact.dt``)."""
+def plate_input(spec: dict, bed_file: Path, dt: float) -> dict:
+    """What the plate script of the bed's engine reads (``yade_scripts/xi_calibration.py``,
+    ``lammps_scripts/xi_plate.py``; ``dt`` [s]: the bed's ``contact.dt``); YADE's options only
+    for YADE."""
     b, p = spec["bed"], spec["plate"]
-    c = b["contact"]
+    c, engine = b["contact"], b["engine"]
     every = max(1, int(round(spec["sample_depth_L"] * p["L"] / (p["speed"] * dt))))
+    own = {k: engine[k] for k in ("n_size_classes", "fixer_period") if engine["name"] == "yade"}
     return {"bed_file": str(bed_file),
             "material": {k: c[k] for k in ("density", "k_n", "k_t", "gamma_n", "mu", "r_min",
                                            "r_max")},
-            "stiffness_factor": c["stiffness_factor"], "dt": dt,
-            "n_size_classes": b["engine"]["n_size_classes"],
-            "fixer_period": b["engine"]["fixer_period"], "g": b["g"], "L": p["L"],
+            "stiffness_factor": c["stiffness_factor"], "dt": dt, **own, "g": b["g"], "L": p["L"],
             "n_spheres": p["n_spheres"], "sphere_radius": p["sphere_radius"],
             "speed": p["speed"], "max_depth_L": p["max_depth_L"], "x_centre_L": p["x_centre_L"],
             "start_gap_r": p["start_gap_r"], "sample_every": every}
@@ -242,8 +258,9 @@ def case_scenes(tables, tier: str, case: dict, data_dir: Path, *, force=False,
     first) and the plate scene that needs them.
 
     The scenes go through ``replication.dem.runner`` (``execute`` here, ``run_scenes`` on an
-    executor), cached by spec and by the fingerprint of ``runner.SCENE_CODE["xi"]``; ``force``
-    recomputes the plate, never the shared bed.
+    executor), cached by spec and by the fingerprint of ``runner.SCENE_CODE[plate_kind(bed)]``,
+    each in the engine of the case's bed (``SCRIPTS``); ``force`` recomputes the plate, never
+    the shared bed.
     """
     data_dir = Path(data_dir).resolve()  # YADE runs inside the cache folder
     spec = run_spec(tables, tier, case, max_depth_L)
@@ -251,11 +268,13 @@ def case_scenes(tables, tier: str, case: dict, data_dir: Path, *, force=False,
     beds = runner.bed_scenes(bed, data_dir)
     kind = plate_kind(bed)
     f = f" f={bed.contact.stiffness_factor:g}" if case["case"] == "stiff" else ""
-    plate = runner.Scene(SCRIPT, runner.keyed_spec(kind, spec),
-                         yade_input(spec, beds[-1].result_path, bed.contact.dt),
+    engine = bed.engine.name
+    on = {"lammps": " (lammps)"}.get(engine, " (on a lammps bed)" if bed.imported_from else "")
+    plate = runner.Scene(SCRIPTS[engine], runner.keyed_spec(kind, spec),
+                         plate_input(spec, beds[-1].result_path, bed.contact.dt),
                          runner.cache_dir(data_dir, kind, spec), "result.npz",
-                         name=f"xi {case['case']} g={case['g']:g} seed={case['seed']}{f}",
-                         needs=(beds[-1].folder,), force=force)
+                         name=f"xi {case['case']} g={case['g']:g} seed={case['seed']}{f}{on}",
+                         needs=(beds[-1].folder,), force=force, engine=engine)
     return spec, beds, plate
 
 
@@ -612,6 +631,16 @@ def dataset_spec(ctx, case_list) -> dict:
             "code": code_fingerprint(Path(__file__).resolve())}
 
 
+def engine_source(engines, log=print) -> str:
+    """The dataset's ``source``: each engine's release and the plate script it ran."""
+    out = []
+    if "yade" in engines:
+        out.append(yade_version(find_yade(log=log)) + f" via yade_scripts/{SCRIPTS['yade']}")
+    if "lammps" in engines:
+        out.append(f"LAMMPS {lammps_env.find_lammps()[1]} via lammps_scripts/{SCRIPTS['lammps']}")
+    return "; ".join(out)
+
+
 def produce(ctx, workers: int | None = None) -> list[Path]:
     """Run (or reuse) every calibration run at ``ctx.tier``; write the dataset; return its path.
 
@@ -641,6 +670,6 @@ def produce(ctx, workers: int | None = None) -> list[Path]:
                            results[len(beds):])
         ds.attrs["total_wall_time_s"] = time.time() - t0
         return (ds, f"RFT xi of the DEM grains from vertical plate penetration, tier {ctx.tier}",
-                yade_version(find_yade(log=ctx.log)) + " via yade_scripts/xi_calibration.py")
+                engine_source({p.engine for _, _, p in scenes}, ctx.log))
 
     return [ensure_dataset(path, spec, compute, force=ctx.force, log=ctx.log)]
