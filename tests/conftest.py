@@ -4,10 +4,19 @@ from pathlib import Path
 import pytest
 
 from replication.datasets import is_current, read_dataset, spec_of
-from replication.dem import tiers
+from replication.dem import lammps_env, tiers
 from replication.runs import dem_pairs
 
 DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+@pytest.fixture(scope="session")
+def lammps():
+    """(the Python that runs LAMMPS scenes, its LAMMPS release); skips when it is missing."""
+    try:
+        return lammps_env.find_lammps()
+    except lammps_env.LammpsMissing as exc:
+        pytest.skip(str(exc))
 
 
 @pytest.fixture

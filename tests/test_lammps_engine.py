@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from replication.dem import collision_check, lammps_env, runner, tiers
+from replication.dem import collision_check, runner, tiers
 from replication.dem.assemble import load_result
 from replication.dem.specs import EngineOptions
 from replication.tables import load_tables
@@ -21,14 +21,6 @@ RHO, KN, GN = 2500.0, 16411.0, 184835.0  # kg/m^3, N/m, 1/s (the paper)
 #: dem.md's table of the analytic restitution of the five pairs.
 TABLE = {"r_min-r_min": 0.507, "r_max-r_max": 0.266, "r_min-r_max": 0.425, "r_min-bar": 0.377,
          "r_max-bar": 0.135}
-
-
-@pytest.fixture(scope="module")
-def lammps():
-    try:
-        return lammps_env.find_lammps()
-    except lammps_env.LammpsMissing as exc:
-        pytest.skip(str(exc))
 
 
 def test_lammps_collisions_at_the_paper_tier_step_are_within_2_percent(lammps):
