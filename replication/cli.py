@@ -21,8 +21,9 @@ launch [--tier T] [--modes M ...] [--set NAME=VALUE ...] [--assemble-only] [--ch
     datasets; a relaunch reuses finished beds and runs and resumes interrupted ones.
     ``--assemble-only`` writes the datasets of the modes whose runs are done, running nothing
     (exit 3 when there is none).
-status [--tier T] [--modes M ...] [--set NAME=VALUE ...]
-    Say how far each bed and run of that sweep has got (runs nothing).
+status [--tier T] [--modes M ...] [--set NAME=VALUE ...] [--xi-ladder]
+    Say how far each bed and run of that sweep has got (runs nothing); ``--xi-ladder``: each
+    bed and plate of the xi ladder (``figure xi_ladder --tier paper``) instead.
 fidelity plan|run|assemble [--rungs NAME ...]
     The DEM fidelity ladder: list its runs and their cost, run (or reuse) them, or write
     ``data/dem_fidelity.nc`` from the finished runs alone.
@@ -200,6 +201,9 @@ def _parser() -> argparse.ArgumentParser:
 
     status = command("status", help="say how far each bed and run of a DEM sweep has got")
     add_sweep(status)
+    status.add_argument("--xi-ladder", action="store_true",
+                        help="the beds and plates of the xi ladder at --tier instead "
+                             "(replication.runs.xi_ladder)")
     status.add_argument("--checkpoint", type=float, default=300.0, help=argparse.SUPPRESS)
 
     fid = command("fidelity", help="plan, run or assemble the DEM fidelity ladder")
@@ -485,8 +489,12 @@ def _cmd_launch(args) -> int:
 
 
 def _cmd_status(args) -> int:
-    from .runs import dem_launch
+    from .runs import dem_launch, xi_ladder
 
+    if args.xi_ladder:
+        for line in xi_ladder.status_lines(load_tables(), args.tier, args.data_dir):
+            _log(line)
+        return 0
     _, specs = _sweep(args)
     for line in dem_launch.cost_lines(specs):
         _log(line)

@@ -1,0 +1,308 @@
+"""Eq. 7 at the paper's stiffness: the xi plate in LAMMPS on a ladder of contact stiffness.
+
+Slonaker et al. (Phys. Rev. E 95, 052901, 2017, Eq. 7) argue xi = rho g xi_hat(mu, mu_w) for
+Coulomb grains, so xi(39.2)/xi(9.8) = 4 and xi(1.62)/xi(9.8) = 0.165.  The YADE calibration
+(:mod:`replication.runs.xi_calibration`) measures the ratio at soft contacts, where it rises
+with the stiffness; this ladder measures it up to the paper's stiffness, f = 1, in the paper's
+engine.
+
+Cases (:func:`rungs`, cheapest first, so that an interrupted launch has finished whole rungs):
+
+- the rungs ``STIFFNESSES``, each at ``GRAVITIES`` (in that order) x ``SEEDS``: the quick
+  calibration's plate, speed, depth window and fit (``xi_calibration.BED_L``,
+  ``SPEED_FACTOR``, ``MAX_DEPTH_L``, ``FIT_RANGE_L``) at the tier's engine, step and rest
+  hold (``modelling.dem_tiers.paper``: LAMMPS, dt_factor 0.025, beds held at rest), each bed
+  settled directly at its f (no stiffening stages: LAMMPS settles a bed at f = 1 itself);
+- then the size checks ``SIZE_CHECKS`` at f = ``SIZE_CHECK_STIFFNESS``, seed ``SEEDS[0]``,
+  g in ``SIZE_CHECK_GRAVITIES``: the deeper and the wider bed of the quick calibration.
+
+Dataset ``data/xi_ladder_<tier>.nc`` (:func:`build_dataset`): the calibration's per-run
+variables (dimension ``run``); per stiffness and gravity the seed mean of xi, its seed scatter,
+and the ratio xi(g)/xi(9.8) with its 95 % interval over the seeds (Fieller's,
+``replication.dem.statistics.ratio_interval``) beside Eq. 7's g / 9.8; and the size checks'
+change of xi against the seed scatter.
+
+Cost rule (``docs/xi_ladder.md``): a bed or a plate costs grains x steps; its steps go as
+sqrt(f) (the step dt ~ 1 / sqrt(f)) times its travel time ~ 1 / sqrt(g) (speed ~ sqrt(g L),
+settling ~ sqrt(L / g)), its grains as the bed's area, so :func:`cost_s` scales the one
+measured bed and plate of ``BASE_COST_S``.  The f = 1 rung is about ten times the f = 0.1
+rung's cost, and the 1.62 m/s^2 runs 2.5 times those at 9.8.
+
+Reproduce: ``python -m replication figure xi_ladder --tier paper`` (resumable: a relaunch
+reuses every finished bed and plate); ``python -m replication status --tier paper --xi-ladder``
+says how far each has got.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from replication.datasets import code_fingerprint, ensure_dataset
+from replication.dem import runner, statistics, tiers
+from replication.dem.specs import SpecError
+from replication.runs import xi_calibration as xc
+
+# Parameters
+#: Contact stiffness factors of the rungs, in launch order [-] (k used / k paper).
+STIFFNESSES = (0.01, 0.1, 1.0)
+#: Gravities of a rung, in launch order (the cheapest first: travel time ~ 1 / sqrt(g))
+#: [m/s^2]; the ratios are to ``xi_calibration.G_REF``.
+GRAVITIES = (39.2, xc.G_REF, xc.MOON_G)
+#: Bed seeds of every rung.
+SEEDS = (1, 2, 3)
+#: Size checks (case, bed (length, depth) [L]) at ``SIZE_CHECK_STIFFNESS`` [-] and
+#: ``SIZE_CHECK_GRAVITIES`` [m/s^2], seed ``SEEDS[0]``, against the main run of the same g.
+SIZE_CHECKS = (("deep", xc.DEEP_BED_L), ("wide", xc.WIDE_BED_L))
+SIZE_CHECK_STIFFNESS = 1.0
+SIZE_CHECK_GRAVITIES = (39.2, xc.G_REF)
+#: The engine a tier must run: beds settle directly at f = 1 in LAMMPS only
+#: (``docs/decisions.md#paper-yade-settling``).
+ENGINE = "lammps"
+#: Wall time of the bed and of the plate of one case at ``BASE_CASE`` [s], one process on a
+#: shared core (``docs/xi_ladder.md``); :func:`cost_s` scales them.
+BASE_CASE = {"stiffness_factor": 0.01, "g": xc.G_REF, "bed_L": xc.BED_L}
+BASE_COST_S = {"bed": 54.0, "plate": 91.0}
+
+
+def case(f: float, g: float, seed: int, name: str = "main", bed_L=xc.BED_L) -> dict:
+    """One plate case of the ladder (the quick calibration's plate and speed at stiffness f)."""
+    return {"case": name, "g": g, "seed": seed, "bed_L": bed_L,
+            "speed_factor": xc.SPEED_FACTOR, "stiffness_factor": f}
+
+
+def rungs() -> list[tuple[str, list[dict]]]:
+    """``[(label, cases)]`` in launch order: one group per rung of ``STIFFNESSES`` (gravities
+    in the order of ``GRAVITIES``, seeds within), then the size checks."""
+    out = [(f"rung f={f:g}", [case(f, g, s) for g in GRAVITIES for s in SEEDS])
+           for f in STIFFNESSES]
+    checks = [case(SIZE_CHECK_STIFFNESS, g, SEEDS[0], name, bed)
+              for name, bed in SIZE_CHECKS for g in SIZE_CHECK_GRAVITIES]
+    return out + [(f"size checks f={SIZE_CHECK_STIFFNESS:g}", checks)]
+
+
+def cases() -> list[dict]:
+    """Every case of :func:`rungs`, in launch order."""
+    return [c for _, group in rungs() for c in group]
+
+
+def check_tier(tables, tier: str) -> None:
+    """Raise ``SpecError`` unless the tier's engine is ``ENGINE``."""
+    engine = tiers.tier_of(tables, tier).engine
+    if engine != ENGINE:
+        raise SpecError(f"tier: {tier!r} runs {engine}; the xi ladder settles its beds "
+                        f"directly at f = 1, which needs {ENGINE}: give --tier paper")
+
+
+def cost_s(c: dict) -> dict:
+    """Projected wall time [s] of the bed and of the plate of case ``c``: ``BASE_COST_S``
+    times sqrt(f / f_0) sqrt(g_0 / g) times the bed's area over the base bed's."""
+    b = BASE_CASE
+    scale = (math.sqrt(c["stiffness_factor"] / b["stiffness_factor"]) * math.sqrt(b["g"] / c["g"])
+             * (c["bed_L"][0] * c["bed_L"][1]) / (b["bed_L"][0] * b["bed_L"][1]))
+    return {k: v * scale for k, v in BASE_COST_S.items()}
+
+
+def scenes(tables, tier: str, c: dict, data_dir: Path, force: bool = False):
+    """``xi_calibration.case_scenes`` of case ``c``, its scenes named with f and the bed."""
+    spec, beds, plate = xc.case_scenes(tables, tier, c, data_dir, force=force)
+    f, (lx, lz) = c["stiffness_factor"], c["bed_L"]
+    beds = [replace(b, name=f"{b.name} f={f:g} bed {lx:g}x{lz:g} L") for b in beds]
+    return spec, beds, replace(plate, name=f"{plate.name} f={f:g} bed {lx:g}x{lz:g} L")
+
+
+def plan_line(label: str, group: list[dict]) -> str:
+    """The group's plates and their projected wall time on one process, beds and plates."""
+    cost = [cost_s(c) for c in group]
+    beds, plates = (sum(x[k] for x in cost) for k in ("bed", "plate"))
+    return (f"xi ladder, {label}: {len(group)} plates, each on its own bed, about "
+            f"{(beds + plates) / 60:.0f} min of one process ({beds / 60:.0f} min beds, "
+            f"{plates / 60:.0f} min plates; docs/xi_ladder.md)")
+
+
+def status_lines(tables, tier: str, data_dir: Path) -> list[str]:
+    """How far each bed and plate of the ladder has got (``runner.scene_status``; runs
+    nothing), under each group's plan line and its count of finished plates."""
+    check_tier(tables, tier)
+    out, seen = [], set()
+    for label, group in rungs():
+        lines, done = [], 0
+        for c in group:
+            _, beds, plate = scenes(tables, tier, c, Path(data_dir).resolve())
+            for s in [*beds, plate]:
+                if s.folder not in seen:
+                    seen.add(s.folder)
+                    state = runner.scene_status(s)
+                    done += s is plate and state == "done"
+                    lines.append(f"  {s.name}: {state}  [{s.folder}]")
+        out += [f"{plan_line(label, group)}: {done} of {len(group)} plates done", *lines]
+    return out
+
+
+def dataset_path(data_dir: Path, tier: str) -> Path:
+    """``xi_ladder_<tier>.nc``: apart from ``xi_calibration_<tier>.nc``, which the
+    calibration (and the RFT cross-check through it) writes at every tier but the quick."""
+    return Path(data_dir) / f"xi_ladder_{tier}.nc"
+
+
+def dataset_spec(tables, tier: str, case_list) -> dict:
+    return {"kind": "xi_ladder", "tier": tier,
+            "runs": [xc.run_spec(tables, tier, c) for c in case_list],
+            "fit_range_L": list(xc.FIT_RANGE_L), "level": statistics.LEVEL,
+            "code": code_fingerprint(Path(__file__).resolve(), Path(xc.__file__).resolve(),
+                                     Path(statistics.__file__).resolve())}
+
+
+#: Attributes of the calibration's dataset that hold for the ladder too (the others
+#: summarise one stiffness).
+KEPT_ATTRS = ("tier", "plate_length_m", "plate_width_m", "fit_range_m", "fit_range_L",
+              "linearity_tolerance", "reference_gravity_m_s2")
+
+
+def build_dataset(tables, tier: str, specs, results) -> xr.Dataset:
+    """The ladder's dataset from its runs' specs and ``result.npz`` files (module docstring).
+
+    The per-run variables are ``xi_calibration.build_dataset``'s; its summaries pool the
+    main runs of one stiffness, so they are replaced by :func:`summarise`'s.
+    """
+    full = xc.build_dataset(tables, tier, specs, results)
+    runs = full[[v for v in full.data_vars if full[v].dims[:1] == ("run",)]]
+    runs.attrs = {k: full.attrs[k] for k in KEPT_ATTRS}
+    return summarise(runs)
+
+
+def _xi(ds, *, case="main", f=None, g=None, seed=None) -> np.ndarray:
+    """xi of the runs of ``case`` at stiffness ``f``, gravity ``g`` and ``seed`` (None: any)."""
+    sel = ds["case"].values == case
+    for key, v in (("stiffness_factor", f), ("g", g), ("seed", seed)):
+        if v is not None:
+            sel &= np.isclose(ds[key].values, v, rtol=1e-9)
+    return ds["xi"].values[sel]
+
+
+def _interval(small, big) -> tuple[float, float, float, float]:
+    """(ratio, low, high, dof) of mean(big) / mean(small) over the seeds; NaN bounds with
+    fewer than two seeds on either side."""
+    try:
+        iv = statistics.ratio_interval(small, big)
+    except ValueError:
+        r = float(np.mean(big) / np.mean(small)) if len(small) and len(big) else math.nan
+        return r, math.nan, math.nan, math.nan
+    return iv.value, iv.low, iv.high, iv.dof
+
+
+def summarise(ds: xr.Dataset) -> xr.Dataset:
+    """Add the per-stiffness, per-gravity summary and the size checks to the runs ``ds``.
+
+    ``ratio_to_ref`` is xi(g)/xi(``G_REF``) of the seed means at one stiffness, ``ratio_low``
+    and ``ratio_high`` its ``statistics.LEVEL`` interval by Fieller's theorem over the seeds'
+    xi at the two gravities (1 exactly at ``G_REF``); Eq. 7 predicts g / ``G_REF``.
+    """
+    main = ds["case"].values == "main"
+    fs = np.array(sorted({float(v) for v in ds["stiffness_factor"].values[main]}))
+    gs = np.array(sorted({float(v) for v in ds["g"].values[main]}))
+    shape = (len(fs), len(gs))
+    mean, sd, n = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape, int)
+    ratio, low, high, dof = (np.full(shape, np.nan) for _ in range(4))
+    for i, f in enumerate(fs):
+        ref = _xi(ds, f=f, g=xc.G_REF)
+        for j, g in enumerate(gs):
+            x = _xi(ds, f=f, g=g)
+            n[i, j] = len(x)
+            if len(x):
+                mean[i, j] = x.mean()
+            if len(x) > 1:
+                sd[i, j] = x.std(ddof=1) / x.mean()
+            ratio[i, j], low[i, j], high[i, j], dof[i, j] = (
+                (1.0, 1.0, 1.0, math.nan) if g == xc.G_REF else _interval(ref, x))
+    dims = ("stiffness", "gravity")
+    ds = ds.assign_coords(stiffness=("stiffness", fs, {"units": "1",
+                                                       "long_name": "k used / k paper"}),
+                          gravity=("gravity", gs, {"units": "m s-2"}))
+    level = f"{100 * statistics.LEVEL:g} %"
+    ds["xi_mean"] = (dims, mean, {"units": "N m-3", "long_name": "mean xi over the seeds"})
+    ds["xi_seed_relative_sd"] = (dims, sd, {"units": "1", "long_name": "seed-to-seed sd of xi "
+                                            "over its mean (nan with one seed)"})
+    ds["n_seeds"] = (dims, n, {"units": "1"})
+    ds["ratio_to_ref"] = (dims, ratio, {"units": "1",
+                                        "long_name": f"xi(g) / xi({xc.G_REF:g}), seed means"})
+    ds["ratio_low"] = (dims, low, {"units": "1", "long_name": f"{level} interval of the ratio, "
+                                   "low end (Fieller, over the seeds; t-based)"})
+    ds["ratio_high"] = (dims, high, {"units": "1", "long_name": f"{level} interval, high end"})
+    ds["ratio_dof"] = (dims, dof, {"units": "1", "long_name": "Welch-Satterthwaite degrees of "
+                                   "freedom of the interval"})
+    ds["ratio_predicted"] = ("gravity", gs / xc.G_REF, {"units": "1",
+                                                       "long_name": "Eq. 7: g / g_ref"})
+    ds.attrs["level"] = statistics.LEVEL
+    return _with_size_checks(ds)
+
+
+def _with_size_checks(ds: xr.Dataset) -> xr.Dataset:
+    """Add each size check's relative change of xi against the main run of its g and seed,
+    beside the seed scatter of the main runs at that stiffness and g."""
+    names = [name for name, _ in SIZE_CHECKS]
+    gs = np.array(sorted(SIZE_CHECK_GRAVITIES))
+    f, seed = SIZE_CHECK_STIFFNESS, SEEDS[0]
+    rel = np.full((len(names), len(gs)), np.nan)
+    scatter = np.full(len(gs), np.nan)
+    for j, g in enumerate(gs):
+        ref = _xi(ds, f=f, g=g, seed=seed)
+        x = _xi(ds, f=f, g=g)
+        if len(x) > 1:
+            scatter[j] = x.std(ddof=1) / x.mean()
+        for i, name in enumerate(names):
+            x = _xi(ds, case=name, f=f, g=g, seed=seed)
+            if len(x) and len(ref):
+                rel[i, j] = x[0] / ref[0] - 1.0
+    ds = ds.assign_coords(size_check=("size_check", np.array(names, dtype=object),
+                                      {"units": "1", "long_name": "deep: 3.5 x 1.6 L bed; "
+                                       "wide: 5 x 1.2 L bed"}),
+                          check_gravity=("check_gravity", gs, {"units": "m s-2"}))
+    ds["size_check_rel"] = (("size_check", "check_gravity"), rel, {
+        "units": "1", "long_name": f"xi of the check / xi of the main run of seed {seed} at "
+                                   f"f = {f:g}, minus 1"})
+    ds["size_check_seed_sd"] = ("check_gravity", scatter, {
+        "units": "1", "long_name": f"seed-to-seed sd of xi over its mean at f = {f:g}"})
+    done = np.isfinite(rel).all() and np.isfinite(scatter).all()
+    ds.attrs["size_checks_within_seed_scatter"] = (
+        int(bool(np.all(np.abs(rel) < scatter))) if done else -1)
+    return ds
+
+
+def produce(ctx, workers: int | None = None) -> list[Path]:
+    """Run (or reuse) every bed and plate of the ladder at ``ctx.tier``, one group of
+    :func:`rungs` after another; write the dataset; return its path.
+
+    Each group goes through ``runner.run_scenes`` on ``ctx.executor`` (or ``workers`` local
+    processes, default 2), each plate as soon as its bed is held at rest; the next group
+    starts when the group is done, so an interrupted launch leaves whole rungs.
+    """
+    check_tier(ctx.tables, ctx.tier)
+    groups = rungs()
+    case_list = [c for _, group in groups for c in group]
+    spec = dataset_spec(ctx.tables, ctx.tier, case_list)
+
+    def compute():
+        t0 = time.time()
+        specs, results = [], []
+        for label, group in groups:
+            ctx.log(plan_line(label, group))
+            made = [scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force)
+                    for c in group]
+            beds = list({b.folder: b for s in made for b in s[1]}.values())
+            paths = runner.run_scenes(beds + [s[2] for s in made], executor=ctx.executor,
+                                      workers=workers, log=ctx.log, progress=ctx.progress)
+            specs += [s[0] for s in made]
+            results += paths[len(beds):]
+            ctx.log(f"xi ladder, {label}: done")
+        ds = build_dataset(ctx.tables, ctx.tier, specs, results)
+        ds.attrs["total_wall_time_s"] = time.time() - t0
+        return (ds, f"RFT xi of the DEM grains on a stiffness ladder to the paper's, tier "
+                    f"{ctx.tier}", xc.engine_source({ENGINE}, ctx.log))
+
+    return [ensure_dataset(dataset_path(ctx.data_dir, ctx.tier), spec, compute,
+                           force=ctx.force, log=ctx.log)]

@@ -1,0 +1,192 @@
+"""Issue 26: Eq. 7 at the paper's stiffness, the xi plate in LAMMPS on a stiffness ladder.
+
+Expected values come from the paper and the contract, not from the code under test:
+
+- Eq. 7 (Slonaker et al. 2017): xi = rho g xi_hat, so xi(g)/xi(9.8) = g / 9.8 (4 at 39.2,
+  0.165 at 1.62);
+- the ladder is the quick calibration's plate, depth window, speed and fit at the paper
+  tier's engine, step and rest hold (``modelling.dem_tiers.paper``), cheapest first;
+- synthetic runs whose force is xi depth exactly give back their xi, ratio and size changes.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from test_xi_calibration import DATA
+
+from replication.datasets import dataset_problem, ensure_dataset
+from replication.dem.specs import SpecError
+from replication.figures import xi_ladder as xi_ladder_figure
+from replication.runs import xi_calibration as xc
+from replication.runs import xi_ladder as xl
+from replication.tables import load_tables
+
+TABLES = load_tables()
+PAPER = TABLES.modelling.dem_tiers["paper"]
+#: xi per unit g of the synthetic grains [N m-3 / (m s-2)]; each seed scales it by its factor.
+XI_PER_G = 1.0e4
+SEED_FACTOR = {1: 1.00, 2: 1.05, 3: 0.96}
+#: xi of the synthetic size checks relative to the main run of their g and seed [-].
+SIZE_CHANGE = {"deep": 0.01, "wide": -0.02}
+
+
+def test_rungs_run_cheapest_first_and_the_size_checks_last():
+    groups = xl.rungs()
+    fs = [{c["stiffness_factor"] for c in cs} for _, cs in groups]
+    assert fs == [{0.01}, {0.1}, {1.0}, {1.0}]
+    for _, cs in groups[:3]:
+        assert [c["g"] for c in cs] == [39.2] * 3 + [9.8] * 3 + [1.62] * 3
+        assert [c["seed"] for c in cs] == [1, 2, 3] * 3
+        assert {c["case"] for c in cs} == {"main"}
+    checks = groups[3][1]
+    assert [(c["case"], c["g"], c["seed"]) for c in checks] == [
+        ("deep", 39.2, 1), ("deep", 9.8, 1), ("wide", 39.2, 1), ("wide", 9.8, 1)]
+    assert [c["bed_L"] for c in checks] == [xc.DEEP_BED_L] * 2 + [xc.WIDE_BED_L] * 2
+
+
+@pytest.mark.parametrize("case", xl.cases(), ids=lambda c: f"{c['case']}-f{c['stiffness_factor']:g}-g{c['g']:g}-s{c['seed']}")
+def test_every_plate_is_the_quick_plate_at_the_paper_tiers_engine_and_step(case):
+    bed = xc.bed_of(TABLES, "paper", case)
+    assert (bed.engine.name, bed.engine.version) == ("lammps", PAPER.engine_version)
+    assert bed.contact.dt_factor == PAPER.dt_factor == 0.025
+    assert bed.rest_hold == PAPER.rest_hold and bed.stiffened_from is None
+    assert bed.contact.stiffness_factor == case["stiffness_factor"]
+    assert xc.plate_kind(bed) == "lammps_xi"
+    quick = next(c for c in xc.cases("quick") if c["case"] == "main" and c["g"] == case["g"])
+    plate = xc.run_spec(TABLES, "paper", case)["plate"]
+    assert plate.pop("x_centre_L") == 0.5 * case["bed_L"][0]  # the middle of its bed
+    assert plate == {k: v for k, v in xc.run_spec(TABLES, "quick", quick)["plate"].items()
+                     if k != "x_centre_L"}
+
+
+def test_the_quick_dataset_keeps_its_spec():
+    ctx = SimpleNamespace(tier="quick", tables=TABLES)
+    spec = xc.dataset_spec(ctx, xc.cases("quick"))
+    assert dataset_problem(DATA / "xi_calibration.nc", spec) is None
+
+
+def test_a_tier_in_another_engine_is_refused():
+    with pytest.raises(SpecError, match="tier: 'quick' runs yade; .*give --tier paper"):
+        xl.check_tier(TABLES, "quick")
+
+
+def test_cost_scales_with_the_root_of_f_the_travel_time_and_the_bed_area():
+    base = xl.cost_s(xl.case(0.01, 9.8, 1))
+    assert base == xl.BASE_COST_S
+    c = xl.cost_s(xl.case(1.0, 39.2, 1, "wide", xc.WIDE_BED_L))
+    scale = 10.0 * 0.5 * (5.0 * 1.2) / (3.5 * 1.2)
+    assert c == pytest.approx({k: v * scale for k, v in base.items()}, rel=1e-12)
+
+
+def _synthetic_xi(c):
+    x = XI_PER_G * c["g"] * SEED_FACTOR[c["seed"]] * (1.0 + 0.1 * np.log10(c["stiffness_factor"]))
+    return x * (1.0 + SIZE_CHANGE.get(c["case"], 0.0))
+
+
+def _synthetic_results(tmp_path):
+    """(specs, result paths) of every case with F_z = xi L D depth exactly."""
+    L, D = xc.plate_length(TABLES), xc.plate_width(TABLES)
+    depth = np.linspace(0.0, xc.MAX_DEPTH_L * L, 200)
+    specs, paths = [], []
+    for k, c in enumerate(xl.cases()):
+        path = tmp_path / f"run{k}.npz"
+        meta = {"dt": 1e-7, "n_grains": 3000, "wall_time_s": 1.0}
+        np.savez(path, t=depth, z_plate=-depth, depth=depth, F_z=_synthetic_xi(c) * L * D * depth,
+                 F_x=0 * depth, meta_json=np.array(json.dumps(meta)))
+        specs.append(xc.run_spec(TABLES, "paper", c))
+        paths.append(path)
+    return specs, paths
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    """(dataset, data folder holding it as ``xi_ladder_paper.nc``) of the synthetic runs."""
+    tmp = tmp_path_factory.mktemp("ladder")
+    ds = xl.build_dataset(TABLES, "paper", *_synthetic_results(tmp))
+    ensure_dataset(xl.dataset_path(tmp, "paper"), {"kind": "synthetic"},
+                   lambda: (ds, "synthetic ladder", "test"), log=lambda m: None)
+    return ds, tmp
+
+
+def test_synthetic_runs_give_back_their_ratios_and_size_changes(synthetic):
+    ds, _ = synthetic
+    assert list(ds["stiffness"].values) == [0.01, 0.1, 1.0]
+    assert list(ds["gravity"].values) == [1.62, 9.8, 39.2]
+    assert (ds["n_seeds"].values == 3).all()
+    g = ds["gravity"].values
+    np.testing.assert_allclose(ds["ratio_to_ref"].values, np.broadcast_to(g / 9.8, (3, 3)),
+                               rtol=1e-12)
+    np.testing.assert_allclose(ds["ratio_predicted"].values, g / 9.8, rtol=1e-15)
+    seeds = np.array(list(SEED_FACTOR.values()))
+    np.testing.assert_allclose(ds["xi_seed_relative_sd"].values,
+                               seeds.std(ddof=1) / seeds.mean(), rtol=1e-9)
+    for i in range(3):
+        for j in (0, 2):
+            assert ds["ratio_low"].values[i, j] < g[j] / 9.8 < ds["ratio_high"].values[i, j]
+    np.testing.assert_allclose(ds["size_check_rel"].values,
+                               [[SIZE_CHANGE["deep"]] * 2, [SIZE_CHANGE["wide"]] * 2], rtol=1e-9)
+    assert ds.attrs["size_checks_within_seed_scatter"] == 1
+    assert "xi_sem_pooled" not in ds and "ladder" not in ds.attrs  # one stiffness's summary
+
+
+def test_the_figure_draws_the_ladder_and_names_its_command_without_it(synthetic, tmp_path):
+    ctx = SimpleNamespace(data_dir=synthetic[1], fig_dir=tmp_path / "fig", tier="paper")
+    section = xi_ladder_figure.plot(ctx)
+    assert [p.name for p in section.figures] == ["xi_ladder.png"]
+    assert section.figures[0].is_file() and "| 1 | 39.2 | 3 |" in section.markdown
+    empty = xi_ladder_figure.plot(SimpleNamespace(data_dir=tmp_path, fig_dir=tmp_path,
+                                                  tier="paper"))
+    assert not empty.figures and "figure xi_ladder --tier paper" in empty.markdown
+
+
+def test_committed_ladder_is_absent_or_current():
+    path = xl.dataset_path(DATA, "paper")
+    if not Path(path).is_file():
+        pytest.skip(f"{path} not produced yet (python -m replication figure xi_ladder "
+                    "--tier paper)")
+    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", xl.cases())) is None
+
+
+def test_status_lists_every_bed_and_plate_and_runs_nothing(tmp_path, capsys):
+    from replication.cli import main
+
+    assert main(["status", "--tier", "paper", "--xi-ladder", "--data-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    heads = [line for line in out if line.startswith("xi ladder, ")]
+    assert [h.split(":")[0] for h in heads] == [f"xi ladder, {label}" for label, _ in xl.rungs()]
+    assert all(h.endswith(f"0 of {len(g)} plates done") for h, (_, g) in zip(heads, xl.rungs(),
+                                                                            strict=True))
+    scenes = [line for line in out if line.startswith("  ")]
+    assert len(scenes) == 2 * len(xl.cases()) and all("not started" in s for s in scenes)
+    assert not any(tmp_path.iterdir())
+    assert main(["status", "--tier", "quick", "--xi-ladder", "--data-dir", str(tmp_path)]) == 2
+    assert "tier: 'quick' runs yade" in capsys.readouterr().err
+
+
+def test_produce_runs_one_group_after_another_and_writes_the_dataset(tmp_path, monkeypatch):
+    """The engines replaced by the synthetic results: each group is one sweep, the beds
+    before the plates, in the order of ``rungs``; the dataset is the synthetic one's."""
+    _, results = _synthetic_results(tmp_path)
+    sweeps, made = [], iter(results)
+
+    def run_scenes(scenes, **kw):
+        sweeps.append([s.name for s in scenes])
+        return [s.result_path if s.script == "build_bed.py" else next(made) for s in scenes]
+
+    monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
+    monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
+    ctx = SimpleNamespace(tier="paper", tables=TABLES, data_dir=tmp_path, force=False,
+                          executor=None, progress=False, log=lambda m: None)
+    (path,) = xl.produce(ctx)
+    assert [len(s) for s in sweeps] == [2 * len(g) for _, g in xl.rungs()]
+    for names, (_, group) in zip(sweeps, xl.rungs(), strict=True):
+        assert all(n.startswith("bed ") for n in names[:len(group)])
+        assert [n.split(" (lammps)")[0] for n in names[len(group):]] == [
+            f"xi {c['case']} g={c['g']:g} seed={c['seed']}" for c in group]
+        assert all(f"f={group[0]['stiffness_factor']:g}" in n for n in names)
+    assert path == xl.dataset_path(tmp_path, "paper")
+    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", xl.cases())) is None
