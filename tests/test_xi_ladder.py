@@ -7,6 +7,9 @@ Expected values come from the paper and the contract, not from the code under te
 - the ladder is the quick calibration's plate, depth window, speed and fit at the paper
   tier's engine, step and rest hold (``modelling.dem_tiers.paper``), cheapest first;
 - synthetic runs whose force is xi depth exactly give back their xi, ratio and size changes.
+
+The committed dataset's test is a strict xfail while the dataset is absent or where its
+intervals exclude Eq. 7, stating what was measured (as ``test_dem_slopes.py``).
 """
 from __future__ import annotations
 
@@ -21,6 +24,7 @@ from test_xi_calibration import DATA
 from replication.datasets import dataset_problem, ensure_dataset
 from replication.dem.specs import SpecError
 from replication.figures import xi_ladder as xi_ladder_figure
+from replication.report import claims
 from replication.runs import xi_calibration as xc
 from replication.runs import xi_ladder as xl
 from replication.tables import load_tables
@@ -133,6 +137,19 @@ def test_synthetic_runs_give_back_their_ratios_and_size_changes(synthetic):
     assert "xi_sem_pooled" not in ds and "ladder" not in ds.attrs  # one stiffness's summary
 
 
+def _ladder_row(data_dir):
+    return next(r for r in claims.rows(claims.Sources(data_dir, TABLES, "quick"))
+                if "xi_ladder" in r.command)
+
+
+def test_the_claim_reads_the_ladder_and_says_not_measured_without_it(synthetic, tmp_path):
+    row = _ladder_row(tmp_path)
+    assert row.verdict == "not measured" and "xi_ladder_paper.nc" in row.measured
+    row = _ladder_row(synthetic[1])
+    assert row.verdict == "xi(39.2)/xi(9.8) consistent, xi(1.62)/xi(9.8) consistent"
+    assert "f = 1, 3 seeds" in row.measured
+
+
 def test_the_figure_draws_the_ladder_and_names_its_command_without_it(synthetic, tmp_path):
     ctx = SimpleNamespace(data_dir=synthetic[1], fig_dir=tmp_path / "fig", tier="paper")
     section = xi_ladder_figure.plot(ctx)
@@ -141,6 +158,24 @@ def test_the_figure_draws_the_ladder_and_names_its_command_without_it(synthetic,
     empty = xi_ladder_figure.plot(SimpleNamespace(data_dir=tmp_path, fig_dir=tmp_path,
                                                   tier="paper"))
     assert not empty.figures and "figure xi_ladder --tier paper" in empty.markdown
+
+
+@pytest.mark.parametrize("g", [39.2, 1.62])
+def test_committed_ratio_at_the_paper_stiffness_is_eq7s(g, request):
+    """Eq. 7 at f = 1: g / 9.8 inside the 95 % interval of xi(g)/xi(9.8) over the seeds."""
+    src = claims.Sources(DATA, TABLES, "paper")
+    predicted = g / xc.G_REF
+    try:
+        found, _ = claims.eq7_ladder(src)
+    except claims.Missing as exc:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=f"not measured: {exc}"))
+        raise AssertionError(str(exc)) from None
+    iv = found[g]
+    if not (iv.bounded and iv.contains(predicted)):
+        request.applymarker(pytest.mark.xfail(
+            strict=True, reason=f"measured at f = 1: xi({g:g})/xi(9.8) = {iv.text()} (95 %), "
+            f"Eq. 7 {predicted:.3f}"))
+    assert iv.bounded and iv.contains(predicted), iv.text()
 
 
 def test_committed_ladder_is_absent_or_current():

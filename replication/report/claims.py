@@ -30,6 +30,7 @@ VERDICTS = {
     "holds": "the measured value and two standard errors lie inside the claim's band",
     "misses": "the measured value lies outside the band by more than two standard errors",
     "not resolved": "the interval straddles the band's edge, or one run gives no interval",
+    "consistent": "a claim without a band (Eq. 7): the prediction lies in the 95 % interval",
     "not measured": "the dataset the claim reads is not in the data folder",
 }
 
@@ -132,6 +133,11 @@ def verdict(m: float, se: float | None, tol: float = BAND, centre: float = 1.0) 
     return "not resolved"
 
 
+def _at_tier(tier: str, measure):
+    """``measure`` reading the datasets of ``tier`` instead of the report's."""
+    return lambda src: measure(dataclasses.replace(src, tier=tier))
+
+
 # ---------------------------------------------------------------- the paper's claims, in order
 
 
@@ -195,6 +201,56 @@ def _eq7(src):
     text += f"; extrapolated to rigid grains over the stiffness ladder: {lim:.2f} +- {lim_e:.2f}"
     rigid = "consistent" if abs(lim - 4.0) <= 2 * lim_e else "inconsistent"
     return text, f"{soft} at f = {f:g}; {rigid} with 4 in the rigid limit"
+
+
+def eq7_ladder(src: Sources) -> tuple[dict, object]:
+    """``({g: Interval}, dataset)``: xi(g)/xi(9.8) at the stiffest rung of the LAMMPS xi
+    ladder (``replication.runs.xi_ladder``), its 95 % interval over the seeds, for each g but
+    9.8; :class:`Missing` without the tier's dataset."""
+    from replication.dem.statistics import Interval
+
+    ds = src.read(f"xi_ladder_{src.tier}.nc")
+    i = int(np.argmax(ds["stiffness"].values))
+    g_ref = float(ds.attrs["reference_gravity_m_s2"])
+    j_ref = int(np.argmin(np.abs(ds["gravity"].values - g_ref)))
+    out = {}
+    for j, g in enumerate(float(v) for v in ds["gravity"].values):
+        if j != j_ref:
+            out[g] = Interval(*(float(ds[k].values[i, j]) for k in (
+                "ratio_to_ref", "ratio_low", "ratio_high", "ratio_dof")),
+                n=(int(ds["n_seeds"].values[i, j_ref]), int(ds["n_seeds"].values[i, j])))
+    return out, ds
+
+
+def contains_verdict(iv, prediction: float) -> str:
+    """*consistent* when ``prediction`` lies in the interval, *misses* when it lies outside a
+    bounded one, *not resolved* when the interval is unbounded or not there."""
+    if not iv.bounded:
+        return "not resolved"
+    return "consistent" if iv.contains(prediction) else "misses"
+
+
+def _eq7_ladder(src):
+    found, ds = eq7_ladder(src)
+    f = float(ds["stiffness"].values.max())
+    g_ref = float(ds.attrs["reference_gravity_m_s2"])
+    parts, verdicts = [], []
+    for g, iv in sorted(found.items(), reverse=True):
+        label = f"xi({g:g})/xi({g_ref:g})"
+        parts.append(f"{label} {iv.text()} (Eq. 7: {g / g_ref:.3g})")
+        verdicts.append(f"{label} {contains_verdict(iv, g / g_ref)}")
+    size = ds["size_check_rel"].values
+    scatter = ds["size_check_seed_sd"].values
+    text = (f"LAMMPS plates at f = {f:g}, {int(ds['n_seeds'].values.min())} seeds, 95 % "
+            "interval: " + "; ".join(parts)
+            + f"; the deeper and wider beds move xi by at most {100 * np.nanmax(np.abs(size)):.1f} "
+            f"%, the seeds scatter by {100 * np.nanmin(scatter):.1f} % or more")
+    return text, ", ".join(verdicts)
+
+
+claim("The same at the paper's contact stiffness, in the paper's engine: xi(39.2)/xi(9.8) = 4 "
+      "and xi(1.62)/xi(9.8) = 0.165", "Eq. 7 (LAMMPS plates on a stiffness ladder to f = 1)",
+      "python -m replication figure xi_ladder --tier paper")(_at_tier("paper", _eq7_ladder))
 
 
 @claim("An Earth test predicts a wheel in another gravity through the (q, r, s) twin",
@@ -279,11 +335,6 @@ def _dem_slopes(src):
     return (f"tier {src.tier}, slopes across the three modes, 95 % interval: " + "; ".join(parts),
             ", ".join(f"{label} {interval_verdict(found[q])}"
                       for q, label in (("P_tilde", "P~"), ("V_tilde", "V~"))))
-
-
-def _at_tier(tier: str, measure):
-    """``measure`` reading the datasets of ``tier`` instead of the report's."""
-    return lambda src: measure(dataclasses.replace(src, tier=tier))
 
 
 for _fig, _mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping")):
