@@ -1,5 +1,6 @@
 """Shared test helpers."""
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -7,8 +8,9 @@ import pytest
 import xarray as xr
 
 from replication.datasets import is_current, read_dataset, spec_of
-from replication.dem import lammps_env, tiers
+from replication.dem import lammps_env, runner, tiers
 from replication.runs import dem_pairs
+from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
@@ -20,6 +22,37 @@ def lammps():
         return lammps_env.find_lammps()
     except lammps_env.LammpsMissing as exc:
         pytest.skip(str(exc))
+
+
+@pytest.fixture(scope="session")
+def smoke_walking(tmp_path_factory):
+    """(context, [dataset path]): the walking smoke pair run in YADE (two beds, two runs) into a
+    temporary data folder, once per test session; skips without YADE."""
+    if shutil.which("yade") is None:
+        pytest.skip("yade not installed (apt-get install yade)")
+    from replication.context import RunContext
+
+    data = tmp_path_factory.mktemp("data")
+    ctx = RunContext(tier="smoke", force=False, data_dir=data, fig_dir=data / "fig",
+                     tables=load_tables(), log=lambda m: None)
+    return ctx, dem_pairs.produce(ctx, "walking")
+
+
+@pytest.fixture(scope="session")
+def smoke_bed(smoke_walking):
+    """A function: copy the session's settled smoke bed of ``run`` (a smoke-tier run on the
+    walking pair's beds) into ``data_dir``'s cache, where the runner reuses it, so a test whose
+    subject is not the bed does not settle one of its own."""
+    ctx, _ = smoke_walking
+
+    def copy(run, data_dir):
+        src = runner.bed_scene(run.bed, ctx.data_dir).folder
+        if not src.is_dir():
+            raise LookupError(f"{run.mode} {run.size}: its bed is not one of the smoke pair's")
+        shutil.copytree(src, runner.bed_scene(run.bed, data_dir).folder)
+        return data_dir
+
+    return copy
 
 
 @pytest.fixture

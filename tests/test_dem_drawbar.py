@@ -106,11 +106,11 @@ def test_pull_decelerates_a_wheel_in_free_flight_also_after_a_resume(tables, tmp
     _assert_free_flight(run, s, t_max=1.2)
 
 
-def test_drawbar_scene_without_pull_is_the_bar_wheel_scene(tables, tmp_path):
+def test_drawbar_scene_without_pull_is_the_bar_wheel_scene(tables, tmp_path, smoke_bed):
     _needs_yade()
     run = tiers.run_specs(tables, "walking", "smoke")["small"]
     plain = runner.wheel_scene(run, tmp_path)
-    runner.execute(runner.bed_scene(run.bed, tmp_path), log=lambda m: None)
+    smoke_bed(run, tmp_path)
     same = dataclasses.replace(plain, script="drawbar_wheel.py",
                                folder=tmp_path / "drawbar_zero",
                                yade_input={**plain.yade_input, "drawbar_force": 0.0})

@@ -1,9 +1,9 @@
 """Stiff and extreme DEM cases (issue 5): they finish, stay finite, create no energy.
 
 The cheap cases (``replication.dem.extremes.CHEAP``) run here at the smoke tier's numerics
-over 0.5 units of sqrt(L/g) on a 4 x 0.3 L fixed bed (a few minutes in all, the Moon bed's
-settling the longest); ``python -m replication figure extremes`` runs them for longer into a
-dataset, checked in ``test_committed_extremes``; the cases, rows of knob values, give the very
+over 0.5 units of sqrt(L/g) on a 4 x 0.3 L fixed bed (about a minute in all);
+``python -m replication figure extremes`` runs every case (the Moon twin and the stiff case
+too) for longer into a dataset, checked in ``test_committed_extremes``; the cases, rows of knob values, give the very
 run specs that dataset holds.  The stiff case (f = 10) runs on a bed stiffened from the soft
 one, in the dataset only (tens of stages and steps too small for the suite); here its step rule
 and its bed are checked.

@@ -1,11 +1,11 @@
 """Smoke tier end to end in YADE: settled bed, bar wheel, dataset (issue 4's tests).
 
-One session fixture runs the walking smoke pair (two beds, two runs, about a minute on two
-cores) into a temporary data folder; the tests read what it produced.
+One session fixture (``conftest.smoke_walking``) runs the walking smoke pair (two beds, two
+runs, about a minute on two cores) into a temporary data folder; the tests read what it
+produced, and other test files copy its beds.
 """
 import json
 import math
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -14,7 +14,6 @@ import pytest
 
 from replication.datasets import read_dataset
 from replication.dem import runner, tiers
-from replication.tables import load_tables
 
 pytestmark = pytest.mark.yade
 SCRIPTS = Path(__file__).resolve().parents[1] / "yade_scripts"
@@ -23,17 +22,8 @@ REQUIRED_ATTRS = ("Conventions", "title", "source", "history", "references", "sp
 
 
 @pytest.fixture(scope="session")
-def smoke(tmp_path_factory):
-    if shutil.which("yade") is None:
-        pytest.skip("yade not installed (apt-get install yade)")
-    from replication.context import RunContext
-    from replication.runs.dem_pairs import produce
-
-    data = tmp_path_factory.mktemp("data")
-    ctx = RunContext(tier="smoke", force=False, data_dir=data, fig_dir=data / "fig",
-                     tables=load_tables(), log=lambda m: None)
-    paths = produce(ctx, "walking")
-    return ctx, paths
+def smoke(smoke_walking):
+    return smoke_walking
 
 
 def test_dataset_has_design_variables_and_attributes(smoke):

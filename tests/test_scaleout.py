@@ -67,10 +67,11 @@ def two_runs(tables):
 
 
 @pytest.fixture(scope="module")
-def local(tmp_path_factory, two_runs):
-    """The two runs through the default local executor (two processes)."""
+def local(tmp_path_factory, two_runs, smoke_bed):
+    """The two runs through the default local executor (two processes), on the session's
+    smoke bed."""
     _needs_yade()
-    data = tmp_path_factory.mktemp("local")
+    data = smoke_bed(two_runs[0], tmp_path_factory.mktemp("local"))
     messages = []
     paths = runner.run_all(two_runs, data, log=messages.append, progress=False)
     return data, paths, messages
@@ -132,7 +133,8 @@ def test_rft_batch_on_dask_equals_local(cluster, tables):
 @pytest.mark.yade
 def test_local_executor_reuses_then_recomputes_a_truncated_result(local, two_runs):
     data, paths, first = local
-    assert sum(m.startswith("computed") for m in first) == 3  # one bed, two runs
+    assert sum(m.startswith("computed") for m in first) == 2  # two runs on the session's bed
+    assert any(m.startswith("reused bed") for m in first)
     messages = []
     assert runner.run_all(two_runs, data, log=messages.append, progress=False) == paths
     assert sum(m.startswith("reused") for m in messages) == 3  # the bed (listed twice), two runs
@@ -154,7 +156,7 @@ RESUME_TOL_SEED_SIGMAS = 3.0
 
 
 @pytest.mark.yade
-def test_killed_run_resumes_from_its_checkpoint(tables, tmp_path):
+def test_killed_run_resumes_from_its_checkpoint(tables, tmp_path, smoke_bed):
     """SIGKILL a smoke run after it checkpointed, relaunch it, compare with an uninterrupted run.
 
     The run: walking small at the smoke tier, 2.0 t_tilde long (four times the tier's, so that
@@ -181,8 +183,8 @@ def test_killed_run_resumes_from_its_checkpoint(tables, tmp_path):
     run = dataclasses.replace(run, duration_t_tilde=2.0, snapshot_t_tilde=(1.0, 2.0))
     ref_dir, kill_dir = tmp_path / "reference", tmp_path / "killed"
     ref_scene = runner.wheel_scene(run, ref_dir, checkpoint_wall_s=1e9)
-    bed = runner.execute(runner.bed_scene(run.bed, ref_dir), log=lambda m: None)
-    shutil.copytree(bed.parent, runner.bed_scene(run.bed, kill_dir).folder)  # the same bed
+    smoke_bed(run, ref_dir)
+    smoke_bed(run, kill_dir)  # the same bed
     reference = runner.execute(ref_scene, log=lambda m: None)
 
     scene = runner.wheel_scene(run, kill_dir, checkpoint_wall_s=2.0)

@@ -62,8 +62,9 @@ CASES: dict[str, Case] = {c.name: c for c in (
     Case("heavy_trudging", Variant.of("trudging", mass_factor=10.0)),
     Case("fast_skipping", Variant.of("skipping", omega_factor=3.0)),
 )}
-#: Cases cheap enough for the test suite.
-CHEAP = ("moon_twin", "heavy_trudging", "fast_skipping")
+#: Cases the test suite runs.  The Moon twin settles a bed of its own at 1.62 m/s^2, several
+#: times the others' cost, so the suite checks it in the committed dataset only.
+CHEAP = ("heavy_trudging", "fast_skipping")
 #: Cases in ``data/dem_extremes.nc``: all.
 DATASET_CASES = tuple(CASES)
 
