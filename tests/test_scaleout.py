@@ -25,6 +25,11 @@ from replication.tables import load_tables
 #: What differs between two runs of one spec by design: the wall time (``scalars[7]``, and
 #: ``wall_time_s`` and ``resumed`` in ``meta_json``).
 WALL_SCALAR = 7
+#: The iteration the scene stopped at (``scalars[6]``, ``iterations`` in ``meta_json``): the
+#: scene stops itself with ``O.pause()`` from a PyRunner after its last sample, and YADE may
+#: finish one more step before the loop halts, so two runs with every sample equal can stop one
+#: iteration apart (seen on a loaded machine); it is compared to within one step.
+STOP_SCALAR = 6
 
 
 class _Terminal(io.StringIO):
@@ -41,15 +46,19 @@ def _arrays(path):
     with np.load(path) as d:
         out = {k: d[k] for k in d.files if k != "meta_json"}
         meta = json.loads(str(d["meta_json"]))
-    out["scalars"] = np.delete(out["scalars"], WALL_SCALAR)
+    out["stopped_at"] = out["scalars"][STOP_SCALAR]
+    out["scalars"] = np.delete(out["scalars"], [STOP_SCALAR, WALL_SCALAR])
     for k in ("wall_time_s", "resumed"):
         meta.pop(k)
     return out, meta
 
 
 def _assert_same_run(a, b):
+    """Every sample, snapshot and state of the two runs equal; their stop within one step."""
     (xa, ma), (xb, mb) = _arrays(a), _arrays(b)
     assert sorted(xa) == sorted(xb)
+    assert abs(xa.pop("stopped_at") - xb.pop("stopped_at")) <= 1
+    assert abs(ma.pop("iterations") - mb.pop("iterations")) <= 1
     for k in xa:
         np.testing.assert_array_equal(xa[k], xb[k], err_msg=k)
     assert ma == mb
