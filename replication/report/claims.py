@@ -7,10 +7,11 @@ verdict; a builder whose dataset is missing raises :class:`Missing` (``Sources.r
 that for it), and its row then says which dataset is missing and what produces it.  Adding a
 claim, for instance for another tier or engine, is one more decorated function.
 
-Verdicts (:data:`VERDICTS`) compare a measured value ``m`` with a standard error ``se``
-against a band ``tol`` about the prediction: *holds* when ``|m - 1| + 2 se <= tol``, *misses*
-when ``|m - 1| - 2 se > tol``, *not resolved* otherwise (the interval straddles the band's
-edge, or there is no interval at all).
+Verdicts (:data:`VERDICTS`, :func:`interval_verdict`) compare a measured value's interval
+(its 95 % interval, or ``m +- 2 se`` by :func:`verdict`) with a band ``tol`` about the
+prediction: *holds* when the interval lies inside the band, *misses* when it lies wholly
+outside, *not resolved* otherwise (it straddles the band's edge, is unbounded, or is not
+there).
 """
 from __future__ import annotations
 
@@ -27,9 +28,10 @@ from replication.report.markdown import table
 
 #: what a verdict word means (printed under the table)
 VERDICTS = {
-    "holds": "the measured value and two standard errors lie inside the claim's band",
-    "misses": "the measured value lies outside the band by more than two standard errors",
-    "not resolved": "the interval straddles the band's edge, or one run gives no interval",
+    "holds": "the measured value's interval (its 95 % interval where one is given, else two "
+             "standard errors either side) lies inside the claim's band",
+    "misses": "that interval lies wholly outside the band",
+    "not resolved": "the interval straddles the band's edge, is unbounded, or there is none",
     "consistent": "a claim without a band (Eq. 7): the prediction lies in the 95 % interval",
     "not measured": "the dataset the claim reads is not in the data folder",
 }
@@ -114,23 +116,31 @@ def markdown(src: Sources) -> list[str]:
                   [(c.claim, c.where, c.measured, c.verdict, c.command) for c in rows(src)])
     lines += ["", "Verdicts: " + "; ".join(f"*{k}*: {v}" for k, v in VERDICTS.items())
               + f". The band of every big/small ratio is the paper's Fig. 4 claim, "
-              f"{100 * BAND:g} % about 1; standard errors treat half turns as independent, "
-              "so they are lower bounds."]
+              f"{100 * BAND:g} % about 1; the DEM intervals treat half turns as independent "
+              "samples, so they may be too narrow (docs/statistics.md)."]
     return lines
 
 
-def verdict(m: float, se: float | None, tol: float = BAND, centre: float = 1.0) -> str:
-    """*holds*, *misses* or *not resolved* for value ``m`` with standard error ``se``."""
-    if not math.isfinite(m):
+def interval_verdict(iv, tol: float = BAND, centre: float = 1.0) -> str:
+    """*holds* when the interval lies inside the band ``centre +- tol``, *misses* when it lies
+    wholly outside, *not resolved* otherwise (or when it is unbounded)."""
+    if not iv.bounded:
         return "not resolved"
-    if se is None or not math.isfinite(se):
-        return "not resolved"
-    off = abs(m - centre)
-    if off + 2 * se <= tol:
+    if centre - tol <= iv.low and iv.high <= centre + tol:
         return "holds"
-    if off - 2 * se > tol:
+    if iv.high < centre - tol or iv.low > centre + tol:
         return "misses"
     return "not resolved"
+
+
+def verdict(m: float, se: float | None, tol: float = BAND, centre: float = 1.0) -> str:
+    """*holds*, *misses* or *not resolved* for value ``m`` with standard error ``se``: the
+    :func:`interval_verdict` of ``m +- 2 se``."""
+    from replication.dem.statistics import Interval
+
+    if se is None:
+        return "not resolved"
+    return interval_verdict(Interval(m, m - 2 * se, m + 2 * se, math.inf, ()), tol, centre)
 
 
 def _at_tier(tier: str, measure):
@@ -275,18 +285,6 @@ def seed_pairs(src: Sources, mode: str) -> list:
         return pairs(src.data_dir, mode, src.tier)
     except DatasetError:
         raise Missing(f"dataset `dem_{mode}_{src.tier}.nc` missing") from None
-
-
-def interval_verdict(iv, tol: float = BAND, centre: float = 1.0) -> str:
-    """*holds* when the interval lies inside the band ``centre +- tol``, *misses* when it lies
-    wholly outside, *not resolved* otherwise (or when it is unbounded)."""
-    if not iv.bounded:
-        return "not resolved"
-    if centre - tol <= iv.low and iv.high <= centre + tol:
-        return "holds"
-    if iv.high < centre - tol or iv.low > centre + tol:
-        return "misses"
-    return "not resolved"
 
 
 def _describe(iv, seeds: int) -> str:
