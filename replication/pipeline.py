@@ -17,6 +17,7 @@ from pathlib import Path
 from .consistency import report_markdown
 from .context import RunContext, Section
 from .datasets import write_text_atomic
+from .vocabulary import MODES
 
 
 class StepMissing(RuntimeError):
@@ -114,7 +115,7 @@ STEPS: dict[str, Step] = {
                              "replication.runs.dem_pairs:produce",
                              "replication.figures.movie:plot", {"mode": mode}, issue=22,
                              plot_kwargs={"mode": mode}, in_all=False)
-       for mode in ("walking", "trudging", "skipping")},
+       for mode in MODES},
     "gravity": Step("gravity", "Earth tests of low-gravity wheels (RFT)",
                     "replication.runs.gravity_transfer:produce",
                     "replication.figures.gravity_transfer:plot", issue=8),

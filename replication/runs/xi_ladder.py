@@ -258,9 +258,9 @@ def _with_size_checks(ds: xr.Dataset) -> xr.Dataset:
             x = _xi(ds, case=name, f=f, g=g, seed=seed)
             if len(x) and len(ref):
                 rel[i, j] = x[0] / ref[0] - 1.0
+    beds = "; ".join(f"{name}: {lx:g} x {lz:g} L bed" for name, (lx, lz) in SIZE_CHECKS)
     ds = ds.assign_coords(size_check=("size_check", np.array(names, dtype=object),
-                                      {"units": "1", "long_name": "deep: 3.5 x 1.6 L bed; "
-                                       "wide: 5 x 1.2 L bed"}),
+                                      {"units": "1", "long_name": beds}),
                           check_gravity=("check_gravity", gs, {"units": "m s-2"}))
     ds["size_check_rel"] = (("size_check", "check_gravity"), rel, {
         "units": "1", "long_name": f"xi of the check / xi of the main run of seed {seed} at "
@@ -283,8 +283,7 @@ def produce(ctx, workers: int | None = None) -> list[Path]:
     """
     check_tier(ctx.tables, ctx.tier)
     groups = rungs()
-    case_list = [c for _, group in groups for c in group]
-    spec = dataset_spec(ctx.tables, ctx.tier, case_list)
+    spec = dataset_spec(ctx.tables, ctx.tier, cases())
 
     def compute():
         t0 = time.time()
