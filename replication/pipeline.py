@@ -112,7 +112,7 @@ STEPS: dict[str, Step] = {
                         "replication.figures.dem_drawbar:plot", {"study": "drawbar"},
                         issue=8),
     **{f"movie_{mode}": Step(f"movie_{mode}", f"Movie: the {mode} pair side by side (DEM)",
-                             "replication.runs.dem_pairs:produce",
+                             "replication.runs.dem_pairs:produce_first_seed",
                              "replication.figures.movie:plot", {"mode": mode}, issue=22,
                              plot_kwargs={"mode": mode}, in_all=False)
        for mode in MODES},

@@ -3,12 +3,16 @@
 Panels: (a) both systems at a common t_tilde, grains and bar drawn in units of L about the
 hub, so their geometric similarity can be judged; (b) P_tilde and (c) V_tilde against t_tilde,
 with the RFT prediction of both tests as a third pair of (dashed) curves when
-``data/rft_dem_pairs.nc`` is there (issue 6: xi calibrated at each test's gravity).
+``data/rft_dem_pairs.nc`` is there (issue 6: xi calibrated at each test's gravity).  At the
+paper tier the quick tier's pair (YADE, softened contacts) is drawn beside it in pale lines, and
+the quick report shows the paper tier's figure first wherever its dataset is committed.
 Reads datasets only (made by :mod:`replication.runs.dem_pairs` and
 :mod:`replication.runs.rft_dem_pairs`); never runs an engine.  The studies' figures, each pair
 beside its variants, are drawn by :mod:`replication.figures.dem_study`.
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 from matplotlib.collections import EllipseCollection
@@ -71,7 +75,19 @@ def _rft_curves(data_dir, mode):
     return out
 
 
-def draw(ds, path, mode, fig_label, data_dir=None):
+def engine_words(ds) -> str:
+    """The engine a DEM dataset came from, as its ``source`` attribute names it ("YADE")."""
+    return str(ds.attrs.get("source", "?")).split()[0]
+
+
+def _stiffness(ds) -> float:
+    """The contact stiffness factor f (k used / k paper) of a pair dataset, from its spec."""
+    return float(spec_of(ds)["runs"]["small"]["bed"]["contact"]["stiffness_factor"])
+
+
+def draw(ds, path, mode, fig_label, data_dir=None, beside=None):
+    """Draw the pair ``ds`` to ``path``; ``beside``: another tier's pair of the same mode, drawn
+    in pale lines in panels (b) and (c); return ``agreement(ds)``."""
     fig = Figure(figsize=(11, 6.5), constrained_layout=True)
     gs = fig.add_gridspec(2, 2)
     snaps = ds["snapshot"].values
@@ -92,6 +108,13 @@ def draw(ds, path, mode, fig_label, data_dir=None):
             ax.plot(t, ds[name].sel(size=size).values, color=COLOURS[size], lw=0.8,
                     label=f"{size}")
         t_end = float(np.nanmax(ds["t_tilde"].values))
+        if beside is not None:
+            for size in ("small", "big"):
+                tb = beside["t_tilde"].sel(size=size).values
+                keep = tb <= t_end
+                ax.plot(tb[keep], beside[name].sel(size=size).values[keep], lw=0.6, alpha=0.45,
+                        color=COLOURS[size], label=f"{size}, tier {beside.attrs.get('tier', '?')} "
+                        f"({engine_words(beside)}, f = {_stiffness(beside):g})")
         for size, (t, P, V) in rft.items():
             keep = t <= t_end
             ax.plot(t[keep], (P if name == "P_tilde" else V)[keep], ls="--", lw=0.9,
@@ -101,15 +124,32 @@ def draw(ds, path, mode, fig_label, data_dir=None):
         ax.set_xlabel(r"$\tilde t$")
         ax.set_title(f"{tag} ratio big/small of means = {agr[name]['ratio']:.3f}", fontsize=9)
         ax.legend(fontsize=8, loc="best")
-    fig.suptitle(f"Fig. {fig_label}: {mode}, DEM (YADE), tier {ds.attrs.get('tier', '?')}: "
+    fig.suptitle(f"Fig. {fig_label}: {mode}, DEM ({engine_words(ds)}, f = {_stiffness(ds):g}), "
+                 f"tier {ds.attrs.get('tier', '?')}: "
                  f"rho~ = {float(ds['rho_tilde'].sel(size='small')):.3g}, "
                  f"g~ = {float(ds['g_tilde'].sel(size='small')):.3g}")
     fig.savefig(path, dpi=130)
     return agr
 
 
+#: The tier a non-quick pair is drawn beside (the cheap tier ``nox -s figures`` recomputes).
+BESIDE_TIER = "quick"
+
+
+def _beside(ctx, mode: str):
+    """The quick tier's pair of ``mode``, drawn beside another tier's; ``None`` at the quick
+    tier itself or without its dataset."""
+    if ctx.tier == BESIDE_TIER:
+        return None
+    try:
+        return read_dataset(ctx.data_dir / f"dem_{mode}_{BESIDE_TIER}.nc")
+    except DatasetError:
+        return None
+
+
 def section(ctx, mode: str, fig_label: str) -> Section:
-    """Draw ``fig<label>.png`` from ``dem_<mode>_<tier>.nc`` and return its report section."""
+    """Draw ``fig<label>.png`` (``fig<label>_<tier>.png`` beyond the quick tier) from
+    ``dem_<mode>_<tier>.nc`` and return its report section."""
     title = f"Fig. {fig_label}: {mode} (DEM)"
     path_ds = ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc"
     command = f"python -m replication figure {fig_label} --tier {ctx.tier}"
@@ -120,7 +160,8 @@ def section(ctx, mode: str, fig_label: str) -> Section:
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / (f"fig{fig_label}.png" if ctx.tier == "quick"
                           else f"fig{fig_label}_{ctx.tier}.png")
-    agr = draw(ds, path, mode, fig_label, ctx.data_dir)
+    beside = _beside(ctx, mode)
+    agr = draw(ds, path, mode, fig_label, ctx.data_dir, beside)
     P, V = agr["P_tilde"], agr["V_tilde"]
     stop = (ds.attrs.get("stop_reason_small"), ds.attrs.get("stop_reason_big"))
     md = [
@@ -145,13 +186,37 @@ def section(ctx, mode: str, fig_label: str) -> Section:
         *_phase_table(ds, agr), "",
         *_seed_lines(ctx, mode),
     ]
+    if beside is not None:
+        b = agreement(beside)
+        md += ["", f"Pale lines: the quick tier's pair ({engine_words(beside)}, f = "
+               f"{_stiffness(beside):g}; `dem_{mode}_{BESIDE_TIER}.nc`), big/small of the steady "
+               f"means P~ {b['P_tilde']['ratio']:.4f}, V~ {b['V_tilde']['ratio']:.4f} over its "
+               f"last {b['half_turns']} half turn(s)."]
     return Section(title, "\n".join(md), (path,))
+
+
+#: The tier whose pairs are the replication of Figs. 6-8 wherever their datasets exist.
+PAPER_TIER = "paper"
 
 
 def plot(ctx, mode: str, figure: str) -> Section:
     """Draw ``fig<figure>.png`` of ``mode``'s pair and return its report section; the last of
-    the modes (skipping, Fig. 8) adds the slopes across the modes."""
-    sec = section(ctx, mode, figure)
+    the modes (skipping, Fig. 8) adds the slopes across the modes.
+
+    At the quick tier, a committed paper-tier pair of ``mode`` comes first (drawn with the
+    quick pair beside it), and the quick tier's own section follows it."""
+    sec = _with_slopes(ctx, mode, section(ctx, mode, figure))
+    if ctx.tier != BESIDE_TIER or not (ctx.data_dir / f"dem_{mode}_{PAPER_TIER}.nc").is_file():
+        return sec
+    paper = dataclasses.replace(ctx, tier=PAPER_TIER)
+    first = _with_slopes(paper, mode, section(paper, mode, figure))
+    return Section(sec.title, f"### At the paper's stiffness (tier `{PAPER_TIER}`)\n\n"
+                   f"{first.markdown}\n\n### The quick tier (tier `{ctx.tier}`)\n\n"
+                   f"{sec.markdown}", first.figures + sec.figures)
+
+
+def _with_slopes(ctx, mode: str, sec: Section) -> Section:
+    """``sec`` with the slopes across the modes appended after the last mode (Fig. 8)."""
     if mode != MODES[-1]:
         return sec
     return Section(sec.title, sec.markdown + "\n\n" + mode_slopes(ctx), sec.figures)

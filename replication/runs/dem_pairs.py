@@ -80,6 +80,12 @@ def produce(ctx, mode: str, **values) -> list[Path]:
                                                         for s in seeds[1:]])
 
 
+def produce_first_seed(ctx, mode: str) -> list[Path]:
+    """Run (or reuse) the tier's own pair of ``mode`` on its first bed seed only (what a movie
+    draws); return its dataset's path."""
+    return produce_variants(ctx, [Variant.of(mode)])
+
+
 def produce_study(ctx, study: str) -> list[Path]:
     """Run (or reuse) every pair of the study ``study`` at ``ctx.tier``, and the tier's own
     pairs it compares them with; return the study's own datasets, in the table's order."""
