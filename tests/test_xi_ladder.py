@@ -179,11 +179,12 @@ def test_committed_ratio_at_the_paper_stiffness_is_eq7s(g, request):
 
 
 def test_committed_ladder_is_absent_or_current():
+    """A committed ladder holds the first groups of ``rungs`` as today's code makes them."""
     path = xl.dataset_path(DATA, "paper")
     if not Path(path).is_file():
         pytest.skip(f"{path} not produced yet (python -m replication figure xi_ladder "
                     "--tier paper)")
-    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", xl.cases())) is None
+    assert xl.groups_done(DATA, "paper", TABLES) > 0
 
 
 def test_status_lists_every_bed_and_plate_and_runs_nothing(tmp_path, capsys):
@@ -224,4 +225,61 @@ def test_produce_runs_one_group_after_another_and_writes_the_dataset(tmp_path, m
             f"xi {c['case']} g={c['g']:g} seed={c['seed']}" for c in group]
         assert all(f"f={group[0]['stiffness_factor']:g}" in n for n in names)
     assert path == xl.dataset_path(tmp_path, "paper")
-    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", xl.cases())) is None
+    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", xl.rungs())) is None
+
+
+def test_a_stop_keeps_the_finished_groups_and_a_relaunch_reads_them_not_the_cache(
+        tmp_path, monkeypatch):
+    """The first sweep finishes, the second is stopped: the dataset holds the first group;
+    with every run result then deleted (the cache lost), a relaunch takes that group from the
+    dataset, runs only the others, and ends with the whole ladder of the synthetic runs."""
+    _, results = _synthetic_results(tmp_path)
+    groups = xl.rungs()
+    sizes = [len(g) for _, g in groups]
+    by_group = [results[sum(sizes[:k]):sum(sizes[:k + 1])] for k in range(len(groups))]
+    swept = []
+
+    class Stop(Exception):
+        pass
+
+    def run_scenes(scenes, **kw):
+        k = len(swept)
+        swept.append(k)
+        if k == stop_at:
+            raise Stop
+        made = iter(by_group[k])
+        return [s.result_path if s.script == "build_bed.py" else next(made) for s in scenes]
+
+    monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
+    monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
+    ctx = SimpleNamespace(tier="paper", tables=TABLES, data_dir=tmp_path, force=False,
+                          executor=None, progress=False, log=lambda m: None)
+    stop_at = 1
+    with pytest.raises(Stop):
+        xl.produce(ctx)
+    path = xl.dataset_path(tmp_path, "paper")
+    assert xl.groups_done(tmp_path, "paper", TABLES) == 1
+    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", groups[:1])) is None
+    for p in by_group[0]:
+        p.unlink()
+    stop_at, swept[:] = None, [0]  # the relaunch's sweeps continue from the second group
+    (again,) = xl.produce(ctx)
+    assert swept == list(range(len(groups)))
+    assert dataset_problem(again, xl.dataset_spec(TABLES, "paper", groups)) is None
+    (tmp_path / "whole").mkdir()
+    whole = xl.build_dataset(TABLES, "paper", *_synthetic_results(tmp_path / "whole"))
+    got = xl.read_dataset(again)
+    for name in ("xi", "ratio_to_ref", "ratio_low", "ratio_high", "size_check_rel"):
+        np.testing.assert_allclose(got[name].values, whole[name].values, rtol=1e-12)
+
+
+def test_a_ladder_short_of_f_1_is_not_measured_and_says_how_far_it_got(tmp_path):
+    specs, results = _synthetic_results(tmp_path)
+    n = len(xl.rungs()[0][1]) + len(xl.rungs()[1][1])
+    ds = xl.build_dataset(TABLES, "paper", specs[:n], results[:n])
+    ensure_dataset(xl.dataset_path(tmp_path, "paper"), {"kind": "synthetic"},
+                   lambda: (ds, "synthetic ladder", "test"), log=lambda m: None)
+    row = _ladder_row(tmp_path)
+    assert row.verdict == "not measured"
+    assert "reaches f = 0.1 so far (xi(39.2)/xi(9.8) 4" in row.measured
+    assert "f = 1 rung is not done" in row.measured

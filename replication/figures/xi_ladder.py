@@ -51,8 +51,10 @@ def markdown(ds) -> str:
                 f"| {ds['ratio_to_ref'].values[i, j]:.3f} [{ds['ratio_low'].values[i, j]:.3f}, "
                 f"{ds['ratio_high'].values[i, j]:.3f}] | {ds['ratio_predicted'].values[j]:.3f} |")
     checks = "; ".join(
-        f"{name} at g = {g:g}: {100 * ds['size_check_rel'].values[i, j]:+.1f} % (seeds: "
-        f"{100 * ds['size_check_seed_sd'].values[j]:.1f} %)"
+        f"{name} at g = {g:g}: "
+        + (f"{100 * ds['size_check_rel'].values[i, j]:+.1f} % (seeds: "
+           f"{100 * ds['size_check_seed_sd'].values[j]:.1f} %)"
+           if np.isfinite(ds["size_check_rel"].values[i, j]) else "not run")
         for i, name in enumerate(ds["size_check"].values)
         for j, g in enumerate(ds["check_gravity"].values))
     within = {1: "yes", 0: "no", -1: "not all run"}[int(ds.attrs["size_checks_within_seed_scatter"])]

@@ -213,23 +213,37 @@ def _eq7(src):
     return text, f"{soft} at f = {f:g}; {rigid} with 4 in the rigid limit"
 
 
-def eq7_ladder(src: Sources) -> tuple[dict, object]:
-    """``({g: Interval}, dataset)``: xi(g)/xi(9.8) at the stiffest rung of the LAMMPS xi
-    ladder (``replication.runs.xi_ladder``), its 95 % interval over the seeds, for each g but
-    9.8; :class:`Missing` without the tier's dataset."""
+#: The contact stiffness factor of the paper (k used / k paper).
+PAPER_STIFFNESS = 1.0
+
+
+def _ladder_intervals(ds, i: int) -> dict:
+    """``{g: Interval}`` of xi(g)/xi(9.8) at the ladder's stiffness index ``i``."""
     from replication.dem.statistics import Interval
 
-    ds = src.read(f"xi_ladder_{src.tier}.nc")
-    i = int(np.argmax(ds["stiffness"].values))
     g_ref = float(ds.attrs["reference_gravity_m_s2"])
     j_ref = int(np.argmin(np.abs(ds["gravity"].values - g_ref)))
-    out = {}
-    for j, g in enumerate(float(v) for v in ds["gravity"].values):
-        if j != j_ref:
-            out[g] = Interval(*(float(ds[k].values[i, j]) for k in (
+    return {g: Interval(*(float(ds[k].values[i, j]) for k in (
                 "ratio_to_ref", "ratio_low", "ratio_high", "ratio_dof")),
                 n=(int(ds["n_seeds"].values[i, j_ref]), int(ds["n_seeds"].values[i, j])))
-    return out, ds
+            for j, g in enumerate(float(v) for v in ds["gravity"].values) if j != j_ref}
+
+
+def eq7_ladder(src: Sources) -> tuple[dict, object]:
+    """``({g: Interval}, dataset)``: xi(g)/xi(9.8) at the paper's stiffness on the LAMMPS xi
+    ladder (``replication.runs.xi_ladder``), its 95 % interval over the seeds, for each g but
+    9.8; :class:`Missing` without the tier's dataset or before its f = 1 rung is done (the
+    message then gives the stiffest rung so far)."""
+    ds = src.read(f"xi_ladder_{src.tier}.nc")
+    i = int(np.argmax(ds["stiffness"].values))
+    f = float(ds["stiffness"].values[i])
+    if not np.isclose(f, PAPER_STIFFNESS):
+        g_ref = float(ds.attrs["reference_gravity_m_s2"])
+        so_far = "; ".join(f"xi({g:g})/xi({g_ref:g}) {iv.text()}"
+                           for g, iv in sorted(_ladder_intervals(ds, i).items(), reverse=True))
+        raise Missing(f"dataset `xi_ladder_{src.tier}.nc` reaches f = {f:g} so far ({so_far}, "
+                      f"95 %); its f = {PAPER_STIFFNESS:g} rung is not done")
+    return _ladder_intervals(ds, i), ds
 
 
 def contains_verdict(iv, prediction: float) -> str:
@@ -252,9 +266,13 @@ def _eq7_ladder(src):
     size = ds["size_check_rel"].values
     scatter = ds["size_check_seed_sd"].values
     text = (f"LAMMPS plates at f = {f:g}, {int(ds['n_seeds'].values.min())} seeds, 95 % "
-            "interval: " + "; ".join(parts)
-            + f"; the deeper and wider beds move xi by at most {100 * np.nanmax(np.abs(size)):.1f} "
-            f"%, the seeds scatter by {100 * np.nanmin(scatter):.1f} % or more")
+            "interval: " + "; ".join(parts))
+    if np.isfinite(size).all():
+        text += (f"; the deeper and wider beds move xi by at most "
+                 f"{100 * np.max(np.abs(size)):.1f} %, the seeds scatter by "
+                 f"{100 * np.nanmin(scatter):.1f} % or more")
+    else:
+        text += "; the bed-size checks are not yet run"
     return text, ", ".join(verdicts)
 
 

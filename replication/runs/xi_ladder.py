@@ -16,7 +16,8 @@ Cases (:func:`rungs`, cheapest first, so that an interrupted launch has finished
 - then the size checks ``SIZE_CHECKS`` at f = ``SIZE_CHECK_STIFFNESS``, seed ``SEEDS[0]``,
   g in ``SIZE_CHECK_GRAVITIES``: the deeper and the wider bed of the quick calibration.
 
-Dataset ``data/xi_ladder_<tier>.nc`` (:func:`build_dataset`): the calibration's per-run
+Dataset ``data/xi_ladder_<tier>.nc`` (:func:`build_dataset`), rewritten after each group
+with the groups done so far (:func:`produce`): the calibration's per-run
 variables (dimension ``run``); per stiffness and gravity the seed mean of xi, its seed scatter,
 and the ratio xi(g)/xi(9.8) with its 95 % interval over the seeds (Fieller's,
 ``replication.dem.statistics.ratio_interval``) beside Eq. 7's g / 9.8; and the size checks'
@@ -35,14 +36,14 @@ says how far each has got.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from replication.datasets import code_fingerprint, ensure_dataset
+from replication.datasets import (code_fingerprint, dataset_problem, ensure_dataset,
+                                  read_dataset, spec_hash)
 from replication.dem import runner, statistics, tiers
 from replication.dem.specs import SpecError
 from replication.runs import xi_calibration as xc
@@ -149,9 +150,10 @@ def dataset_path(data_dir: Path, tier: str) -> Path:
     return Path(data_dir) / f"xi_ladder_{tier}.nc"
 
 
-def dataset_spec(tables, tier: str, case_list) -> dict:
-    return {"kind": "xi_ladder", "tier": tier,
-            "runs": [xc.run_spec(tables, tier, c) for c in case_list],
+def dataset_spec(tables, tier: str, groups) -> dict:
+    """The spec of the ladder's dataset holding the groups ``groups`` of :func:`rungs`."""
+    return {"kind": "xi_ladder", "tier": tier, "groups": [label for label, _ in groups],
+            "runs": [xc.run_spec(tables, tier, c) for _, group in groups for c in group],
             "fit_range_L": list(xc.FIT_RANGE_L), "level": statistics.LEVEL,
             "code": code_fingerprint(Path(__file__).resolve(), Path(xc.__file__).resolve(),
                                      Path(statistics.__file__).resolve())}
@@ -163,16 +165,44 @@ KEPT_ATTRS = ("tier", "plate_length_m", "plate_width_m", "fit_range_m", "fit_ran
               "linearity_tolerance", "reference_gravity_m_s2")
 
 
-def build_dataset(tables, tier: str, specs, results) -> xr.Dataset:
-    """The ladder's dataset from its runs' specs and ``result.npz`` files (module docstring).
+def run_rows(tables, tier: str, specs, results) -> xr.Dataset:
+    """The per-run variables (dimension ``run``) of ``xi_calibration.build_dataset`` for the
+    runs ``specs`` and their ``result.npz`` files, of any case.
 
-    The per-run variables are ``xi_calibration.build_dataset``'s; its summaries pool the
-    main runs of one stiffness, so they are replaced by :func:`summarise`'s.
+    The calibration's summaries need main runs, so it builds every run as one and the true
+    ``case`` and ``run_spec_hash`` are put back.
     """
-    full = xc.build_dataset(tables, tier, specs, results)
-    runs = full[[v for v in full.data_vars if full[v].dims[:1] == ("run",)]]
-    runs.attrs = {k: full.attrs[k] for k in KEPT_ATTRS}
-    return summarise(runs)
+    as_main = [{**s, "case": "main"} for s in specs]
+    full = xc.build_dataset(tables, tier, as_main, results)
+    rows = full[[v for v in full.data_vars if full[v].dims[:1] == ("run",)]]
+    rows["case"].values[:] = [s["case"] for s in specs]
+    rows["run_spec_hash"].values[:] = [spec_hash(s) for s in specs]
+    rows.attrs = {k: full.attrs[k] for k in KEPT_ATTRS}
+    return rows
+
+
+def join_rows(before: xr.Dataset | None, after: xr.Dataset) -> xr.Dataset:
+    """The runs of ``before`` then those of ``after``, their curves NaN-padded to one length."""
+    if before is None:
+        return after
+    n = max(before.sizes["sample"], after.sizes["sample"])
+    parts = [d.pad(sample=(0, n - d.sizes["sample"])) for d in (before, after)]
+    out = xr.concat(parts, "run", data_vars="all", coords="minimal", compat="override",
+                    combine_attrs="override")
+    return out.assign_coords(run=("run", np.arange(out.sizes["run"]), {"units": "1"}))
+
+
+def build_dataset(tables, tier: str, specs, results, before=None) -> xr.Dataset:
+    """The ladder's dataset from its runs' specs and ``result.npz`` files (module docstring),
+    after the per-run rows ``before`` of the groups already done, if any."""
+    return summarise(join_rows(before, run_rows(tables, tier, specs, results)))
+
+
+def rows_of(ds: xr.Dataset) -> xr.Dataset:
+    """The per-run variables of a ladder dataset, as :func:`run_rows` gives them."""
+    rows = ds[[v for v in ds.data_vars if ds[v].dims[:1] == ("run",)]]
+    rows.attrs = {k: ds.attrs[k] for k in KEPT_ATTRS}
+    return rows
 
 
 def _xi(ds, *, case="main", f=None, g=None, seed=None) -> np.ndarray:
@@ -273,35 +303,49 @@ def _with_size_checks(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
+def groups_done(data_dir: Path, tier: str, tables) -> int:
+    """How many groups of :func:`rungs`, from the first, the dataset at ``data_dir`` holds
+    (0 without a current one)."""
+    groups = rungs()
+    path = dataset_path(data_dir, tier)
+    for k in range(len(groups), 0, -1):
+        if dataset_problem(path, dataset_spec(tables, tier, groups[:k])) is None:
+            return k
+    return 0
+
+
 def produce(ctx, workers: int | None = None) -> list[Path]:
     """Run (or reuse) every bed and plate of the ladder at ``ctx.tier``, one group of
-    :func:`rungs` after another; write the dataset; return its path.
+    :func:`rungs` after another, and rewrite the dataset after each; return its path.
 
     Each group goes through ``runner.run_scenes`` on ``ctx.executor`` (or ``workers`` local
-    processes, default 2), each plate as soon as its bed is held at rest; the next group
-    starts when the group is done, so an interrupted launch leaves whole rungs.
+    processes, default 2), each plate as soon as its bed is held at rest.  The dataset holds
+    the groups done so far (its spec lists them), so a stop loses no finished group; a relaunch
+    takes the groups the dataset holds from it, not from the run cache, and runs the rest.
     """
     check_tier(ctx.tables, ctx.tier)
     groups = rungs()
-    spec = dataset_spec(ctx.tables, ctx.tier, cases())
+    path = dataset_path(ctx.data_dir, ctx.tier)
+    k0 = 0 if ctx.force else groups_done(ctx.data_dir, ctx.tier, ctx.tables)
+    if k0:
+        ctx.log(f"reused {path}: " + ", ".join(label for label, _ in groups[:k0]))
+    for k in range(k0, len(groups)):
+        label, group = groups[k]
+        before = rows_of(read_dataset(path)) if k else None
 
-    def compute():
-        t0 = time.time()
-        specs, results = [], []
-        for label, group in groups:
+        def compute(label=label, group=group, before=before):
             ctx.log(plan_line(label, group))
             made = [scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force)
                     for c in group]
             beds = list({b.folder: b for s in made for b in s[1]}.values())
             paths = runner.run_scenes(beds + [s[2] for s in made], executor=ctx.executor,
                                       workers=workers, log=ctx.log, progress=ctx.progress)
-            specs += [s[0] for s in made]
-            results += paths[len(beds):]
             ctx.log(f"xi ladder, {label}: done")
-        ds = build_dataset(ctx.tables, ctx.tier, specs, results)
-        ds.attrs["total_wall_time_s"] = time.time() - t0
-        return (ds, f"RFT xi of the DEM grains on a stiffness ladder to the paper's, tier "
-                    f"{ctx.tier}", xc.engine_source({ENGINE}, ctx.log))
+            ds = build_dataset(ctx.tables, ctx.tier, [s[0] for s in made], paths[len(beds):],
+                               before)
+            return (ds, f"RFT xi of the DEM grains on a stiffness ladder to the paper's, tier "
+                        f"{ctx.tier}", xc.engine_source({ENGINE}, ctx.log))
 
-    return [ensure_dataset(dataset_path(ctx.data_dir, ctx.tier), spec, compute,
-                           force=ctx.force, log=ctx.log)]
+        ensure_dataset(path, dataset_spec(ctx.tables, ctx.tier, groups[:k + 1]), compute,
+                       force=ctx.force, log=ctx.log)
+    return [path]
