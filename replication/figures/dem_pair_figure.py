@@ -2,8 +2,8 @@
 
 Panels: (a) both systems at a common t_tilde, grains and bar drawn in units of L about the
 hub, so their geometric similarity can be judged; (b) P_tilde and (c) V_tilde against t_tilde,
-with the RFT prediction of both tests as a third pair of (dashed) curves when
-``data/rft_dem_pairs.nc`` is there (issue 6: xi calibrated at each test's gravity).  At the
+with the RFT prediction of both tests as a third pair of (dashed) curves when the tier's
+``data/rft_dem_pairs[_<tier>].nc`` is there (issue 6: xi calibrated at each test's gravity).  At the
 paper tier the quick tier's pair (YADE, softened contacts) is drawn beside it in pale lines, and
 the quick report shows the paper tier's figure first wherever its dataset is committed.
 Reads datasets only (made by :mod:`replication.runs.dem_pairs` and
@@ -21,6 +21,7 @@ from matplotlib.figure import Figure
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
 from replication.dem.agreement import agreement, phase_means
+from replication.runs import rft_dem_pairs
 from replication.vocabulary import MODES
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
@@ -58,12 +59,13 @@ def _snapshot(ax, ds, size, j):
     ax.set_ylabel("z / L")
 
 
-def _rft_curves(data_dir, mode):
-    """{size: (t_tilde, P_tilde, V_tilde)} of the RFT prediction with calibrated xi, or {}."""
+def _rft_curves(data_dir, mode, tier="quick"):
+    """{size: (t_tilde, P_tilde, V_tilde)} of the tier's RFT prediction with calibrated xi
+    (``rft_dem_pairs[_<tier>].nc``), or {}."""
     if data_dir is None:
         return {}
     try:
-        rft = read_dataset(data_dir / "rft_dem_pairs.nc")
+        rft = read_dataset(rft_dem_pairs.dataset_path(data_dir, tier))
     except DatasetError:
         return {}
     out = {}
@@ -99,7 +101,7 @@ def draw(ds, path, mode, fig_label, data_dir=None, beside=None):
             ax.set_xlabel("(x - x_hub) / L")
     fig.text(0.01, 0.98, "(a)", fontsize=11, va="top")
     agr = agreement(ds)
-    rft = _rft_curves(data_dir, mode)
+    rft = _rft_curves(data_dir, mode, ds.attrs.get("tier", "quick"))
     for row, (name, label, tag) in enumerate((("P_tilde", r"$\tilde P$", "(b)"),
                                               ("V_tilde", r"$\tilde V$", "(c)"))):
         ax = fig.add_subplot(gs[row, 1])

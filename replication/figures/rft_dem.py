@@ -11,10 +11,14 @@ Reads datasets only, never runs an engine:
   :func:`replication.dem.agreement.agreement` (whole half turns after the transient).
 
 Draws ``xi_vs_g.png`` and ``rft_dem_<mode>.png`` (the DEM pair with RFT as a third pair of
-curves).  Reproduce: ``python -m replication figure rft_dem``.
+curves; ``rft_dem_<mode>_<tier>.png`` beyond the quick tier).  At the quick tier, the paper
+tier's RFT pairs (xi from the LAMMPS ladder at the paper's stiffness, against the paper-tier
+DEM pairs) come first wherever ``rft_dem_pairs_paper.nc`` is committed.  Reproduce:
+``python -m replication figure rft_dem [--tier paper]``.
 """
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +29,8 @@ from replication.figures import subplots
 from replication.vocabulary import MODES, SIZES
 
 COMMAND = "python -m replication figure rft_dem"
+#: The tier whose RFT pairs lead the quick report's section wherever their dataset exists.
+PAPER_TIER = "paper"
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 #: Paper's prediction of xi(g) / xi(9.8) (Eq. 7): g / 9.8.
 PAPER_RATIOS = {39.2: 4.0, 1.62: 0.165}
@@ -185,15 +191,17 @@ def _xi_part(ctx):
 
 def _pairs_part(ctx):
     """(markdown parts, figures) of RFT against DEM per mode."""
+    command = COMMAND + ("" if ctx.tier == "quick" else f" --tier {ctx.tier}")
     try:
         rft = read_dataset(_path(ctx.data_dir, "rft_dem_pairs", ctx.tier))
     except DatasetError as exc:
-        return [f"RFT pair predictions not available: {exc} Produce them with `{COMMAND}`."], []
+        return [f"RFT pair predictions not available: {exc} Produce them with `{command}`."], []
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     figs = []
-    parts = ["### RFT against DEM, per mode", "",
+    parts = [f"### RFT against DEM, per mode (tier `{ctx.tier}`)", "",
              f"RFT: `rft_model.simulate`, bar of L and D = {float(rft.attrs['D_m']) * 1e3:g} mm, "
-             f"xi = the seed mean calibrated at the test's gravity (xi = "
+             f"xi = the seed mean measured at the test's gravity by the "
+             f"{rft.attrs.get('xi_source', 'YADE xi calibration')} (xi = "
              + ", ".join(f"{float(rft['xi'].sel(mode='walking', size=s, xi_model='calibrated')):.4g}"
                          f" N/m^3 at g = {float(rft['g'].sel(mode='walking', size=s, xi_model='calibrated')):g}"
                          for s in SIZES)
@@ -214,7 +222,8 @@ def _pairs_part(ctx):
         except DatasetError:
             dem, means, window = None, None, None
             absent.append(str(dem_path))
-        path = ctx.fig_dir / f"rft_dem_{mode}.png"
+        path = ctx.fig_dir / (f"rft_dem_{mode}.png" if ctx.tier == "quick"
+                              else f"rft_dem_{mode}_{ctx.tier}.png")
         _draw_pair(rft, dem, mode, path)
         figs.append(path)
         for q in ("P_tilde", "V_tilde"):
@@ -253,10 +262,15 @@ def plot_xi(ctx) -> Section:
 
 
 def plot_pairs(ctx) -> Section:
-    """Report section of RFT against DEM for the three pairs alone."""
+    """Report section of RFT against DEM for the three pairs alone; at the quick tier, the
+    paper tier's first wherever its RFT pairs are committed."""
     parts, figs = _pairs_part(ctx)
-    return Section("RFT against DEM for the bar-wheel pairs", "\n".join(_body(parts)),
-                   tuple(figs))
+    if ctx.tier == "quick" and _path(ctx.data_dir, "rft_dem_pairs", PAPER_TIER).is_file():
+        first, first_figs = _pairs_part(dataclasses.replace(ctx, tier=PAPER_TIER))
+        parts, figs = first + [""] + parts, first_figs + figs
+    else:
+        parts = _body(parts)
+    return Section("RFT against DEM for the bar-wheel pairs", "\n".join(parts), tuple(figs))
 
 
 def plot(ctx) -> Section:

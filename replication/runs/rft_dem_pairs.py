@@ -3,8 +3,10 @@
 For each mode (walking, trudging, skipping) and size (small: g = 9.8 m/s^2, big: 39.2 m/s^2;
 inputs from ``paper_tables.yaml`` ``dem.pairs``, SI), ``rft_model.simulate`` drives the bar
 ``rft_model.Wheel.bar(L, D = 0.8 mm)`` at constant omega, free in x and z, in RFT sand whose
-constant xi is the seed mean measured in YADE at that test's gravity
-(``replication.runs.xi_calibration``; data ``data/xi_calibration.nc``).  Two xi models:
+constant xi is the seed mean measured in the DEM at that test's gravity (:func:`xi_source`: at
+the quick tier the YADE calibration, ``replication.runs.xi_calibration``, data
+``data/xi_calibration.nc``; at the paper tier the LAMMPS xi ladder's rung at the paper's
+stiffness, ``replication.runs.xi_ladder``, data ``data/xi_ladder_paper.nc``).  Two xi models:
 
 - ``calibrated``: xi measured at the test's own gravity (what the issue asks);
 - ``proportional``: xi(9.8) g / 9.8, the paper's Eq. 7 applied to the g = 9.8 measurement.
@@ -19,7 +21,8 @@ Dataset ``data/rft_dem_pairs.nc`` (``_<tier>`` suffix off the quick tier): dimen
 the steady means ``P_tilde_mean``, ``V_tilde_mean`` (rft_model: over the second half of the
 whole periods) and the inputs.
 
-Reproduce: ``python -m replication figure rft_dem``.  Cost: about 10 s (18 RFT runs).
+Reproduce: ``python -m replication figure rft_dem [--tier paper]``.  Cost: about 30 s (12 RFT
+runs), once xi is measured (at the paper tier that is the xi ladder, hours: ``docs/xi_ladder.md``).
 """
 from __future__ import annotations
 
@@ -31,7 +34,8 @@ import numpy as np
 import xarray as xr
 
 from replication.datasets import code_fingerprint, ensure_dataset, read_dataset
-from replication.runs import xi_calibration
+from replication.dem import tiers
+from replication.runs import xi_calibration, xi_ladder
 
 #: Periods of the bar (half turns) simulated, of which the first half are discarded (rft_model).
 PERIODS = 6
@@ -43,6 +47,32 @@ _RFT_ROOT = Path(__file__).resolve().parents[2] / "rft_model"
 
 def dataset_path(data_dir: Path, tier: str) -> Path:
     return Path(data_dir) / ("rft_dem_pairs.nc" if tier == "quick" else f"rft_dem_pairs_{tier}.nc")
+
+
+#: The contact stiffness factor of the paper (k used / k paper): the ladder's rung RFT uses.
+PAPER_STIFFNESS = 1.0
+
+
+def xi_source(ctx) -> Path:
+    """Produce (or reuse) the xi measurement the tier's RFT pairs use; return its dataset: the
+    LAMMPS xi ladder (``xi_ladder``) at a tier in its engine, else the YADE calibration."""
+    if tiers.tier_of(ctx.tables, ctx.tier).engine == xi_ladder.ENGINE:
+        return xi_ladder.produce(ctx)[0]
+    return xi_calibration.produce(ctx)[0]
+
+
+def xi_by_gravity(ds: xr.Dataset) -> xr.Dataset:
+    """``xi_mean`` against ``gravity`` from an xi dataset: the calibration's as it is, the
+    ladder's at ``PAPER_STIFFNESS`` (its attributes kept, ``xi_source`` added)."""
+    if "stiffness" not in ds.dims:
+        return ds.assign_attrs(xi_source=f"YADE xi calibration, tier {ds.attrs.get('tier', '?')}")
+    f = ds["stiffness"].values
+    if not np.isclose(f.max(), PAPER_STIFFNESS):
+        raise ValueError(f"xi ladder: reaches f = {f.max():g}, not {PAPER_STIFFNESS:g}; finish "
+                         "it with `python -m replication figure xi_ladder --tier paper`")
+    out = ds[["xi_mean"]].isel(stiffness=int(np.argmax(f)), drop=True)
+    return out.assign_attrs(ds.attrs, xi_source=f"LAMMPS xi ladder at f = {f.max():g}, tier "
+                                                f"{ds.attrs.get('tier', '?')}")
 
 
 def xi_at(xi_ds: xr.Dataset, g: float, model: str) -> float:
@@ -126,14 +156,16 @@ def compute(tables, xi_ds: xr.Dataset) -> xr.Dataset:
     out.attrs.update({"periods": PERIODS, "D_m": D,
                       "rft_tolerance": tables.claims.slope_tolerance,
                       "xi_dataset_spec_hash": xi_ds.attrs["spec_hash"],
-                      "xi_tier": xi_ds.attrs.get("tier", "?")})
+                      "xi_tier": xi_ds.attrs.get("tier", "?"),
+                      "xi_source": xi_ds.attrs.get("xi_source", "?")})
     return out
 
 
 def produce(ctx) -> list[Path]:
-    """Calibrate xi (or reuse it), run the RFT pairs; return ``[xi dataset, pairs dataset]``."""
-    xi_path = xi_calibration.produce(ctx)[0]
-    xi_ds = read_dataset(xi_path)
+    """Measure xi (or reuse it, :func:`xi_source`), run the RFT pairs; return
+    ``[xi dataset, pairs dataset]``."""
+    xi_path = xi_source(ctx)
+    xi_ds = xi_by_gravity(read_dataset(xi_path))
     spec = {"kind": "rft_dem_pairs", "tier": ctx.tier, "xi_spec_hash": xi_ds.attrs["spec_hash"],
             "periods": PERIODS,
             "pairs": {m: {s: vars(getattr(ctx.tables.dem.pairs[m], s)) for s in SIZES}
@@ -147,7 +179,8 @@ def produce(ctx) -> list[Path]:
         ds.attrs["compute_s"] = time.time() - t0
         from rft_model.simulate import SOURCE
 
-        return ds, "RFT predictions of the DEM bar-wheel pairs with the YADE-calibrated xi", SOURCE
+        return (ds, f"RFT predictions of the DEM bar-wheel pairs, xi from the "
+                    f"{xi_ds.attrs['xi_source']}", SOURCE)
 
     return [xi_path, ensure_dataset(dataset_path(ctx.data_dir, ctx.tier), spec, run,
                                     force=ctx.force, log=ctx.log)]
