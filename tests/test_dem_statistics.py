@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from replication.dem.statistics import Interval, ratio_interval, slope_interval
+from replication.dem.statistics import Interval, mean_interval, ratio_interval, slope_interval
 
 #: Draws per coverage check; the binomial standard error of a 95 % coverage is then 0.0034.
 DRAWS = 4000
@@ -71,3 +71,12 @@ def test_resolving_3_percent_means_a_half_width_of_at_most_3_percent():
     assert Interval(1.0, 0.971, 1.029, 10, (5, 5)).resolves()
     assert not Interval(1.0, 0.96, 1.04, 10, (5, 5)).resolves()
     assert not Interval(1.0, -math.inf, math.inf, 10, (5, 5)).resolves()
+
+
+def test_mean_interval_is_students_t_over_n_minus_1_degrees_of_freedom():
+    """[1, 2, 3]: mean 2, standard error 1 / sqrt(3), t(0.975, 2) = 4.3027 (Student's table)."""
+    iv = mean_interval([1.0, 2.0, 3.0])
+    half = 4.302653 / 3 ** 0.5
+    assert (iv.value, iv.dof, iv.n) == (2.0, 2.0, (3,))
+    assert iv.low == pytest.approx(2.0 - half, rel=1e-6)
+    assert iv.high == pytest.approx(2.0 + half, rel=1e-6)

@@ -38,7 +38,7 @@ def test_the_paper_tier_takes_xi_from_the_ladder_at_f_1(ladder, g):
 
 def test_a_ladder_short_of_f_1_is_refused_with_its_fix(ladder):
     specs, results, _ = ladder
-    n = len(xl.rungs()[0][1]) + len(xl.rungs()[1][1])
+    n = sum(len(g) for _, g in xl.rungs()[:3])  # f = 0.01, f = 0.1, the cross-engine check
     partial = xl.build_dataset(TABLES, "paper", specs[:n], results[:n])
     with pytest.raises(ValueError, match=r"xi ladder: reaches f = 0.1, not 1; finish it with "
                                          r"`python -m replication figure xi_ladder --tier paper`"):

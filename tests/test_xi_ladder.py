@@ -34,25 +34,39 @@ PAPER = TABLES.modelling.dem_tiers["paper"]
 #: xi per unit g of the synthetic grains [N m-3 / (m s-2)]; each seed scales it by its factor.
 XI_PER_G = 1.0e4
 SEED_FACTOR = {1: 1.00, 2: 1.05, 3: 0.96}
-#: xi of the synthetic size checks relative to the main run of their g and seed [-].
-SIZE_CHANGE = {"deep": 0.01, "wide": -0.02}
+#: xi of the synthetic size checks and of YADE's plates relative to the main run of their g
+#: and seed [-].
+SIZE_CHANGE = {"deep": 0.01, "wide": -0.02, "yade": 0.03}
+#: The scripts of the scenes that make a bed (the rest are plates).
+BED_SCRIPTS = ("build_bed.py", "import_bed.py")
 
 
 def test_rungs_run_cheapest_first_and_the_size_checks_last():
     groups = xl.rungs()
     fs = [{c["stiffness_factor"] for c in cs} for _, cs in groups]
-    assert fs == [{0.01}, {0.1}, {1.0}, {1.0}]
-    for _, cs in groups[:3]:
+    assert fs == [{0.01}, {0.1}, {0.01}, {1.0}, {1.0}]
+    for _, cs in (*groups[:2], groups[3]):
         assert [c["g"] for c in cs] == [39.2] * 3 + [9.8] * 3 + [1.62] * 3
         assert [c["seed"] for c in cs] == [1, 2, 3] * 3
         assert {c["case"] for c in cs} == {"main"}
-    checks = groups[3][1]
+    cross = groups[2][1]
+    assert [(c["case"], c["g"], c["seed"]) for c in cross] == [
+        ("yade", g, s) for g in (39.2, 9.8) for s in (1, 2, 3)]
+    checks = groups[4][1]
     assert [(c["case"], c["g"], c["seed"]) for c in checks] == [
         ("deep", 39.2, 1), ("deep", 9.8, 1), ("wide", 39.2, 1), ("wide", 9.8, 1)]
     assert [c["bed_L"] for c in checks] == [xc.DEEP_BED_L] * 2 + [xc.WIDE_BED_L] * 2
 
 
-@pytest.mark.parametrize("case", xl.cases(), ids=lambda c: f"{c['case']}-f{c['stiffness_factor']:g}-g{c['g']:g}-s{c['seed']}")
+LAMMPS_CASES = [c for c in xl.cases() if c["case"] != xl.CROSS_ENGINE_CASE]
+YADE_CASES = [c for c in xl.cases() if c["case"] == xl.CROSS_ENGINE_CASE]
+
+
+def _id(c):
+    return f"{c['case']}-f{c['stiffness_factor']:g}-g{c['g']:g}-s{c['seed']}"
+
+
+@pytest.mark.parametrize("case", LAMMPS_CASES, ids=_id)
 def test_every_plate_is_the_quick_plate_at_the_paper_tiers_engine_and_step(case):
     bed = xc.bed_of(TABLES, "paper", case)
     assert (bed.engine.name, bed.engine.version) == ("lammps", PAPER.engine_version)
@@ -65,6 +79,17 @@ def test_every_plate_is_the_quick_plate_at_the_paper_tiers_engine_and_step(case)
     assert plate.pop("x_centre_L") == 0.5 * case["bed_L"][0]  # the middle of its bed
     assert plate == {k: v for k, v in xc.run_spec(TABLES, "quick", quick)["plate"].items()
                      if k != "x_centre_L"}
+
+
+@pytest.mark.parametrize("case", YADE_CASES, ids=_id)
+def test_the_cross_engine_plates_are_yades_on_the_main_runs_lammps_beds(case):
+    """The same plate and speed as the LAMMPS plate of the main case, on that case's bed."""
+    main = xl.case(case["stiffness_factor"], case["g"], case["seed"])
+    bed, lammps_bed = xc.bed_of(TABLES, "paper", case), xc.bed_of(TABLES, "paper", main)
+    assert bed.engine.name == "yade" and bed.parent == lammps_bed
+    assert xc.plate_kind(bed) == "imported_xi"
+    assert xc.run_spec(TABLES, "paper", case)["plate"] == xc.run_spec(TABLES, "paper",
+                                                                       main)["plate"]
 
 
 def test_the_quick_dataset_keeps_its_spec():
@@ -84,6 +109,9 @@ def test_cost_scales_with_the_root_of_f_the_travel_time_and_the_bed_area():
     c = xl.cost_s(xl.case(1.0, 39.2, 1, "wide", xc.WIDE_BED_L))
     scale = 10.0 * 0.5 * (5.0 * 1.2) / (3.5 * 1.2)
     assert c == pytest.approx({k: v * scale for k, v in base.items()}, rel=1e-12)
+    yade = xl.cost_s(xl.yade_case(TABLES, "paper", 0.01, 9.8, 1))  # on the LAMMPS bed
+    slower = xl.tiers.THROUGHPUT["lammps"] / xl.tiers.THROUGHPUT["yade"]
+    assert yade == pytest.approx({"bed": 0.0, "plate": base["plate"] * slower}, rel=1e-12)
 
 
 def _synthetic_xi(c):
@@ -134,6 +162,10 @@ def test_synthetic_runs_give_back_their_ratios_and_size_changes(synthetic):
     np.testing.assert_allclose(ds["size_check_rel"].values,
                                [[SIZE_CHANGE["deep"]] * 2, [SIZE_CHANGE["wide"]] * 2], rtol=1e-9)
     assert ds.attrs["size_checks_within_seed_scatter"] == 1
+    np.testing.assert_allclose(ds["cross_engine_rel"].values, SIZE_CHANGE["yade"], rtol=1e-9)
+    assert ds.attrs["cross_engine_mean_rel"] == pytest.approx(SIZE_CHANGE["yade"], rel=1e-9)
+    assert ds.attrs["cross_engine_beds"] == 6
+    assert ds.attrs["cross_engine_within_seed_scatter"] == 1  # 3 % against a 4.5 % seed sd
     assert "xi_sem_pooled" not in ds and "ladder" not in ds.attrs  # one stiffness's summary
 
 
@@ -155,6 +187,8 @@ def test_the_figure_draws_the_ladder_and_names_its_command_without_it(synthetic,
     section = xi_ladder_figure.plot(ctx)
     assert [p.name for p in section.figures] == ["xi_ladder.png"]
     assert section.figures[0].is_file() and "| 1 | 39.2 | 3 |" in section.markdown
+    assert "g = 9.8: +3.0, +3.0, +3.0 %" in section.markdown
+    assert "mean over 6 beds +3.0 % [+3.0, +3.0] (95 %)" in section.markdown
     empty = xi_ladder_figure.plot(SimpleNamespace(data_dir=tmp_path, fig_dir=tmp_path,
                                                   tier="paper"))
     assert not empty.figures and "figure xi_ladder --tier paper" in empty.markdown
@@ -184,7 +218,7 @@ def test_committed_ladder_is_absent_or_current():
     if not Path(path).is_file():
         pytest.skip(f"{path} not produced yet (python -m replication figure xi_ladder "
                     "--tier paper)")
-    assert xl.groups_done(DATA, "paper", TABLES) > 0
+    assert xl.groups_done(DATA, "paper", TABLES)
 
 
 def test_status_lists_every_bed_and_plate_and_runs_nothing(tmp_path, capsys):
@@ -211,17 +245,19 @@ def test_produce_runs_one_group_after_another_and_writes_the_dataset(tmp_path, m
 
     def run_scenes(scenes, **kw):
         sweeps.append([s.name for s in scenes])
-        return [s.result_path if s.script == "build_bed.py" else next(made) for s in scenes]
+        return [s.result_path if s.script in BED_SCRIPTS else next(made) for s in scenes]
 
     monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
     monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
     ctx = SimpleNamespace(tier="paper", tables=TABLES, data_dir=tmp_path, force=False,
                           executor=None, progress=False, log=lambda m: None)
     (path,) = xl.produce(ctx)
-    assert [len(s) for s in sweeps] == [2 * len(g) for _, g in xl.rungs()]
-    for names, (_, group) in zip(sweeps, xl.rungs(), strict=True):
-        assert all(n.startswith("bed ") for n in names[:len(group)])
-        assert [n.split(" (lammps)")[0] for n in names[len(group):]] == [
+    # a LAMMPS plate's bed; a YADE plate's LAMMPS bed and its import into YADE
+    beds = [len(g) * (2 if g[0]["case"] == xl.CROSS_ENGINE_CASE else 1) for _, g in xl.rungs()]
+    assert [len(s) for s in sweeps] == [b + len(g) for b, (_, g) in zip(beds, xl.rungs())]
+    for names, n_beds, (_, group) in zip(sweeps, beds, xl.rungs(), strict=True):
+        assert all(n.startswith("bed ") for n in names[:n_beds])
+        assert [n.split(" (")[0] for n in names[n_beds:]] == [
             f"xi {c['case']} g={c['g']:g} seed={c['seed']}" for c in group]
         assert all(f"f={group[0]['stiffness_factor']:g}" in n for n in names)
     assert path == xl.dataset_path(tmp_path, "paper")
@@ -248,7 +284,7 @@ def test_a_stop_keeps_the_finished_groups_and_a_relaunch_reads_them_not_the_cach
         if k == stop_at:
             raise Stop
         made = iter(by_group[k])
-        return [s.result_path if s.script == "build_bed.py" else next(made) for s in scenes]
+        return [s.result_path if s.script in BED_SCRIPTS else next(made) for s in scenes]
 
     monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
     monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
@@ -258,7 +294,7 @@ def test_a_stop_keeps_the_finished_groups_and_a_relaunch_reads_them_not_the_cach
     with pytest.raises(Stop):
         xl.produce(ctx)
     path = xl.dataset_path(tmp_path, "paper")
-    assert xl.groups_done(tmp_path, "paper", TABLES) == 1
+    assert xl.groups_done(tmp_path, "paper", TABLES) == [groups[0][0]]
     assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", groups[:1])) is None
     for p in by_group[0]:
         p.unlink()
@@ -275,7 +311,7 @@ def test_a_stop_keeps_the_finished_groups_and_a_relaunch_reads_them_not_the_cach
 
 def test_a_ladder_short_of_f_1_is_not_measured_and_says_how_far_it_got(tmp_path):
     specs, results = _synthetic_results(tmp_path)
-    n = len(xl.rungs()[0][1]) + len(xl.rungs()[1][1])
+    n = sum(len(g) for _, g in xl.rungs()[:3])  # f = 0.01, f = 0.1, the cross-engine check
     ds = xl.build_dataset(TABLES, "paper", specs[:n], results[:n])
     ensure_dataset(xl.dataset_path(tmp_path, "paper"), {"kind": "synthetic"},
                    lambda: (ds, "synthetic ladder", "test"), log=lambda m: None)
@@ -283,3 +319,37 @@ def test_a_ladder_short_of_f_1_is_not_measured_and_says_how_far_it_got(tmp_path)
     assert row.verdict == "not measured"
     assert "reaches f = 0.1 so far (xi(39.2)/xi(9.8) 4" in row.measured
     assert "f = 1 rung is not done" in row.measured
+
+
+def test_a_group_added_to_the_ladder_runs_alone_and_the_others_come_from_the_dataset(
+        tmp_path, monkeypatch):
+    """A dataset made before the cross-engine check was in the ladder: a relaunch sweeps that
+    group only and takes every other one from the dataset, whichever its place."""
+    specs, results = _synthetic_results(tmp_path)
+    by_hash = {xl.spec_hash(s): r for s, r in zip(specs, results, strict=True)}
+    full = xl.rungs()
+    without = [g for g in full if g[0] != f"cross-engine f={xl.CROSS_ENGINE_STIFFNESS:g}"]
+    swept = []
+
+    def run_scenes(scenes, **kw):
+        plates = [s for s in scenes if s.script not in BED_SCRIPTS]
+        swept.append({s.name.split(" ")[1] for s in plates})
+        made = iter(by_hash[xl.spec_hash(xc.run_spec(TABLES, "paper", c))]
+                    for c in current[len(swept) - 1][1])
+        return [s.result_path if s.script in BED_SCRIPTS else next(made) for s in scenes]
+
+    monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
+    monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
+    ctx = SimpleNamespace(tier="paper", tables=TABLES, data_dir=tmp_path, force=False,
+                          executor=None, progress=False, log=lambda m: None)
+    current = without
+    monkeypatch.setattr(xl, "rungs", lambda tables=None, tier="paper": without)
+    xl.produce(ctx)
+    assert len(swept) == len(without)
+    swept.clear()
+    current = [g for g in full if g not in without]
+    monkeypatch.setattr(xl, "rungs", lambda tables=None, tier="paper": full)
+    (path,) = xl.produce(ctx)
+    assert swept == [{xl.CROSS_ENGINE_CASE}]
+    assert xl.groups_done(tmp_path, "paper", TABLES) == [label for label, _ in full]
+    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", full)) is None

@@ -89,6 +89,14 @@ def _mean_and_var(x) -> tuple[float, float, int]:
     return float(x.mean()), float(x.var(ddof=1) / x.size), int(x.size)
 
 
+def mean_interval(x, level: float = LEVEL) -> Interval:
+    """The mean of the samples ``x`` with its t-based ``level`` interval (Student's t,
+    n - 1 degrees of freedom)."""
+    m, v, n = _mean_and_var(x)
+    half = float(stats.t.ppf(0.5 + level / 2, n - 1)) * math.sqrt(v)
+    return Interval(m, m - half, m + half, float(n - 1), (n,))
+
+
 def ratio_interval(small, big, level: float = LEVEL) -> Interval:
     """Fieller's interval for mean(big) / mean(small), the samples independent.
 

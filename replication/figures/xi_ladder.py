@@ -61,8 +61,26 @@ def markdown(ds) -> str:
     lines += ["", f"Bed-size checks (seed 1, against the main run of the same g): {checks}. "
               f"Every check within the seed scatter: {within}. Linearity (largest bin-mean "
               f"deviation from a free line, relative to it at the deepest point): "
-              f"{np.nanmin(ds['linearity'].values):.2f} to {np.nanmax(ds['linearity'].values):.2f}."]
+              f"{np.nanmin(ds['linearity'].values):.2f} to {np.nanmax(ds['linearity'].values):.2f}.",
+              "", _cross_engine_line(ds)]
     return "\n".join(lines)
+
+
+def _cross_engine_line(ds) -> str:
+    """YADE's plate against LAMMPS's on the same beds, or that it is not run yet."""
+    n = int(ds.attrs.get("cross_engine_beds", 0))
+    if not n:
+        return "Cross-engine check (YADE's plate on the LAMMPS beds): not run yet."
+    per = "; ".join(
+        f"g = {g:g}: " + ", ".join(f"{100 * v:+.1f}" for v in ds["cross_engine_rel"].values[j])
+        + f" % (seeds' sd {100 * ds['cross_engine_seed_sd'].values[j]:.1f} %)"
+        for j, g in enumerate(ds["cross_gravity"].values))
+    within = {1: "yes", 0: "no", -1: "not all run"}[
+        int(ds.attrs["cross_engine_within_seed_scatter"])]
+    return (f"Cross-engine check, YADE's plate on the same LAMMPS beds, xi_YADE / xi_LAMMPS - 1 "
+            f"per seed: {per}; mean over {n} beds {100 * ds.attrs['cross_engine_mean_rel']:+.1f} % "
+            f"[{100 * ds.attrs['cross_engine_low']:+.1f}, {100 * ds.attrs['cross_engine_high']:+.1f}] "
+            f"(95 %). Mean within the seed scatter: {within}.")
 
 
 def plot(ctx) -> Section:

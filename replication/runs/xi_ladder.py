@@ -42,11 +42,12 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from replication.datasets import (code_fingerprint, dataset_problem, ensure_dataset,
-                                  read_dataset, spec_hash)
+from replication.datasets import (DatasetError, code_fingerprint, dataset_problem,
+                                  ensure_dataset, read_dataset, spec_hash, spec_of)
 from replication.dem import runner, statistics, tiers
-from replication.dem.specs import SpecError
+from replication.dem.specs import EngineOptions, SpecError
 from replication.runs import xi_calibration as xc
+from replication.tables import load_tables
 
 # Parameters
 #: Contact stiffness factors of the rungs, in launch order [-] (k used / k paper).
@@ -61,6 +62,14 @@ SEEDS = (1, 2, 3)
 SIZE_CHECKS = (("deep", xc.DEEP_BED_L), ("wide", xc.WIDE_BED_L))
 SIZE_CHECK_STIFFNESS = 1.0
 SIZE_CHECK_GRAVITIES = (39.2, xc.G_REF)
+#: The cross-engine check: YADE's plate (case ``CROSS_ENGINE_CASE``) on the LAMMPS beds of the
+#: rung at ``CROSS_ENGINE_STIFFNESS`` [-], g in ``CROSS_ENGINE_GRAVITIES`` [m/s^2], every seed,
+#: each against the LAMMPS plate on the same bed.
+CROSS_ENGINE_STIFFNESS = 0.01
+CROSS_ENGINE_GRAVITIES = (39.2, xc.G_REF)
+CROSS_ENGINE_CASE = "yade"
+#: The rung [-] after which the cross-engine check runs (before the dear f = 1 rung).
+CROSS_ENGINE_AFTER = 0.1
 #: The engine a tier must run: beds settle directly at f = 1 in LAMMPS only
 #: (``docs/decisions.md#paper-yade-settling``).
 ENGINE = "lammps"
@@ -76,19 +85,34 @@ def case(f: float, g: float, seed: int, name: str = "main", bed_L=xc.BED_L) -> d
             "speed_factor": xc.SPEED_FACTOR, "stiffness_factor": f}
 
 
-def rungs() -> list[tuple[str, list[dict]]]:
-    """``[(label, cases)]`` in launch order: one group per rung of ``STIFFNESSES`` (gravities
-    in the order of ``GRAVITIES``, seeds within), then the size checks."""
+def yade_case(tables, tier: str, f: float, g: float, seed: int) -> dict:
+    """YADE's plate on the LAMMPS bed of the main case (f, g, seed): the bed read from the
+    LAMMPS bed's ``bed.npz``, not rebuilt (``xi_calibration.BED_FIELDS``)."""
+    lammps = tiers.bed_spec(tables, tier, g, xc.plate_length(tables), seed).engine
+    return {**case(f, g, seed, CROSS_ENGINE_CASE), "engine": EngineOptions(),
+            "imported_from": lammps}
+
+
+def rungs(tables=None, tier: str = "paper") -> list[tuple[str, list[dict]]]:
+    """``[(label, cases)]`` in launch order: the rungs of ``STIFFNESSES`` (gravities in the
+    order of ``GRAVITIES``, seeds within) with the cross-engine check after the rung
+    ``CROSS_ENGINE_AFTER``, then the size checks.  ``tables`` (default: the package's) and ``tier`` name the
+    LAMMPS engine the cross-engine check reads its beds from."""
+    tables = load_tables() if tables is None else tables
     out = [(f"rung f={f:g}", [case(f, g, s) for g in GRAVITIES for s in SEEDS])
            for f in STIFFNESSES]
+    cross = [yade_case(tables, tier, CROSS_ENGINE_STIFFNESS, g, s)
+             for g in CROSS_ENGINE_GRAVITIES for s in SEEDS]
     checks = [case(SIZE_CHECK_STIFFNESS, g, SEEDS[0], name, bed)
               for name, bed in SIZE_CHECKS for g in SIZE_CHECK_GRAVITIES]
-    return out + [(f"size checks f={SIZE_CHECK_STIFFNESS:g}", checks)]
+    i = STIFFNESSES.index(CROSS_ENGINE_AFTER) + 1
+    return (out[:i] + [(f"cross-engine f={CROSS_ENGINE_STIFFNESS:g}", cross)] + out[i:]
+            + [(f"size checks f={SIZE_CHECK_STIFFNESS:g}", checks)])
 
 
-def cases() -> list[dict]:
+def cases(tables=None, tier: str = "paper") -> list[dict]:
     """Every case of :func:`rungs`, in launch order."""
-    return [c for _, group in rungs() for c in group]
+    return [c for _, group in rungs(tables, tier) for c in group]
 
 
 def check_tier(tables, tier: str) -> None:
@@ -101,11 +125,17 @@ def check_tier(tables, tier: str) -> None:
 
 def cost_s(c: dict) -> dict:
     """Projected wall time [s] of the bed and of the plate of case ``c``: ``BASE_COST_S``
-    times sqrt(f / f_0) sqrt(g_0 / g) times the bed's area over the base bed's."""
+    times sqrt(f / f_0) sqrt(g_0 / g) times the bed's area over the base bed's; a YADE plate
+    (the cross-engine check) at YADE's throughput (``tiers.THROUGHPUT``), on the LAMMPS bed of
+    its main case (no bed of its own to build)."""
     b = BASE_CASE
     scale = (math.sqrt(c["stiffness_factor"] / b["stiffness_factor"]) * math.sqrt(b["g"] / c["g"])
              * (c["bed_L"][0] * c["bed_L"][1]) / (b["bed_L"][0] * b["bed_L"][1]))
-    return {k: v * scale for k, v in BASE_COST_S.items()}
+    cost = {k: v * scale for k, v in BASE_COST_S.items()}
+    if c["case"] == CROSS_ENGINE_CASE:
+        slower = tiers.THROUGHPUT[ENGINE] / tiers.THROUGHPUT["yade"]
+        cost = {"bed": 0.0, "plate": cost["plate"] * slower}
+    return cost
 
 
 def scenes(tables, tier: str, c: dict, data_dir: Path, force: bool = False):
@@ -120,7 +150,9 @@ def plan_line(label: str, group: list[dict]) -> str:
     """The group's plates and their projected wall time on one process, beds and plates."""
     cost = [cost_s(c) for c in group]
     beds, plates = (sum(x[k] for x in cost) for k in ("bed", "plate"))
-    return (f"xi ladder, {label}: {len(group)} plates, each on its own bed, about "
+    where = ("each on its own bed" if beds else
+             f"on the LAMMPS beds of the rung f={CROSS_ENGINE_STIFFNESS:g}")
+    return (f"xi ladder, {label}: {len(group)} plates, {where}, about "
             f"{(beds + plates) / 60:.0f} min of one process ({beds / 60:.0f} min beds, "
             f"{plates / 60:.0f} min plates; docs/xi_ladder.md)")
 
@@ -268,7 +300,7 @@ def summarise(ds: xr.Dataset) -> xr.Dataset:
     ds["ratio_predicted"] = ("gravity", gs / xc.G_REF, {"units": "1",
                                                        "long_name": "Eq. 7: g / g_ref"})
     ds.attrs["level"] = statistics.LEVEL
-    return _with_size_checks(ds)
+    return _with_cross_engine(_with_size_checks(ds))
 
 
 def _with_size_checks(ds: xr.Dataset) -> xr.Dataset:
@@ -303,15 +335,74 @@ def _with_size_checks(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
-def groups_done(data_dir: Path, tier: str, tables) -> int:
-    """How many groups of :func:`rungs`, from the first, the dataset at ``data_dir`` holds
-    (0 without a current one)."""
-    groups = rungs()
-    path = dataset_path(data_dir, tier)
-    for k in range(len(groups), 0, -1):
-        if dataset_problem(path, dataset_spec(tables, tier, groups[:k])) is None:
-            return k
-    return 0
+def _with_cross_engine(ds: xr.Dataset) -> xr.Dataset:
+    """Add YADE's xi over LAMMPS's on the same bed, per gravity and seed of the cross-engine
+    check, their mean with its ``statistics.LEVEL`` interval over every bed, beside the
+    seed scatter of the LAMMPS main runs at that stiffness."""
+    f, gs, seeds = CROSS_ENGINE_STIFFNESS, np.array(sorted(CROSS_ENGINE_GRAVITIES)), SEEDS
+    rel = np.full((len(gs), len(seeds)), np.nan)
+    scatter = np.full(len(gs), np.nan)
+    for j, g in enumerate(gs):
+        x = _xi(ds, f=f, g=g)
+        if len(x) > 1:
+            scatter[j] = x.std(ddof=1) / x.mean()
+        for k, seed in enumerate(seeds):
+            y, m = _xi(ds, case=CROSS_ENGINE_CASE, f=f, g=g, seed=seed), _xi(ds, f=f, g=g, seed=seed)
+            if len(y) and len(m):
+                rel[j, k] = y[0] / m[0] - 1.0
+    ds = ds.assign_coords(cross_gravity=("cross_gravity", gs, {"units": "m s-2"}),
+                          cross_seed=("cross_seed", np.array(seeds), {"units": "1"}))
+    ds["cross_engine_rel"] = (("cross_gravity", "cross_seed"), rel, {
+        "units": "1", "long_name": f"xi of YADE's plate / xi of LAMMPS's on the same LAMMPS bed "
+                                   f"at f = {f:g}, minus 1"})
+    ds["cross_engine_seed_sd"] = ("cross_gravity", scatter, {
+        "units": "1", "long_name": f"seed-to-seed sd of LAMMPS's xi over its mean at f = {f:g}"})
+    done = rel[np.isfinite(rel)]
+    try:
+        iv = statistics.mean_interval(done)
+        mean, low, high = iv.value, iv.low, iv.high
+    except ValueError:
+        mean = low = high = math.nan
+    ds.attrs.update({"cross_engine_mean_rel": mean, "cross_engine_low": low,
+                     "cross_engine_high": high, "cross_engine_beds": int(done.size)})
+    complete = np.isfinite(rel).all() and np.isfinite(scatter).all()
+    ds.attrs["cross_engine_within_seed_scatter"] = (
+        int(bool(abs(mean) < np.min(scatter))) if complete else -1)
+    return ds
+
+
+def _held(path: Path, tables, tier: str) -> xr.Dataset | None:
+    """The per-run rows of the ladder's dataset at ``path`` if today's code made it (its spec
+    as :func:`dataset_spec` gives it for the groups it lists), else ``None``."""
+    if not Path(path).is_file():
+        return None
+    try:
+        ds = read_dataset(path)
+    except DatasetError:
+        return None
+    labels = spec_of(ds).get("groups", [])
+    groups = [g for g in rungs(tables, tier) if g[0] in labels]
+    if not groups or dataset_problem(path, dataset_spec(tables, tier, groups)) is not None:
+        return None
+    return rows_of(ds)
+
+
+def _take(held: xr.Dataset | None, specs) -> xr.Dataset | None:
+    """The rows of ``held`` of the runs ``specs``, in their order; ``None`` unless every one
+    is there."""
+    if held is None:
+        return None
+    where = {h: i for i, h in enumerate(held["run_spec_hash"].values)}
+    idx = [where.get(spec_hash(s)) for s in specs]
+    return None if None in idx else held.isel(run=idx)
+
+
+def groups_done(data_dir: Path, tier: str, tables) -> list[str]:
+    """The labels of the groups of :func:`rungs` whose every run the dataset at ``data_dir``
+    holds, as today's code makes them."""
+    held = _held(dataset_path(data_dir, tier), tables, tier)
+    return [label for label, group in rungs(tables, tier)
+            if _take(held, [xc.run_spec(tables, tier, c) for c in group]) is not None]
 
 
 def produce(ctx, workers: int | None = None) -> list[Path]:
@@ -321,31 +412,43 @@ def produce(ctx, workers: int | None = None) -> list[Path]:
     Each group goes through ``runner.run_scenes`` on ``ctx.executor`` (or ``workers`` local
     processes, default 2), each plate as soon as its bed is held at rest.  The dataset holds
     the groups done so far (its spec lists them), so a stop loses no finished group; a relaunch
-    takes the groups the dataset holds from it, not from the run cache, and runs the rest.
+    takes every group the dataset holds from it, not from the run cache, and runs the rest.
     """
     check_tier(ctx.tables, ctx.tier)
-    groups = rungs()
+    groups = rungs(ctx.tables, ctx.tier)
     path = dataset_path(ctx.data_dir, ctx.tier)
-    k0 = 0 if ctx.force else groups_done(ctx.data_dir, ctx.tier, ctx.tables)
-    if k0:
-        ctx.log(f"reused {path}: " + ", ".join(label for label, _ in groups[:k0]))
-    for k in range(k0, len(groups)):
-        label, group = groups[k]
-        before = rows_of(read_dataset(path)) if k else None
+    held = None if ctx.force else _held(path, ctx.tables, ctx.tier)
+    rows = {label: _take(held, [xc.run_spec(ctx.tables, ctx.tier, c) for c in group])
+            for label, group in groups}
+    rows = {label: r for label, r in rows.items() if r is not None}
+    if rows:
+        ctx.log(f"reused {path}: " + ", ".join(rows))
+    def write(label=None):
+        done = [g for g in groups if g[0] in rows]
 
-        def compute(label=label, group=group, before=before):
-            ctx.log(plan_line(label, group))
-            made = [scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force)
-                    for c in group]
-            beds = list({b.folder: b for s in made for b in s[1]}.values())
-            paths = runner.run_scenes(beds + [s[2] for s in made], executor=ctx.executor,
-                                      workers=workers, log=ctx.log, progress=ctx.progress)
-            ctx.log(f"xi ladder, {label}: done")
-            ds = build_dataset(ctx.tables, ctx.tier, [s[0] for s in made], paths[len(beds):],
-                               before)
-            return (ds, f"RFT xi of the DEM grains on a stiffness ladder to the paper's, tier "
-                        f"{ctx.tier}", xc.engine_source({ENGINE}, ctx.log))
+        def compute():
+            joined = None
+            for lab, _ in done:
+                joined = join_rows(joined, rows[lab])
+            engines = {ENGINE} | ({"yade"} if CROSS_ENGINE_CASE in joined["case"].values
+                                  else set())
+            return (summarise(joined), f"RFT xi of the DEM grains on a stiffness ladder to the "
+                                       f"paper's, tier {ctx.tier}",
+                    xc.engine_source(engines, ctx.log))
 
-        ensure_dataset(path, dataset_spec(ctx.tables, ctx.tier, groups[:k + 1]), compute,
-                       force=ctx.force, log=ctx.log)
+        ensure_dataset(path, dataset_spec(ctx.tables, ctx.tier, done), compute,
+                       force=ctx.force and label is not None, log=ctx.log)
+
+    for label, group in groups:
+        if label in rows:
+            continue
+        ctx.log(plan_line(label, group))
+        made = [scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force) for c in group]
+        beds = list({b.folder: b for s in made for b in s[1]}.values())
+        paths = runner.run_scenes(beds + [s[2] for s in made], executor=ctx.executor,
+                                  workers=workers, log=ctx.log, progress=ctx.progress)
+        ctx.log(f"xi ladder, {label}: done")
+        rows[label] = run_rows(ctx.tables, ctx.tier, [s[0] for s in made], paths[len(beds):])
+        write(label)
+    write()
     return [path]
