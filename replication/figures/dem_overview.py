@@ -1,5 +1,7 @@
 """Every DEM pair of a tier at a glance: the big/small ratios of the steady means against the
 3 % band, one row per pair (the tier's own, its seeds, stiffnesses, run lengths and pulls).
+At the quick tier the paper tier's own pairs (LAMMPS at the paper's stiffness, every seed)
+lead each mode's rows wherever their datasets are committed: they are the replication.
 
 Reads the datasets of every pair of ``replication.dem.variants.STUDIES`` (the table decides
 the rows); runs nothing.  What a row varies and how its beds were made is read from the dataset's own spec, so a
@@ -16,6 +18,7 @@ from replication.dem.knobs import dataset_path
 from replication.dem.variants import overview
 from replication.figures import subplots
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
+from replication.vocabulary import MODES
 
 TITLE = "DEM pairs at a glance: every big/small ratio of the tier (issue 4)"
 
@@ -53,20 +56,40 @@ def _label(mode: str, d: dict) -> str:
     return f"{mode}: " + ", ".join(extra)
 
 
+#: The tier whose own pairs lead the quick tier's overview wherever they are committed.
+PAPER_TIER = "paper"
+
+
+def _entries(ctx) -> list[tuple[str, str, dict]]:
+    """``[(mode, tier, dataset_path keywords)]`` of the rows, mode by mode: at the quick tier
+    the paper tier's own pair on each of its seeds first, then the tier's own pairs."""
+    ours = pairs(ctx.tier)
+    out = []
+    for mode in MODES:
+        if ctx.tier == "quick":
+            seeds = ctx.tables.modelling.dem_tiers[PAPER_TIER].seeds
+            out += [(mode, PAPER_TIER, {} if s == seeds[0] else {"seed": s}) for s in seeds]
+        out += [(m, ctx.tier, kw) for m, kw in ours if m == mode]
+    return out
+
+
 def _read(ctx) -> tuple[list[dict], list[str]]:
     rows, missing = [], []
-    for mode, kw in pairs(ctx.tier):
-        path = dataset_path(ctx.data_dir, mode, ctx.tier, **kw)
+    for mode, tier, kw in _entries(ctx):
+        path = dataset_path(ctx.data_dir, mode, tier, **kw)
         try:
             ds = read_dataset(path)
         except DatasetError:
-            missing.append(path.name)
+            if tier == ctx.tier:
+                missing.append(path.name)
             continue
         a = agreement(ds)
         d = describe(ds)
-        rows.append({"mode": mode, "dataset": path.name, "own": not kw, **d,
+        label = _label(mode, d) + (f" ({tier})" if tier != ctx.tier else "")
+        rows.append({"mode": mode, "tier": tier, "dataset": path.name,
+                     "own": not kw or tier != ctx.tier, **d,
                      "half_turns": a["half_turns"], "P": a["P_tilde"], "V": a["V_tilde"],
-                     "hub_gap": hub_gap(ds), "label": _label(mode, d)})
+                     "hub_gap": hub_gap(ds), "label": label})
     return rows, missing
 
 
@@ -81,7 +104,9 @@ def _draw(rows, path) -> None:
         ax.axvline(1.0, color="0.4", lw=0.8)
         for yi, r in zip(y, rows, strict=True):
             x = r[key]["ratio"]
-            if lo <= x <= hi:
+            if lo <= x <= hi and r["tier"] == PAPER_TIER:
+                ax.plot(x, yi, "D", ms=6, mec="k", mfc="tab:blue")
+            elif lo <= x <= hi:
                 ax.plot(x, yi, "o" if r["held"] else "s", ms=6, mec="k",
                         mfc="k" if r["own"] else "w")
             else:  # an arrow at the edge, with the value
@@ -98,7 +123,8 @@ def _draw(rows, path) -> None:
         ax.grid(axis="x", color="0.9", lw=0.5)
     axes[0].set_yticks(y, [r["label"] for r in rows], fontsize=8)
     axes[0].set_title(f"grey: 1 $\\pm$ {BAND:g}; filled: the tier's pair; circle: beds held at "
-                      "rest, square: as built; red: off the axis, with its value", fontsize=8)
+                      "rest, square: as built; blue diamond: paper tier; red: off the axis, "
+                      "with its value", fontsize=8)
     fig.savefig(path, dpi=130)
 
 
@@ -111,7 +137,9 @@ def plot(ctx) -> Section:
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / "dem_overview.png"
     _draw(rows, path)
-    md = [f"Every DEM pair of tier `{ctx.tier}` that the pipeline makes, in one table: the "
+    lead = (f"the paper tier's own pairs (LAMMPS at the paper's stiffness, tier `{PAPER_TIER}`, "
+            "every seed) where committed, then " if ctx.tier == "quick" else "")
+    md = [f"Every DEM pair of tier `{ctx.tier}` that the pipeline makes, in one table: {lead}the "
           "figure's own pair of each mode first, then the same pair on beds of another seed, at "
           "another contact stiffness f = k / k_paper, over a longer run and pulled back by "
           "F_d = F~ M g (the sections below give each). What a row was run with is read from "
@@ -124,11 +152,12 @@ def plot(ctx) -> Section:
           f"{ctx.tier}` (draws from the datasets; `figure all` makes them).", ""]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]
-    md += ["| mode | dataset | f | bed depth [L] | beds | seed | run t~ | pull F~ | half turns | "
-           "P~ big/small | (<P~>_b - <P~>_s) / RMS_s | V~ big/small | (<V~>_b - <V~>_s) / RMS_s | "
-           "hub gap |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    md += ["| mode | tier | dataset | f | bed depth [L] | beds | seed | run t~ | pull F~ | "
+           "half turns | P~ big/small | (<P~>_b - <P~>_s) / RMS_s | V~ big/small | "
+           "(<V~>_b - <V~>_s) / RMS_s | hub gap |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        md.append(f"| {r['mode']} | `{r['dataset']}` | {r['f']:g} | {r['depth_L']:g} | "
+        md.append(f"| {r['mode']} | {r['tier']} | `{r['dataset']}` | {r['f']:g} | {r['depth_L']:g} | "
                   f"{'held' if r['held'] else 'as built'} | {r['seed']} | {r['duration']:g} | "
                   f"{r['pull']:g} | {r['half_turns']} | {r['P']['ratio']:.3f} | "
                   f"{r['P']['mean_diff_over_rms']:+.3f} | {r['V']['ratio']:.3f} | "
