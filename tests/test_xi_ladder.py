@@ -254,7 +254,7 @@ def test_produce_runs_one_group_after_another_and_writes_the_dataset(tmp_path, m
     (path,) = xl.produce(ctx)
     # a LAMMPS plate's bed; a YADE plate's LAMMPS bed and its import into YADE
     beds = [len(g) * (2 if g[0]["case"] == xl.CROSS_ENGINE_CASE else 1) for _, g in xl.rungs()]
-    assert [len(s) for s in sweeps] == [b + len(g) for b, (_, g) in zip(beds, xl.rungs())]
+    assert [len(s) for s in sweeps] == [b + len(g) for b, (_, g) in zip(beds, xl.rungs(), strict=True)]
     for names, n_beds, (_, group) in zip(sweeps, beds, xl.rungs(), strict=True):
         assert all(n.startswith("bed ") for n in names[:n_beds])
         assert [n.split(" (")[0] for n in names[n_beds:]] == [

@@ -42,8 +42,15 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from replication.datasets import (DatasetError, code_fingerprint, dataset_problem,
-                                  ensure_dataset, read_dataset, spec_hash, spec_of)
+from replication.datasets import (
+    DatasetError,
+    code_fingerprint,
+    dataset_problem,
+    ensure_dataset,
+    read_dataset,
+    spec_hash,
+    spec_of,
+)
 from replication.dem import runner, statistics, tiers
 from replication.dem.specs import EngineOptions, SpecError
 from replication.runs import xi_calibration as xc
