@@ -17,8 +17,8 @@ forces and contact torques on its spheres, averaged over every step; T_y = -T_z 
 frame) and P = -omega T_y [W]; snapshots at ``snapshot_t_tilde``; with
 ``frame_interval_t_tilde``, frames of every grain and bar sphere (float32, ``frames.npz``).
 Grains above ``exit_height_L`` L, behind the rear wall or beyond the front, are deleted and
-counted; the moving window (``conveyor``) copies the bed's first ``segment_L`` L ahead of the
-front wall and deletes grains far behind.  Checkpoints every ``checkpoint_wall_s``: a folder
+counted; the moving window (``conveyor``) copies the grains that lie wholly in the bed's first
+``segment_L`` L ahead of the front wall (:func:`segment_of`) and deletes grains far behind.  Checkpoints every ``checkpoint_wall_s``: a folder
 ``checkpoint/`` (LAMMPS's restart file, the samples, the frames and the window, each stamped with
 its step) written whole under another name, then renamed; a rerun with the same OUT_DIR resumes
 from it.  Result: ``OUT_DIR/result.npz`` with the YADE script's schema.
@@ -47,7 +47,7 @@ class Window:
         m = run["material"]
         self.margin = BOX_MARGIN_R * m["r_max"]
         self.top = run["exit_height_L"] * run["L"]
-        self.segment = segment  # (x, z, r) of the bed's first segment_L L, or None
+        self.segment = segment  # (x - rear, z, r) of segment_of, or None
         c = run.get("conveyor")
         L = run["L"]
         self.seg = c["segment_L"] * L if c else None
@@ -96,6 +96,20 @@ class Window:
         if changed:
             self.apply()
         return changed
+
+
+def segment_of(bed, rear, length):
+    """(x - rear, z, r) [m] of the grains of ``bed`` that lie wholly within ``length`` of its
+    rear wall at ``rear``: the block the window copies ahead of the front wall.
+
+    Its rear face settled flat against the rear wall, so it meets the flat face the bed settled
+    against the front wall; no grain reaches past ``length``, so the copy leaves the front wall
+    (moved forward by ``length``) untouched.  A grain straddling ``length`` would overlap the
+    moved wall by up to its radius, a force of order k r, about 1e6 times its weight at the
+    paper's stiffness: the copy would explode.
+    """
+    inside = bed["x"] + bed["r"] <= rear + length
+    return bed["x"][inside] - rear, bed["z"][inside], bed["r"][inside]
 
 
 def place_bar(run, lmp, rank, bed):
@@ -220,10 +234,7 @@ def main(run_path, out_dir):
     bed = lc.read_bed(bed_file)
     walls = bed["meta"]["walls"]
     seg_L = run["conveyor"]["segment_L"] * L if run.get("conveyor") else None
-    segment = None
-    if seg_L is not None:
-        first = bed["x"] - bed["r"] < seg_L
-        segment = (bed["x"][first], bed["z"][first], bed["r"][first])
+    segment = None if seg_L is None else segment_of(bed, walls["rear"], seg_L)
     if resumed:
         with open(os.path.join(CHECKPOINT, "wheel.json")) as fh:
             info = json.load(fh)

@@ -7,6 +7,7 @@ w0^2 = k_n / m_eff, t_c = pi / sqrt(w0^2 - gamma_n^2 / 4), e_n = exp(-gamma_n t_
 import dataclasses
 import json
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -108,7 +109,6 @@ def test_lammps_run_is_reused_and_a_result_of_another_release_is_refused(smoke_l
 def test_yade_on_the_lammps_bed_starts_from_the_same_state(smoke_lammps_pair):
     """A YADE run on the LAMMPS bed read from its bed.npz places its bar where LAMMPS did: the
     same grains under it, so the same hub height to the last digit."""
-    import shutil
 
     if shutil.which("yade") is None:
         pytest.skip("yade not installed")
@@ -181,7 +181,6 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     checkpoint file stamped with another step: the relaunch says so and starts from zero, and
     one rank from the same bed is deterministic, so the result is the reference to the bit.
     """
-    import shutil
     import signal
 
     runs, paths, data = smoke_lammps_pair
@@ -227,6 +226,31 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     assert restarted["meta"]["resumed"] is False
     for k in ("t", "x", "z", "T_y", "P"):
         np.testing.assert_array_equal(restarted[k], reference[k], err_msg=k)
+
+
+def test_a_segment_fed_ahead_of_the_bar_lands_at_rest(smoke_lammps_pair, tmp_path):
+    """The window feeds a copy of the bed's first segment ahead of the front wall as soon as
+    the bar moves (2 L ahead of a bar started 1 L into a 3 L bed).  A block copied whole and
+    at rest lands without a contact force beyond its weight, so no grain is thrown: a grain
+    struck by the bar's tip rises at most (omega L / 2)^2 / (2 g), about 0.01 L in the smoke
+    pair, against the 0.5 L bound here.  A grain straddling the moved front wall would
+    overlap it by up to its radius and fly off."""
+    from replication.dem.specs import BedWindow
+
+    runs, _, data = smoke_lammps_pair
+    run = dataclasses.replace(runs["small"], window=BedWindow(behind_L=1.0, ahead_L=2.0,
+                                                              segment_L=0.5))
+    bed = runner.bed_scene(run.bed, data)
+    shutil.copytree(bed.folder, runner.bed_scene(run.bed, tmp_path).folder)
+    (path,) = runner.run_all([run], tmp_path, progress=False, log=lambda m: None)
+    res = load_result(path)
+    L = run.bed.L
+    with np.load(path.parent / "frames.npz") as fr:
+        grains = fr["grains"]
+    counts = np.isfinite(grains[:, 0, :]).sum(axis=1)
+    assert counts.max() > counts[0]  # a segment was fed
+    assert res["meta"]["removed_grains"] == 0
+    assert np.nanmax(grains[:, 1, :]) / L < 0.5
 
 
 def test_the_movie_shows_both_tests_at_common_t_in_units_of_L(smoke_lammps_pair, tmp_path):
