@@ -147,6 +147,10 @@ def test_an_imported_bed_is_judged_by_its_parent(tmp_path):
     assert not parent.unsettled_ok and parent.engine == "lammps"
 
 
+#: [-] relative round-off allowed between runs whose checkpoints fall on other steps
+ROUND_OFF = 1e-12
+
+
 def _kill_after_first_checkpoint(scene):
     """Start ``scene``, SIGKILL it once ``checkpoint/`` holds a whole checkpoint; the exit code."""
     import os
@@ -175,11 +179,17 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
 
     First, as if the kill had come between the two renames that replace a checkpoint (the old
     folder set aside, a half-written new one): the relaunch resumes from the old one, keeps the
-    sampling clock, the frame clock and every sample taken before the checkpoint exactly (the
+    sampling clock, the frame clock and every sample taken before the checkpoint (the
     uninterrupted run is the reference; after the resume LAMMPS rebuilds its neighbour lists,
-    so later samples are another realization of the flow, not bit-equal).  Second, with a
-    checkpoint file stamped with another step: the relaunch says so and starts from zero, and
-    one rank from the same bed is deterministic, so the result is the reference to the bit.
+    so later samples are another realization of the flow).  Second, with a checkpoint file
+    stamped with another step: the relaunch says so and starts from zero, and one rank from the
+    same bed gives the reference's series.
+
+    Both to round-off (``ROUND_OFF``), not to the bit: writing a checkpoint re-initialises
+    LAMMPS (``write_restart``'s system init), and the runs checkpoint on wall-clock schedules,
+    so on a loaded machine their checkpoints fall on other steps and their series part in the
+    last digit (seen: one sample of x, 4e-16 relative).  A torn or misplaced restore shifts
+    samples by far more.
     """
     import signal
 
@@ -209,7 +219,8 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     n_before = starts[-1]["iter"] // starts[-1]["sample_every"]
     assert 1 <= n_before < len(reference["t"])
     for k in ("x", "z", "T_y", "P", "V_mean", "angle"):
-        np.testing.assert_array_equal(resumed[k][:n_before], reference[k][:n_before], err_msg=k)
+        np.testing.assert_allclose(resumed[k][:n_before], reference[k][:n_before], rtol=ROUND_OFF,
+                                   atol=0, err_msg=k)
     with np.load(resumed_path.parent / "frames.npz") as fr:
         np.testing.assert_array_equal(fr["t"], ref_frames)
     assert not any((scene.folder / f).exists() for f in runner.CHECKPOINTS)
@@ -225,7 +236,8 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     restarted = load_result(again)
     assert restarted["meta"]["resumed"] is False
     for k in ("t", "x", "z", "T_y", "P"):
-        np.testing.assert_array_equal(restarted[k], reference[k], err_msg=k)
+        np.testing.assert_allclose(restarted[k], reference[k], rtol=ROUND_OFF, atol=0,
+                                   err_msg=k)
 
 
 def test_a_segment_fed_ahead_of_the_bar_lands_at_rest(smoke_lammps_pair, tmp_path):
