@@ -430,6 +430,7 @@ def produce(ctx, workers: int | None = None) -> list[Path]:
     rows = {label: r for label, r in rows.items() if r is not None}
     if rows:
         ctx.log(f"reused {path}: " + ", ".join(rows))
+
     def write(label=None):
         done = [g for g in groups if g[0] in rows]
 
