@@ -837,6 +837,12 @@ def spec_of(ds: xr.Dataset) -> dict:
     return json.loads(ds.attrs["spec_json"])
 
 
+def engine_of(ds: xr.Dataset, default: str = "?") -> str:
+    """The engine a dataset's ``source`` attribute names first ("YADE", "LAMMPS"), or
+    ``default`` without one."""
+    return str(ds.attrs.get("source", default)).split(" ")[0]
+
+
 @dataclass(frozen=True)
 class ProvenanceRow:
     """What one dataset says of the code and software that wrote it."""

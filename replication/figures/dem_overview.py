@@ -18,7 +18,7 @@ from replication.dem.knobs import dataset_path
 from replication.dem.variants import overview
 from replication.figures import subplots
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
-from replication.vocabulary import MODES
+from replication.vocabulary import MODES, PAPER_TIER
 
 TITLE = "DEM pairs at a glance: every big/small ratio of the tier (issue 4)"
 
@@ -54,10 +54,6 @@ def _label(mode: str, d: dict) -> str:
     if d["pull"]:
         extra.append(f"pull {d['pull']:g}")
     return f"{mode}: " + ", ".join(extra)
-
-
-#: The tier whose own pairs lead the quick tier's overview wherever they are committed.
-PAPER_TIER = "paper"
 
 
 def _entries(ctx) -> list[tuple[str, str, dict]]:

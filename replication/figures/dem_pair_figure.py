@@ -19,10 +19,10 @@ from matplotlib.collections import EllipseCollection
 from matplotlib.figure import Figure
 
 from replication.context import Section
-from replication.datasets import DatasetError, read_dataset, spec_of
+from replication.datasets import DatasetError, engine_of, read_dataset, spec_of
 from replication.dem.agreement import agreement, phase_means
 from replication.runs import rft_dem_pairs
-from replication.vocabulary import MODES
+from replication.vocabulary import MODES, PAPER_TIER
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
@@ -77,11 +77,6 @@ def _rft_curves(data_dir, mode, tier="quick"):
     return out
 
 
-def engine_words(ds) -> str:
-    """The engine a DEM dataset came from, as its ``source`` attribute names it ("YADE")."""
-    return str(ds.attrs.get("source", "?")).split()[0]
-
-
 def _stiffness(ds) -> float:
     """The contact stiffness factor f (k used / k paper) of a pair dataset, from its spec."""
     return float(spec_of(ds)["runs"]["small"]["bed"]["contact"]["stiffness_factor"])
@@ -116,7 +111,7 @@ def draw(ds, path, mode, fig_label, data_dir=None, beside=None):
                 keep = tb <= t_end
                 ax.plot(tb[keep], beside[name].sel(size=size).values[keep], lw=0.6, alpha=0.45,
                         color=COLOURS[size], label=f"{size}, tier {beside.attrs.get('tier', '?')} "
-                        f"({engine_words(beside)}, f = {_stiffness(beside):g})")
+                        f"({engine_of(beside)}, f = {_stiffness(beside):g})")
         for size, (t, P, V) in rft.items():
             keep = t <= t_end
             ax.plot(t[keep], (P if name == "P_tilde" else V)[keep], ls="--", lw=0.9,
@@ -126,7 +121,7 @@ def draw(ds, path, mode, fig_label, data_dir=None, beside=None):
         ax.set_xlabel(r"$\tilde t$")
         ax.set_title(f"{tag} ratio big/small of means = {agr[name]['ratio']:.3f}", fontsize=9)
         ax.legend(fontsize=8, loc="best")
-    fig.suptitle(f"Fig. {fig_label}: {mode}, DEM ({engine_words(ds)}, f = {_stiffness(ds):g}), "
+    fig.suptitle(f"Fig. {fig_label}: {mode}, DEM ({engine_of(ds)}, f = {_stiffness(ds):g}), "
                  f"tier {ds.attrs.get('tier', '?')}: "
                  f"rho~ = {float(ds['rho_tilde'].sel(size='small')):.3g}, "
                  f"g~ = {float(ds['g_tilde'].sel(size='small')):.3g}")
@@ -190,15 +185,11 @@ def section(ctx, mode: str, fig_label: str) -> Section:
     ]
     if beside is not None:
         b = agreement(beside)
-        md += ["", f"Pale lines: the quick tier's pair ({engine_words(beside)}, f = "
+        md += ["", f"Pale lines: the quick tier's pair ({engine_of(beside)}, f = "
                f"{_stiffness(beside):g}; `dem_{mode}_{BESIDE_TIER}.nc`), big/small of the steady "
                f"means P~ {b['P_tilde']['ratio']:.4f}, V~ {b['V_tilde']['ratio']:.4f} over its "
                f"last {b['half_turns']} half turn(s)."]
     return Section(title, "\n".join(md), (path,))
-
-
-#: The tier whose pairs are the replication of Figs. 6-8 wherever their datasets exist.
-PAPER_TIER = "paper"
 
 
 def plot(ctx, mode: str, figure: str) -> Section:

@@ -26,11 +26,9 @@ import numpy as np
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
 from replication.figures import subplots
-from replication.vocabulary import MODES, SIZES
+from replication.vocabulary import MODES, PAPER_TIER, SIZES
 
 COMMAND = "python -m replication figure rft_dem"
-#: The tier whose RFT pairs lead the quick report's section wherever their dataset exists.
-PAPER_TIER = "paper"
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 #: Paper's prediction of xi(g) / xi(9.8) (Eq. 7): g / 9.8.
 PAPER_RATIOS = {39.2: 4.0, 1.62: 0.165}

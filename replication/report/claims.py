@@ -23,8 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from replication.datasets import DatasetError, read_dataset, spec_of
+from replication.datasets import DatasetError, engine_of, read_dataset, spec_of
 from replication.report.markdown import table
+from replication.vocabulary import PAPER_STIFFNESS
 
 #: what a verdict word means (printed under the table)
 VERDICTS = {
@@ -213,10 +214,6 @@ def _eq7(src):
     return text, f"{soft} at f = {f:g}; {rigid} with 4 in the rigid limit"
 
 
-#: The contact stiffness factor of the paper (k used / k paper).
-PAPER_STIFFNESS = 1.0
-
-
 def _ladder_intervals(ds, i: int) -> dict:
     """``{g: Interval}`` of xi(g)/xi(9.8) at the ladder's stiffness index ``i``."""
     from replication.dem.statistics import Interval
@@ -316,7 +313,7 @@ def _dem_pair(mode: str):
 
         sets = seed_pairs(src, mode)
         bed = spec_of(sets[0])["runs"]["small"]["bed"]
-        engine = str(sets[0].attrs.get("source", "DEM")).split(" ")[0]
+        engine = engine_of(sets[0], "DEM")
         parts, verdicts = [], []
         try:
             intervals = pair_intervals(sets)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from replication.datasets import engine_of
 from replication.report import claims
 from replication.report.markdown import table
 
@@ -27,7 +28,7 @@ def _costs(src: claims.Sources) -> list[str]:
             continue
         s, b = (float(ds["run_wall_time"].sel(size=k)) / 60 for k in ("small", "big"))
         total += s + b
-        rows.append((mode, f"{s:.1f} / {b:.1f}", ds.attrs.get("source", "").split(" ")[0]))
+        rows.append((mode, f"{s:.1f} / {b:.1f}", engine_of(ds, "")))
     lines = [f"Wall time of the `{src.tier}` tier's six DEM runs as their datasets record it "
              "(one thread per run; the machine's load varies, so read these as an order of "
              f"magnitude): {total:.0f} core-min in all.", ""]

@@ -36,6 +36,7 @@ import xarray as xr
 from replication.datasets import code_fingerprint, ensure_dataset, read_dataset
 from replication.dem import tiers
 from replication.runs import xi_calibration, xi_ladder
+from replication.vocabulary import PAPER_STIFFNESS
 
 #: Periods of the bar (half turns) simulated, of which the first half are discarded (rft_model).
 PERIODS = 6
@@ -47,10 +48,6 @@ _RFT_ROOT = Path(__file__).resolve().parents[2] / "rft_model"
 
 def dataset_path(data_dir: Path, tier: str) -> Path:
     return Path(data_dir) / ("rft_dem_pairs.nc" if tier == "quick" else f"rft_dem_pairs_{tier}.nc")
-
-
-#: The contact stiffness factor of the paper (k used / k paper): the ladder's rung RFT uses.
-PAPER_STIFFNESS = 1.0
 
 
 def xi_source(ctx) -> Path:
