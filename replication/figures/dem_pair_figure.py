@@ -231,6 +231,12 @@ def _phase_table(ds, agr) -> list[str]:
     return md
 
 
+#: Where each engine holds a bed at rest: a step of its own in YADE, the builder's last phase in
+#: LAMMPS.
+HOLD_SCRIPTS = {"yade": "`yade_scripts/rest_bed.py`",
+                "lammps": "the hold phase of `lammps_scripts/build_bed.py`"}
+
+
 def _beds_line(ds) -> str:
     """How the pair's beds were accepted as settled, from the dataset's own spec."""
     runs = spec_of(ds)["runs"]
@@ -240,9 +246,10 @@ def _beds_line(ds) -> str:
                 "criterion; a bed can pass it at a lull and then collapse "
                 "(docs/known_problems.md).")
     text = " / ".join("none" if h is None else f"{h:g}" for h in holds)
+    script = HOLD_SCRIPTS.get(engine_of(ds, "yade").lower(), HOLD_SCRIPTS["yade"])
     return (f"Beds: held at rest, small / big {text} sqrt(2 r_min / g): run undamped at the "
             "run's step with every grain below v_tol at every check for that time, settled "
-            "again with damping first where they were not (`yade_scripts/rest_bed.py`).")
+            f"again with damping first where they were not ({script}).")
 
 
 def _overlap_line(ctx, mode: str) -> str:
