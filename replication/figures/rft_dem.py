@@ -253,10 +253,19 @@ def _body(parts: list[str]) -> list[str]:
 
 
 def plot_xi(ctx) -> Section:
-    """Report section of the xi calibration alone (xi against g, force-depth curves)."""
+    """Report section of the xi calibration alone (xi against g, force-depth curves); at the
+    quick tier, followed by the paper tier's LAMMPS ladder (``replication.figures.xi_ladder``)
+    wherever its dataset is committed."""
+    from replication.figures import xi_ladder
+    from replication.runs.xi_ladder import dataset_path
+
     parts, figs = _xi_part(ctx)
-    return Section("RFT xi of the DEM grains against gravity", "\n".join(_body(parts)),
-                   tuple(figs))
+    parts = _body(parts)
+    if ctx.tier == "quick" and dataset_path(ctx.data_dir, PAPER_TIER).is_file():
+        ladder = xi_ladder.plot(dataclasses.replace(ctx, tier=PAPER_TIER))
+        parts += ["", f"### {ladder.title} (tier `{PAPER_TIER}`)", "", ladder.markdown]
+        figs = list(figs) + list(ladder.figures)
+    return Section("RFT xi of the DEM grains against gravity", "\n".join(parts), tuple(figs))
 
 
 def plot_pairs(ctx) -> Section:
