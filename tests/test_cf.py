@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from replication import datasets
-from replication.datasets import read_dataset, spec_hash, write_dataset
+from replication.datasets import provenance, read_dataset, spec_hash, write_dataset
 
 REPO = Path(__file__).resolve().parents[1]
 SPEC = {"engine": "test", "L": 0.1}
@@ -100,14 +99,14 @@ def test_every_units_string_of_the_committed_datasets_parses():
 
 
 def test_a_dirty_tree_is_stamped_listed_and_warned(tmp_path, monkeypatch, caplog):
-    monkeypatch.setattr(datasets, "git_state", lambda: ("abc123", ["replication/cli.py"]))
+    monkeypatch.setattr(provenance, "git_state", lambda: ("abc123", ["replication/cli.py"]))
     with caplog.at_level("WARNING", logger="replication"):
         ds = _written(tmp_path)
     assert ds.attrs["git_commit"] == "abc123-dirty"
     assert json.loads(ds.attrs["git_dirty_files"]) == ["replication/cli.py"]
     assert "written from a dirty tree" in caplog.text
-    rows = datasets.provenance_rows(tmp_path)
+    rows = provenance.provenance_rows(tmp_path)
     assert [(r.name, r.dirty) for r in rows] == [("pair.nc", True)]
-    monkeypatch.setattr(datasets, "git_state", lambda: ("abc124", []))
+    monkeypatch.setattr(provenance, "git_state", lambda: ("abc124", []))
     again = _written(tmp_path, ds)  # rewritten clean: the stamp goes
     assert again.attrs["git_commit"] == "abc124" and "git_dirty_files" not in again.attrs

@@ -165,7 +165,7 @@ def test_write_text_atomic_replaces_whole_and_leaves_no_temporary(tmp_path):
 def test_fingerprint_ignores_comments_and_docstrings_not_code(tmp_path):
     """Editing a comment or a docstring keeps a source's fingerprint; editing code changes it
     (and the raw-bytes fingerprint of old datasets is remembered for legacy_spec)."""
-    from replication.datasets import _BYTE_FINGERPRINTS, code_fingerprint
+    from replication.datasets.identity import _BYTE_FINGERPRINTS, code_fingerprint
 
     src = tmp_path / "scene.py"
     src.write_text('"""A scene."""\nK = 2.0  # [N/m]\n\n\ndef f(x):\n    """Doc."""\n    return K * x\n')

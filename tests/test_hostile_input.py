@@ -222,14 +222,14 @@ def test_figure_output_folder_that_is_a_file(capsys, tmp_path, monkeypatch, flag
 
 
 def test_figure_read_only_data_dir_with_force(capsys, tmp_path, monkeypatch):
-    from replication import datasets
+    from replication.datasets import atomic
 
     _no_compute(monkeypatch)
 
     def read_only(*args, **kwargs):
         raise OSError(30, "Read-only file system")
 
-    monkeypatch.setattr(datasets.tempfile, "mkstemp", read_only)
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", read_only)
     refused(capsys, "figure", "4", "--force", "--data-dir", tmp_path, "--fig-dir", tmp_path,
             field="--data-dir")
 

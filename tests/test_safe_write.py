@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from replication import datasets
 from replication.datasets import (
     CHECKSUM_ATTR,
     DatasetError,
     OutputError,
+    atomic,
     check_output_dir,
     content_checksum,
     ensure_dataset,
@@ -136,7 +136,7 @@ def test_the_temporary_is_fsynced_before_the_rename(tmp_path, monkeypatch):
 def test_temporaries_of_killed_writers_are_removed(tmp_path):
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
-    host = datasets._HOST
+    host = atomic._HOST
     orphan = tmp_path / f".x.nc.{host}.{dead.pid}.abcd1234.tmp"
     live = tmp_path / f".x.nc.{host}.{os.getpid()}.abcd1234.tmp"
     other_host = tmp_path / f".x.nc.otherhost.{dead.pid}.abcd1234.tmp"
@@ -167,7 +167,7 @@ def test_full_disk_is_one_line_and_keeps_the_previous_file(tmp_path, monkeypatch
         raise RuntimeError("NetCDF: Can't open HDF5 attribute")
 
     monkeypatch.setattr(xr.Dataset, "to_netcdf", hdf5_full)
-    monkeypatch.setattr(datasets.shutil, "disk_usage", lambda p: _Usage(100))
+    monkeypatch.setattr(atomic.shutil, "disk_usage", lambda p: _Usage(100))
     with pytest.raises(OutputError, match="no room left on its device"):
         write_dataset(_dataset(), path, title="t", source="s", spec=SPEC, wall_time_s=0.0)
     assert path.read_bytes() == before and _entries(tmp_path) == ["run.nc"]
@@ -178,14 +178,14 @@ def test_check_output_dir_refuses_a_file_a_full_or_unwritable_folder(tmp_path, m
     with pytest.raises(OutputError, match="--data-dir .*file: a file is in the way"):
         check_output_dir(tmp_path / "file", "--data-dir")
     assert check_output_dir(tmp_path / "new" / "data", "--data-dir").is_dir()
-    monkeypatch.setattr(datasets.shutil, "disk_usage", lambda p: _Usage(10))
+    monkeypatch.setattr(atomic.shutil, "disk_usage", lambda p: _Usage(10))
     with pytest.raises(OutputError, match="--fig-dir .*only 10 bytes free"):
         check_output_dir(tmp_path, "--fig-dir")
 
     def read_only(*args, **kwargs):
         raise OSError(30, "Read-only file system")
 
-    monkeypatch.setattr(datasets.tempfile, "mkstemp", read_only)
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", read_only)
     with pytest.raises(OutputError, match="--data-dir .*not writable \\(Read-only file system\\)"):
         check_output_dir(tmp_path, "--data-dir")
 
