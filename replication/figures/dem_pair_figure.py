@@ -180,6 +180,7 @@ def section(ctx, mode: str, fig_label: str) -> Section:
         f"{float(ds['run_wall_time'].sel(size='big')) / 60:.1f} min.", "",
         _overlap_line(ctx, mode), "",
         _beds_line(ds), "",
+        floor_line(ds), "",
         *_phase_table(ds, agr), "",
         *_seed_lines(ctx, mode),
     ]
@@ -250,6 +251,24 @@ def _beds_line(ds) -> str:
     return (f"Beds: held at rest, small / big {text} sqrt(2 r_min / g): run undamped at the "
             "run's step with every grain below v_tol at every check for that time, settled "
             f"again with damping first where they were not ({script}).")
+
+
+def floor_line(ds) -> str:
+    """How close the bar comes to its bed's floor in both tests (``replication.dem.clearance``)."""
+    from replication.dem import clearance
+
+    c = clearance.floor_clearance(ds)
+    s, b = c["small"], c["big"]
+    text = (f"Bar over the bed's floor in the steady window (`replication.dem.clearance`), small / "
+            f"big: lowest point z/L {s.lowest_L:.3f} / {b.lowest_L:.3f} over a floor at "
+            f"{s.floor_L:.3f} / {b.floor_L:.3f}; smallest gap {s.gap_grains:.2f} / "
+            f"{b.gap_grains:.2f} mean grain diameters, under {clearance.NEAR_FLOOR_GRAINS:g} for "
+            f"{s.near_fraction:.0%} / {b.near_fraction:.0%} of the window.")
+    if min(s.gap_grains, b.gap_grains) < clearance.NEAR_FLOOR_GRAINS:
+        text += (" **The bar reaches the floor**: the bed's floor, not only its grains, bears "
+                 "it, unlike the granular half-space the paper's scaling assumes "
+                 "(docs/known_problems.md).")
+    return text
 
 
 def _overlap_line(ctx, mode: str) -> str:

@@ -329,8 +329,22 @@ def _dem_pair(mode: str):
             parts.append(f"{label} {_describe(intervals[name], len(sets))}")
             verdicts.append(f"{label} {interval_verdict(intervals[name])}")
         return (f"{engine}, tier {src.tier} (f = {bed['contact']['stiffness_factor']:g}), "
-                "big/small, 95 % interval: " + "; ".join(parts), ", ".join(verdicts))
+                "big/small, 95 % interval: " + "; ".join(parts) + _floor_note(sets),
+                ", ".join(verdicts))
     return measure
+
+
+def _floor_note(sets) -> str:
+    """A caveat when a pair's bar comes within a grain of its bed's floor, else nothing."""
+    from replication.dem import clearance
+
+    gaps = [c.gap_grains for ds in sets for c in clearance.floor_clearance(ds).values()]
+    if min(gaps) >= clearance.NEAR_FLOOR_GRAINS:
+        return ""
+    depth = spec_of(sets[0])["runs"]["small"]["bed"]["depth_L"]
+    return (f"; the bar reaches the floor of its {depth:g} L bed (smallest gap "
+            f"{max(min(gaps), 0.0):.2f} mean grain diameters), so the floor bears it, not the "
+            "half-space the scaling assumes")
 
 
 def mode_slopes(src: Sources) -> dict:
