@@ -136,6 +136,17 @@ def test_the_studies_name_the_committed_datasets(study, names):
     assert [v.path("", "quick").name for v in STUDIES[study].at("quick")] == names
 
 
+def test_the_depth_study_changes_the_paper_trudging_bed_depth_alone(tables):
+    (deep,) = STUDIES["depth"].at("paper")
+    assert STUDIES["depth"].at("quick") == ()
+    assert deep.path("", "paper").name == "dem_trudging_d2_paper.nc"
+    own = tiers.run_specs(tables, "trudging", "paper")
+    for size, spec in deep.specs(tables, "paper").items():
+        assert spec.bed.depth_L == 2.0 * own[size].bed.depth_L
+        assert dataclasses.replace(spec, bed=dataclasses.replace(
+            spec.bed, depth_L=own[size].bed.depth_L)) == own[size]
+
+
 def test_quick_only_studies_are_empty_elsewhere():
     assert STUDIES["stiffness"].at("smoke") == ()
     assert [v.path("", "smoke").name for v in STUDIES["seeds"].at("smoke")] == [

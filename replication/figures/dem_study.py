@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
@@ -42,7 +43,8 @@ def read_variants(paths: dict, name) -> tuple[dict, list[str]]:
         try:
             out[key] = read_dataset(path)
         except DatasetError as err:
-            missing.append(f"{name(key)}: {err}")
+            # the file name alone: REPORT.md must not depend on where the data folder is
+            missing.append(f"{name(key)}: `{Path(path).name}`: {err.reason}")
     return out, missing
 
 

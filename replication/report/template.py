@@ -92,9 +92,11 @@ STUDIES = (
          "Each pair again at another contact stiffness f = k / k_paper."),
     Part("dem_duration", "B.4 Run length: the scatter of a half turn's mean",
          "Each pair again over a longer run, both tests on the same beds."),
-    Part("engines", "B.5 The paper's engine: LAMMPS against YADE from one bed",
+    Part("dem_depth", "B.5 Bed depth: does the floor carry the trudging bar?",
+         "The trudging pair at the paper's stiffness again on beds twice as deep."),
+    Part("engines", "B.6 The paper's engine: LAMMPS against YADE from one bed",
          "The same scene in both engines from one settled bed."),
-    Part("rft_dem", "B.6 RFT against DEM for the bar-wheel pairs",
+    Part("rft_dem", "B.7 RFT against DEM for the bar-wheel pairs",
          "RFT with xi calibrated in the DEM (Eq. 7 section) against the DEM pairs."),
 )
 

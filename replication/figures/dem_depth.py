@@ -1,0 +1,56 @@
+"""The trudging pair on a deeper bed, beside the tier's: does the bed's floor carry the bar?
+
+Reads ``data/dem_trudging_<tier>.nc`` (Fig. 7) and ``dem_trudging_d<depth>_<tier>.nc`` (made by
+:mod:`replication.runs.dem_pairs`, the study ``depth``); runs nothing.  Per bed depth: the
+steady means and big/small ratios (``replication.dem.agreement``) and the bar's gap over the
+floor (``replication.dem.clearance``).  The study runs at the paper tier only; the quick
+report shows it from the paper tier's datasets.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+from replication.context import Section
+from replication.dem import clearance
+from replication.dem.variants import STUDIES
+from replication.figures.dem_study import StudyFigure
+from replication.vocabulary import PAPER_TIER
+
+TITLE = "DEM pairs on a deeper bed: does the floor carry the trudging bar?"
+
+
+def _intro(ctx, command: str, names: str) -> str:
+    return (f"The trudging pair of Fig. 7 again on beds twice as deep, everything else equal "
+            f"(`replication.runs.dem_pairs`, tier `{ctx.tier}`); datasets {names}. On the "
+            "tier's 1 L beds the bar reaches the floor (Fig. 7's section). Reproduce: "
+            f"`{command}`. Means over each run's steady window (`replication.dem.agreement`); "
+            "gaps over the floor in mean grain diameters (`replication.dem.clearance`).")
+
+
+def _table(ctx, sets, agr) -> list[str]:
+    md = ["| mode | bed depth [L] | <P~>_s | <P~>_b | P~ big/small | <V~>_s | <V~>_b | "
+          "V~ big/small | smallest gap s / b | window under one diameter s / b |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
+    for mode, by_depth in agr.items():
+        for v, a in by_depth.items():
+            P, V = a["P_tilde"], a["V_tilde"]
+            c = clearance.floor_clearance(sets[mode][v])
+            md.append(f"| {mode} | {v.get('bed_depth_L'):g} | {P['small']:.4g} | {P['big']:.4g} | "
+                      f"{P['ratio']:.4f} | {V['small']:.4g} | {V['big']:.4g} | {V['ratio']:.4f} | "
+                      f"{c['small'].gap_grains:.2f} / {c['big'].gap_grains:.2f} | "
+                      f"{c['small'].near_fraction:.0%} / {c['big'].near_fraction:.0%} |")
+    return md
+
+
+FIGURE = StudyFigure(
+    "depth", TITLE, lambda v: f"bed {v.get('bed_depth_L'):g} L",
+    "The trudging pair on beds of two depths (steady windows start at the grey lines)",
+    _intro, _table)
+
+
+def plot(ctx) -> Section:
+    """Draw ``figures/dem_depth.png`` and return its report section, from the paper tier's
+    datasets at a tier where the study does not run."""
+    if not STUDIES["depth"].at(ctx.tier):
+        ctx = dataclasses.replace(ctx, tier=PAPER_TIER)
+    return FIGURE.section(ctx)
