@@ -147,8 +147,21 @@ def test_an_imported_bed_is_judged_by_its_parent(tmp_path):
     assert not parent.unsettled_ok and parent.engine == "lammps"
 
 
-#: [-] relative round-off allowed between runs whose checkpoints fall on other steps
-ROUND_OFF = 1e-12
+#: [-] difference allowed between runs whose checkpoints fall on other steps, relative to the
+#: series' largest magnitude: each checkpoint re-initialises LAMMPS, and the flow amplifies the
+#: round-off that leaves (up to 5e-10 of the torque's scale has been seen within ten smoke
+#: samples on a loaded machine).  A restore misplaced by one sample differs by that sample's
+#: change, which the test checks is larger.
+ROUND_OFF = 1e-6
+
+
+def _same_to_round_off(actual, desired, name: str) -> None:
+    """``actual`` equals ``desired`` within ``ROUND_OFF`` of the largest ``|desired|``, and a
+    one-sample shift of ``desired`` would not."""
+    scale = float(np.max(np.abs(desired)))
+    np.testing.assert_allclose(actual, desired, rtol=0, atol=ROUND_OFF * scale, err_msg=name)
+    shift = np.max(np.abs(np.diff(desired))) if len(desired) > 1 else 0.0
+    assert shift > ROUND_OFF * scale, f"{name}: a one-sample shift would pass"
 
 
 def _kill_after_first_checkpoint(scene):
@@ -188,8 +201,8 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     Both to round-off (``ROUND_OFF``), not to the bit: writing a checkpoint re-initialises
     LAMMPS (``write_restart``'s system init), and the runs checkpoint on wall-clock schedules,
     so on a loaded machine their checkpoints fall on other steps and their series part in the
-    last digit (seen: one sample of x, 4e-16 relative).  A torn or misplaced restore shifts
-    samples by far more.
+    last digits, the more the later the sample.  A torn or misplaced restore shifts samples by
+    a sample's change, far more.
     """
     import signal
 
@@ -219,8 +232,7 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     n_before = starts[-1]["iter"] // starts[-1]["sample_every"]
     assert 1 <= n_before < len(reference["t"])
     for k in ("x", "z", "T_y", "P", "V_mean", "angle"):
-        np.testing.assert_allclose(resumed[k][:n_before], reference[k][:n_before], rtol=ROUND_OFF,
-                                   atol=0, err_msg=k)
+        _same_to_round_off(resumed[k][:n_before], reference[k][:n_before], k)
     with np.load(resumed_path.parent / "frames.npz") as fr:
         np.testing.assert_array_equal(fr["t"], ref_frames)
     assert not any((scene.folder / f).exists() for f in runner.CHECKPOINTS)
@@ -236,8 +248,7 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     restarted = load_result(again)
     assert restarted["meta"]["resumed"] is False
     for k in ("t", "x", "z", "T_y", "P"):
-        np.testing.assert_allclose(restarted[k], reference[k], rtol=ROUND_OFF, atol=0,
-                                   err_msg=k)
+        _same_to_round_off(restarted[k], reference[k], k)
 
 
 def test_a_segment_fed_ahead_of_the_bar_lands_at_rest(smoke_lammps_pair, tmp_path):
