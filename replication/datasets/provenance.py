@@ -32,7 +32,6 @@ REFERENCES = (
 )
 CONVENTIONS = "CF-style"
 
-_REPO = Path(__file__).resolve().parents[2]
 
 #: What can change a result: "-dirty" flags uncommitted changes here, not in the README or data.
 _CODE_PATHS = ("replication", "rft_model", "yade_scripts", "lammps_scripts", "paper_tables.yaml",
@@ -48,16 +47,17 @@ def git_state() -> tuple[str, list[str]]:
         The commit (``"unknown"`` for an installed wheel or outside git) and the paths under
         ``_CODE_PATHS`` with uncommitted changes (empty when clean).
     """
-    if checkout() is None:  # an installed wheel: site-packages may sit in someone's repository
+    root = checkout()
+    if root is None:  # an installed wheel: site-packages may sit in someone's repository
         return "unknown", []
     try:
         head = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=_REPO, capture_output=True, text=True, timeout=10,
+            ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10,
             check=True,
         ).stdout.strip()
         dirty = subprocess.run(
             ["git", "status", "--porcelain", "--untracked-files=no", "--", *_CODE_PATHS],
-            cwd=_REPO, capture_output=True, text=True, timeout=10, check=True,
+            cwd=root, capture_output=True, text=True, timeout=10, check=True,
         ).stdout
     except (OSError, subprocess.SubprocessError):
         return "unknown", []
