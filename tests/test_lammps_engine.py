@@ -164,8 +164,28 @@ def _same_to_round_off(actual, desired, name: str) -> None:
     assert shift > ROUND_OFF * scale, f"{name}: a one-sample shift would pass"
 
 
-def _kill_after_first_checkpoint(scene):
-    """Start ``scene``, SIGKILL it once ``checkpoint/`` holds a whole checkpoint; the exit code."""
+#: [s] wall time between two checkpoints of the runs this test kills: short against the smoke
+#: run's whole wall time, so the first checkpoint exists before the run ends.
+KILL_CHECKPOINT_WALL_S = 0.05
+
+
+def _whole_checkpoint(folder) -> bool:
+    """``folder`` holds a finished checkpoint and no replacement of it is under way."""
+    ckpt = folder / "checkpoint"
+    return ((ckpt / "samples.npz").exists() and (ckpt / "wheel.json").exists()
+            and not (folder / "checkpoint.new").exists()
+            and not (folder / "checkpoint.old").exists())
+
+
+def _kill_after_checkpoint(scene, at_step: int):
+    """Start ``scene``, SIGKILL it once ``checkpoint/`` holds a whole checkpoint of step
+    ``at_step`` or later; the exit code.
+
+    The scene checkpoints every ``KILL_CHECKPOINT_WALL_S``, so that checkpoints come many times
+    in the smoke run even on a fast machine.  The run is frozen (SIGSTOP) before
+    the folder is judged, so it cannot start the next replacement between the look and the
+    kill; a replacement caught half-way is let run on (SIGCONT) and looked at again.
+    """
     import os
     import signal
     import subprocess
@@ -177,10 +197,18 @@ def _kill_after_first_checkpoint(scene):
         proc = subprocess.Popen(scene.command(exe), cwd=scene.folder, stdout=out,
                                 stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            while not (scene.folder / "checkpoint" / "samples.npz").exists():
+            while True:
+                if (scene.folder / "checkpoint").exists():
+                    os.killpg(proc.pid, signal.SIGSTOP)
+                    if (_whole_checkpoint(scene.folder) and json.loads(
+                            (scene.folder / "checkpoint" / "wheel.json").read_text())["step"]
+                            >= at_step):
+                        break
+                    os.killpg(proc.pid, signal.SIGCONT)
                 if proc.poll() is not None:
-                    pytest.fail(f"the run ended (exit {proc.returncode}) before a checkpoint")
-                time.sleep(0.1)
+                    pytest.fail(f"the run ended (exit {proc.returncode}) before a checkpoint "
+                                f"at step {at_step} or later")
+                time.sleep(0.01)
             os.killpg(proc.pid, signal.SIGKILL)
         finally:
             proc.wait()
@@ -188,7 +216,7 @@ def _kill_after_first_checkpoint(scene):
 
 
 def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps_pair, tmp_path):
-    """SIGKILL the smoke walking run after its first checkpoint, twice.
+    """SIGKILL the smoke walking run after a checkpoint half-way through it, twice.
 
     First, as if the kill had come between the two renames that replace a checkpoint (the old
     folder set aside, a half-written new one): the relaunch resumes from the old one, keeps the
@@ -209,14 +237,15 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     runs, paths, data = smoke_lammps_pair
     run = runs["small"]
     reference = load_result(paths["small"])
+    halfway = reference["meta"]["iterations"] // 2
     with np.load(paths["small"].parent / "frames.npz") as fr:
         ref_frames = fr["t"]
     bed = runner.bed_scene(run.bed, data)
     shutil.copytree(bed.folder, runner.bed_scene(run.bed, tmp_path).folder)
 
-    scene = runner.wheel_scene(run, tmp_path, checkpoint_wall_s=0.5)
+    scene = runner.wheel_scene(run, tmp_path, checkpoint_wall_s=KILL_CHECKPOINT_WALL_S)
     ckpt = scene.folder / "checkpoint"
-    assert _kill_after_first_checkpoint(scene) == -signal.SIGKILL
+    assert _kill_after_checkpoint(scene, halfway) == -signal.SIGKILL
     ckpt.rename(scene.folder / "checkpoint.old")
     (scene.folder / "checkpoint.new").mkdir()
     (scene.folder / "checkpoint.new" / "samples.npz").write_bytes(b"half")
@@ -238,7 +267,7 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     assert not any((scene.folder / f).exists() for f in runner.CHECKPOINTS)
 
     resumed_path.unlink()
-    assert _kill_after_first_checkpoint(scene) == -signal.SIGKILL
+    assert _kill_after_checkpoint(scene, halfway) == -signal.SIGKILL
     info = json.loads((ckpt / "wheel.json").read_text())
     (ckpt / "wheel.json").write_text(json.dumps({**info, "step": info["step"] + 1}))
     logs = []
