@@ -69,6 +69,9 @@ STEPS: dict[str, Step] = {
                "replication.figures.dem_pair_figure:plot", {"mode": mode}, issue=4,
                plot_kwargs={"mode": mode, "figure": n})
        for n, mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping"))},
+    "dem_phase": Step("dem_phase", "Figs. 6-8 over the seeds: the phase-averaged curves",
+                      "replication.figures.dem_phase:datasets", "replication.figures.dem_phase:plot",
+                      issue=22),
     "dem_overview": Step("dem_overview", "DEM pairs at a glance: every big/small ratio",
                          "replication.figures.dem_overview:datasets",
                          "replication.figures.dem_overview:plot", issue=4),

@@ -80,3 +80,51 @@ def test_mean_interval_is_students_t_over_n_minus_1_degrees_of_freedom():
     assert (iv.value, iv.dof, iv.n) == (2.0, 2.0, (3,))
     assert iv.low == pytest.approx(2.0 - half, rel=1e-6)
     assert iv.high == pytest.approx(2.0 + half, rel=1e-6)
+
+
+def _folded_pair(small_offset: float, big_offset: float, bump: float):
+    """A walking pair with g~ = 1 (half turn pi) over 5 + 2 pi: small P~ = 0.5 + sin(2 t) +
+    ``small_offset``; big P~ the same plus ``big_offset``, plus ``bump`` in the third of six
+    blocks of each half turn.  V~ is 1 in both tests."""
+    import xarray as xr
+
+    t = np.linspace(0.0, 5.0 + 2.0 * math.pi, 20001)
+    block = np.floor((t - 5.0) / (math.pi / 6)).astype(int) % 6
+    small = 0.5 + np.sin(2.0 * (t - 5.0)) + small_offset
+    big = small + big_offset + np.where((t > 5.0) & (block == 2), bump, 0.0)
+    ones = np.ones_like(t)
+    two = lambda a, b: (("size", "sample"), np.stack([a, b]))  # noqa: E731
+    return xr.Dataset({"P_tilde": two(small, big), "V_tilde": two(ones, ones),
+                       "z_over_L": two(0 * t, 0 * t), "g_tilde": (("size",), np.ones(2))},
+                      coords={"size": ["small", "big"], "t_tilde": two(t, t)},
+                      attrs={"mode": "walking"})
+
+
+def test_phase_curves_average_the_seeds_and_part_by_the_pooled_seed_spread():
+    """Seed 1: big = small + 0.3 in block 2.  Seed 2: small 0.2 higher, big 0.3 higher than
+    seed 1's.  By hand, per block j: mean small = s_j + 0.1 with s.d. 0.2 / sqrt 2; mean big
+    = s_j + bump_j + 0.15 with s.d. 0.3 / sqrt 2; parting = (bump_j + 0.05) / sqrt(0.13 / 2)."""
+    from replication.dem.agreement import phase_means
+    from replication.dem.statistics import phase_curves
+
+    seeds = [_folded_pair(0.0, 0.0, 0.3), _folded_pair(0.2, 0.1, 0.3)]
+    s = [r["P_tilde_small"] for r in phase_means(seeds[0], 6)]  # seed 1's small curve
+    rows = phase_curves(seeds, 6)
+    assert [r["phase"] for r in rows] == pytest.approx([j / 6 for j in range(6)])
+    for j, r in enumerate(rows):
+        bump = 0.3 if j == 2 else 0.0
+        assert r["P_tilde_small"] == pytest.approx(s[j] + 0.1, abs=1e-9)
+        assert r["P_tilde_big"] == pytest.approx(s[j] + bump + 0.15, abs=1e-9)
+        assert r["P_tilde_small_sd"] == pytest.approx(0.2 / math.sqrt(2), abs=1e-9)
+        assert r["P_tilde_big_sd"] == pytest.approx(0.3 / math.sqrt(2), abs=1e-9)
+        assert r["P_tilde_parting"] == pytest.approx((bump + 0.05) / math.sqrt(0.13 / 2),
+                                                     abs=1e-6)
+        assert r["V_tilde_small_sd"] == 0.0 and math.isnan(r["V_tilde_parting"])
+
+
+def test_phase_curves_of_one_seed_have_no_spread():
+    from replication.dem.statistics import phase_curves
+
+    rows = phase_curves([_folded_pair(0.0, 0.0, 0.3)], 6)
+    assert all(math.isnan(r["P_tilde_small_sd"]) and math.isnan(r["P_tilde_parting"])
+               for r in rows)

@@ -57,6 +57,10 @@ BODY = (
     Part("8", "Fig. 8: skipping (DEM)",
          "Paper: Fig. 8, rho~ = 13.4, g~ = 0.148; the paper sees acceleration up to t~ = 15, "
          "so the steady window starts there. Reproduce: `python -m replication figure 8`."),
+    Part("dem_phase", "Figs. 6-8 over the seeds: the phase-averaged curves",
+         "Paper: Figs. 6-8 and their text (\"strong overlap\" of the big and small curves). "
+         "The time-resolved form of the claim: where over the half turn the curves part, "
+         "against the spread between seeds."),
     Part("drawbar", "Eq. 9: drawbar-pull scaling (RFT)",
          "Paper: Discussion, Eq. 9, proposed and not tested there: with F_d' = s q F_d the twin "
          "obeys the same scaling. Reproduce: `python -m replication figure drawbar`."),
