@@ -84,3 +84,15 @@ def test_widest_parting_is_the_largest_magnitude_and_counts_beyond_two(parting, 
     got = dem_phase.widest_parting(rows, "P_tilde")
     assert got[2] == expected[2]
     assert got[:2] == pytest.approx(expected[:2], nan_ok=True)
+
+
+def test_a_pair_without_a_whole_steady_half_turn_is_not_folded(tmp_path, synthetic_pair):
+    """A run cut at t~ 3, shorter than one half turn (pi), as a smoke run is: folded, its
+    blocks past t~ 3 would have no samples, so the pair is left out."""
+    ctx = _ctx(tmp_path)
+    ds, spec = synthetic_pair(1.0, 1.0, seed=1)
+    short = ds.isel(sample=ds["t_tilde"].values[0] <= 3.0)
+    _write(ctx, (short, spec))
+    assert not dem_phase.whole_half_turn(short) and dem_phase.whole_half_turn(ds)
+    section = dem_phase.plot(ctx)
+    assert not section.figures and "whole half turn" in section.markdown

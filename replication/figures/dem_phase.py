@@ -41,14 +41,23 @@ def tiers_drawn(tier: str) -> tuple[str, ...]:
 
 def folded(data_dir, mode: str, tier: str) -> dict | None:
     """The folded curves of ``mode`` at ``tier``, or ``None`` when the tier's pair is not in
-    ``data_dir``: ``seeds`` (how many), ``half_turns`` (steady half turns over all seeds),
+    ``data_dir`` or no seed's steady window holds a whole half turn: ``seeds`` (how many), ``half_turns`` (steady half turns over all seeds),
     ``mean`` (the ``phase_curves`` rows) and ``each`` (every seed's ``phase_means`` rows)."""
     try:
-        sets = seed_pairs(data_dir, mode, tier)
+        sets = [ds for ds in seed_pairs(data_dir, mode, tier) if whole_half_turn(ds)]
     except DatasetError:
+        return None
+    if not sets:
         return None
     return {"seeds": len(sets), "half_turns": sum(steady_window(ds)[2] for ds in sets),
             "mean": phase_curves(sets, PARTS), "each": [phase_means(ds, PARTS) for ds in sets]}
+
+
+def whole_half_turn(ds) -> bool:
+    """Whether the steady window of ``ds`` holds at least one whole half turn (a smoke run's
+    does not, and folding part of a half turn leaves blocks without samples)."""
+    start, end, _, T_half = steady_window(ds)
+    return end - start >= T_half * (1 - 1e-9)
 
 
 def widest_parting(rows, quantity: str) -> tuple[float, float, int]:
@@ -102,8 +111,9 @@ def plot(ctx) -> Section:
     panels = {(tier, mode): f for tier in tiers_drawn(ctx.tier) for mode in MODES
               if (f := folded(ctx.data_dir, mode, tier)) is not None}
     if not panels:
-        return Section(TITLE, "Not available: no DEM pair dataset in the data folder. Produce "
-                       f"them with `python -m replication figure all --tier {ctx.tier}`.", ())
+        return Section(TITLE, "Not available: no DEM pair in the data folder whose steady "
+                       "window holds a whole half turn. Produce them with "
+                       f"`python -m replication figure all --tier {ctx.tier}`.", ())
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / "dem_phase.png"
     _draw(panels, path)
