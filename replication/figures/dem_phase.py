@@ -20,6 +20,7 @@ import numpy as np
 from replication.context import Section
 from replication.datasets import DatasetError
 from replication.dem.agreement import phase_means, steady_window
+from replication.dem.knobs import dataset_path
 from replication.dem.replicates import seed_pairs
 from replication.dem.statistics import phase_curves
 from replication.figures import subplots
@@ -41,8 +42,9 @@ def tiers_drawn(tier: str) -> tuple[str, ...]:
 
 def folded(data_dir, mode: str, tier: str) -> dict | None:
     """The folded curves of ``mode`` at ``tier``, or ``None`` when the tier's pair is not in
-    ``data_dir`` or no seed's steady window holds a whole half turn: ``seeds`` (how many), ``half_turns`` (steady half turns over all seeds),
-    ``mean`` (the ``phase_curves`` rows) and ``each`` (every seed's ``phase_means`` rows)."""
+    ``data_dir`` or no seed's steady window holds a whole half turn: ``seeds`` (how many),
+    ``half_turns`` (steady half turns over all seeds), ``mean`` (the ``phase_curves`` rows)
+    and ``each`` (every seed's ``phase_means`` rows)."""
     try:
         sets = [ds for ds in seed_pairs(data_dir, mode, tier) if whole_half_turn(ds)]
     except DatasetError:
@@ -140,5 +142,4 @@ def plot(ctx) -> Section:
 
 def datasets(ctx) -> list:
     """The step's 'produce': the pairs are made by Figs. 6-8's steps; list the tier's own."""
-    return [ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc" for mode in MODES
-            if (ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc").is_file()]
+    return [p for mode in MODES if (p := dataset_path(ctx.data_dir, mode, ctx.tier)).is_file()]
