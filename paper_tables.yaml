@@ -184,6 +184,9 @@ modelling:
       sample_interval_t_tilde: 0.05
       frame_interval_t_tilde: 0.1
       seeds: [1, 2]
+      modes:
+        # why 2 L: on 1 L beds the trudging bar sinks to the floor (docs/decisions.md#trudging-at-the-paper-tier-2-l-beds)
+        trudging: {bed_depth_L: 2.0}
     paper_yade:
       description: "YADE at the paper's stiffness and damping; the naive baseline of nox -s bench, cluster-scale, resumable (about 3.6e11 particle-steps per run: days per run here)"
       stiffness_factor: 1.0

@@ -86,7 +86,7 @@ STEPS: dict[str, Step] = {
                          "replication.runs.dem_pairs:produce_study",
                          "replication.figures.dem_duration:plot", {"study": "duration"},
                          issue=4),
-    "dem_depth": Step("dem_depth", "DEM pairs on a deeper bed: does the floor carry the bar?",
+    "dem_depth": Step("dem_depth", "DEM pairs on two bed depths: does the floor carry the bar?",
                       "replication.runs.dem_pairs:produce_study",
                       "replication.figures.dem_depth:plot", {"study": "depth"}, issue=22),
     "engines": Step("engines", "The paper's engine: LAMMPS against YADE from one bed",

@@ -136,13 +136,21 @@ def test_the_studies_name_the_committed_datasets(study, names):
     assert [v.path("", "quick").name for v in STUDIES[study].at("quick")] == names
 
 
+def test_the_paper_tier_beds_trudging_twice_as_deep_as_the_other_modes(tables):
+    depth = {m: {s: r.bed.depth_L for s, r in tiers.run_specs(tables, m, "paper").items()}
+             for m in ("walking", "trudging", "skipping")}
+    assert depth == {"walking": {"small": 1.0, "big": 1.0},
+                     "trudging": {"small": 2.0, "big": 2.0},
+                     "skipping": {"small": 1.0, "big": 1.0}}
+
+
 def test_the_depth_study_changes_the_paper_trudging_bed_depth_alone(tables):
-    (deep,) = STUDIES["depth"].at("paper")
+    (shallow,) = STUDIES["depth"].at("paper")
     assert STUDIES["depth"].at("quick") == ()
-    assert deep.path("", "paper").name == "dem_trudging_d2_paper.nc"
+    assert shallow.path("", "paper").name == "dem_trudging_d1_paper.nc"
     own = tiers.run_specs(tables, "trudging", "paper")
-    for size, spec in deep.specs(tables, "paper").items():
-        assert spec.bed.depth_L == 2.0 * own[size].bed.depth_L
+    for size, spec in shallow.specs(tables, "paper").items():
+        assert spec.bed.depth_L == 0.5 * own[size].bed.depth_L
         assert dataclasses.replace(spec, bed=dataclasses.replace(
             spec.bed, depth_L=own[size].bed.depth_L)) == own[size]
 

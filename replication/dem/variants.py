@@ -124,8 +124,8 @@ class Study:
 #:   12.1 < 30) and skipping's, after its transient of 15, twelve.
 #: - drawbar: the trudging pair pulled back by F~ = 0.1 and 0.3, inside the range where RFT
 #:   with the calibrated xi has the bar still moving (it stalls near 0.6).
-#: - depth (paper): the trudging pair on a 2 L bed, twice the tier's 1 L, on which the bar
-#:   reaches the floor (``replication.dem.clearance``).
+#: - depth (paper): the trudging pair on the 1 L beds of the tier's other modes, half its own
+#:   2 L, on which the bar reaches the floor (``replication.dem.clearance``).
 STUDIES: dict[str, Study] = {s.name: s for s in (
     Study("seeds", "seed", (V("walking", seed=2), V("trudging", seed=2))),
     Study("stiffness", "stiffness_factor", (
@@ -138,7 +138,7 @@ STUDIES: dict[str, Study] = {s.name: s for s in (
         tiers=("quick",)),
     Study("drawbar", "drawbar_ratio", (
         V("trudging", drawbar_ratio=0.1), V("trudging", drawbar_ratio=0.3))),
-    Study("depth", "bed_depth_L", (V("trudging", bed_depth_L=2.0),), tiers=("paper",)),
+    Study("depth", "bed_depth_L", (V("trudging", bed_depth_L=1.0),), tiers=("paper",)),
 )}
 
 

@@ -1,7 +1,8 @@
-"""The trudging pair on a deeper bed, beside the tier's: does the bed's floor carry the bar?
+"""The trudging pair on beds of two depths: does the bed's floor carry the bar?
 
-Reads ``data/dem_trudging_<tier>.nc`` (Fig. 7) and ``dem_trudging_d<depth>_<tier>.nc`` (made by
-:mod:`replication.runs.dem_pairs`, the study ``depth``); runs nothing.  Per bed depth: the
+Reads ``data/dem_trudging_<tier>.nc`` (Fig. 7, on the tier's trudging beds) and
+``dem_trudging_d<depth>_<tier>.nc`` (made by :mod:`replication.runs.dem_pairs`, the study
+``depth``: the beds of the tier's other modes); runs nothing.  Per bed depth: the
 steady means and big/small ratios (``replication.dem.agreement``) and the bar's gap over the
 floor (``replication.dem.clearance``).  The study runs at the paper tier only; the quick
 report shows it from the paper tier's datasets.
@@ -11,20 +12,29 @@ from __future__ import annotations
 import dataclasses
 
 from replication.context import Section
-from replication.dem import clearance
+from replication.dem import clearance, tiers
 from replication.dem.variants import STUDIES
 from replication.figures.dem_study import StudyFigure
 from replication.vocabulary import PAPER_TIER
 
-TITLE = "DEM pairs on a deeper bed: does the floor carry the trudging bar?"
+TITLE = "DEM pairs on two bed depths: does the floor carry the trudging bar?"
+
+
+def _depths(ctx) -> tuple[float, list[float]]:
+    """The tier's own trudging bed depth and the study's others [L]."""
+    own = tiers.run_specs(ctx.tables, "trudging", ctx.tier)["small"].bed.depth_L
+    return own, [v.get("bed_depth_L") for v in STUDIES["depth"].at(ctx.tier)]
 
 
 def _intro(ctx, command: str, names: str) -> str:
-    return (f"The trudging pair of Fig. 7 again on beds twice as deep, everything else equal "
-            f"(`replication.runs.dem_pairs`, tier `{ctx.tier}`); datasets {names}. On the "
-            "tier's 1 L beds the bar reaches the floor (Fig. 7's section). Reproduce: "
-            f"`{command}`. Means over each run's steady window (`replication.dem.agreement`); "
-            "gaps over the floor in mean grain diameters (`replication.dem.clearance`).")
+    own, others = _depths(ctx)
+    return (f"The trudging pair of Fig. 7 on its own {own:g} L beds and again on beds of "
+            f"{', '.join(f'{d:g}' for d in others)} L (the depth of the tier's other modes), "
+            f"everything else equal (`replication.runs.dem_pairs`, tier `{ctx.tier}`); datasets "
+            f"{names}. On a bed too shallow the bar reaches the floor, which then bears it "
+            f"(docs/known_problems.md). Reproduce: `{command}`. Means over each run's steady "
+            "window (`replication.dem.agreement`); gaps over the floor in mean grain diameters "
+            "(`replication.dem.clearance`).")
 
 
 def _table(ctx, sets, agr) -> list[str]:
