@@ -97,7 +97,7 @@ STUDIES = (
     Part("dem_duration", "B.4 Run length: the scatter of a half turn's mean",
          "Each pair again over a longer run, both tests on the same beds."),
     Part("dem_depth", "B.5 Bed depth: does the floor carry the trudging bar?",
-         "The trudging pair at the paper's stiffness again on beds twice as deep."),
+         "The trudging pair at the paper's stiffness on its own beds and on shallower ones."),
     Part("engines", "B.6 The paper's engine: LAMMPS against YADE from one bed",
          "The same scene in both engines from one settled bed."),
     Part("rft_dem", "B.7 RFT against DEM for the bar-wheel pairs",
