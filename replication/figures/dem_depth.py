@@ -12,18 +12,19 @@ from __future__ import annotations
 import dataclasses
 
 from replication.context import Section
-from replication.dem import clearance, tiers
-from replication.dem.variants import STUDIES
-from replication.figures.dem_study import StudyFigure
+from replication.dem import clearance
+from replication.dem.variants import STUDIES, Variant
+from replication.figures.dem_study import StudyFigure, compared
 from replication.vocabulary import PAPER_TIER
 
 TITLE = "DEM pairs on two bed depths: does the floor carry the trudging bar?"
 
 
-def _depths(ctx) -> tuple[float, list[float]]:
+def _depths(ctx) -> tuple[float, tuple]:
     """The tier's own trudging bed depth and the study's others [L]."""
-    own = tiers.run_specs(ctx.tables, "trudging", ctx.tier)["small"].bed.depth_L
-    return own, [v.get("bed_depth_L") for v in STUDIES["depth"].at(ctx.tier)]
+    study = STUDIES["depth"]
+    own = compared(ctx, study, Variant("trudging")).get(study.compares)
+    return own, study.values(ctx.tier, "trudging")
 
 
 def _intro(ctx, command: str, names: str) -> str:
