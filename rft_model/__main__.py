@@ -12,8 +12,11 @@ line naming the field and the fix).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import tempfile
 import warnings
+from pathlib import Path
 
 from . import Wheel, simulate
 
@@ -40,8 +43,37 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _out_problem(out: Path) -> str | None:
+    """Why ``out`` cannot take the netCDF file, or ``None`` (checked before the run)."""
+    if out.exists() and not out.is_file():
+        return f"--out {out}: is not a regular file; name a .nc file"
+    if not out.parent.is_dir():
+        return f"--out {out}: its folder {out.parent} does not exist; create it first"
+    if not os.access(out.parent, os.W_OK):
+        return f"--out {out}: its folder {out.parent} is not writable; name another"
+    return None
+
+
+def _write(ds, out: Path) -> None:
+    """Write ``ds`` to ``out`` through a temporary file beside it, so a failed write leaves
+    ``out`` as it was."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp)
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    out_path = Path(args.out)
+    problem = _out_problem(out_path)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     try:
         extra = {"bend": args.bend} if args.shape == "lug" else {}
         wheel = getattr(Wheel, args.shape)(L=args.L, D=args.D, **extra)
@@ -58,7 +90,7 @@ def main(argv=None) -> int:
         print(f"warning: {w.message}", file=sys.stderr)
     out = ds.copy()
     out.attrs = {k: (str(v) if isinstance(v, bool) else v) for k, v in ds.attrs.items()}
-    out.to_netcdf(args.out)
+    _write(out, out_path)
     a = ds.attrs
     print(f"<P> = {a['P_mean']:.6g} W, <V> = {a['V_mean']:.6g} m/s, "
           f"<P~> = {a['P_tilde_mean']:.6g}, <V~> = {a['V_tilde_mean']:.6g} "

@@ -20,6 +20,13 @@ DEFAULT_V_REG_FRACTION = 1e-3  # regularisation velocity v_reg as a fraction of 
 UNDERDAMPED_LIMIT = 30.0  # sqrt(rho_tilde g_tilde) below which the bobbing is resolved [-]
 STEPS_PER_BOB = 20  # steps per contact oscillation time sqrt(L / (g rho_tilde)) when resolved [-]
 MAX_STEPS = 2_000_000  # refuse runs longer than this many steps [-]
+#: [-] smallest rho_tilde accepted: below it the sand bears the wheel's weight only about
+#: 1 / rho_tilde wheel sizes deep (100 L here), where a free-surface model means nothing
+RHO_TILDE_MIN = 1e-2
+#: [-] largest rho_tilde accepted: the equilibrium sinkage is about L / rho_tilde, and the force
+#: its rounding leaves, about 2.2e-16 rho_tilde M g at a hub height of order L, must stay below
+#: the Newton tolerance 1e-6 M g (:mod:`rft_model.dynamics`), i.e. rho_tilde below 4.5e9
+RHO_TILDE_MAX = 1e9
 
 
 def _number(name: str, value, *, minimum: float | None = 0.0, strict: bool = True,
@@ -113,6 +120,32 @@ class RunInputs:
         if self.v_reg_fraction > 0.1:
             raise ValueError(f"v_reg_fraction must be <= 0.1, got {self.v_reg_fraction!r}; the "
                              "regularisation must stay far below omega L (default 1e-3)")
+        self._check_regime()
+
+    def _check_regime(self) -> None:
+        """Refuse dimensionless groups outside what the model means or resolves.
+
+        Such inputs are unit slips more often than designs, and they ran for minutes before
+        failing: the bounds are ``RHO_TILDE_MIN`` and ``RHO_TILDE_MAX``, and a pull no larger
+        than ``xi D L^2``, the sand's force on the wheel's L x D face one L deep (``F_tilde``
+        at most ``rho_tilde``): a larger pull drags the wheel backward ever faster, since no
+        sinkage of the order of the wheel's size can hold it.
+        """
+        inputs = (f"xi={self.xi:g} N/m^3, D={self.wheel.D:g} m, L={self.wheel.L:g} m, "
+                  f"mass={self.mass:g} kg, gravity={self.gravity:g} m/s^2")
+        rho = self.rho_tilde
+        if not RHO_TILDE_MIN <= rho <= RHO_TILDE_MAX:
+            why = (f"below {RHO_TILDE_MIN:g}: the sand would bear the wheel only about "
+                   f"{1 / rho:.3g} L deep" if rho < RHO_TILDE_MIN else
+                   f"above {RHO_TILDE_MAX:g}: the wheel's sinkage, about {1 / rho:.3g} L, is "
+                   "below what double precision resolves at its hub height")
+            raise ValueError(f"rho_tilde = xi D L^2 / (M g) = {rho:.3g} ({inputs}) is {why}; "
+                             "check the units of xi, the mass and gravity")
+        if self.F_tilde > rho:
+            raise ValueError(f"drawbar = {self.drawbar:g} N is F_tilde = F_d / (M g) = "
+                             f"{self.F_tilde:.3g}, above rho_tilde = {rho:.3g}: it exceeds "
+                             "xi D L^2, the sand's force on the wheel's face one L deep, so no "
+                             "sinkage holds the wheel; give F_d in N, below the stall pull")
 
     # Dimensionless groups (paper, Eq. 1 and Eq. 9) --------------------------------------------
     @property

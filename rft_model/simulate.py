@@ -88,6 +88,9 @@ def simulate(wheel: Wheel, *, mass: float, gravity: float, omega: float, xi: flo
 
 
 def _broadcast(name: str, value, n: int) -> list:
+    """``value`` once per wheel: a scalar (a 0-d array too) repeated, or a sequence of ``n``."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
     if isinstance(value, str | bytes) or not isinstance(value, Sequence | np.ndarray):
         return [value] * n
     values = list(np.asarray(value).tolist()) if isinstance(value, np.ndarray) else list(value)

@@ -185,15 +185,31 @@ def test_result_problem_on_gz_and_companion(tmp_path):
     bed = tmp_path / "bed.yade.gz"
     with gzip.open(bed, "wb") as fh:
         fh.write(os.urandom(1 << 16))
-    (tmp_path / "bed.json").write_text("{}")
+    info = {"spec": {"g": 9.8}, "n_grains": 1024, "settled": True}
+    (tmp_path / "bed.json").write_text(json.dumps(info))
     assert runner.result_problem(bed) is None
     (tmp_path / "bed.json").unlink()
     assert "bed.json" in runner.result_problem(bed)
-    (tmp_path / "bed.json").write_text("{}")
+    (tmp_path / "bed.json").write_text(json.dumps(info))
     raw = bed.read_bytes()
     bed.write_bytes(raw[:-100])
     assert runner.result_problem(bed).startswith("unreadable")
     assert runner.result_problem(tmp_path / "absent.npz") == "missing"
+
+
+@pytest.mark.parametrize("info, why", [
+    ("{}", "lacks ['spec', 'n_grains', 'settled']"),
+    ('{"spec": {}, "settled": true}', "lacks ['n_grains']"),
+    ("[1, 2]", "is not a JSON object"),
+    ('"settled"', "is not a JSON object"),
+])
+def test_a_bed_info_without_the_keys_of_every_bed_script_is_refused(tmp_path, info, why):
+    """A ``bed.json`` of ``{}`` passed the check before, and a bed with it was reused."""
+    bed = tmp_path / "bed.yade.gz"
+    with gzip.open(bed, "wb") as fh:
+        fh.write(b"a bed")
+    (tmp_path / "bed.json").write_text(info)
+    assert runner.result_problem(bed) == f"its companion bed.json {why}"
 
 
 def test_result_problem_needs_meta_json(tmp_path):

@@ -22,7 +22,7 @@ def _folder(tmp_path, built):
     (tmp_path / "input.json").write_text(json.dumps(built))
     with gzip.open(tmp_path / "bed.yade.gz", "wb") as fh:
         fh.write(b"<scene/>")
-    (tmp_path / "bed.json").write_text(json.dumps({"settled": True}))
+    (tmp_path / "bed.json").write_text(json.dumps({"spec": {}, "n_grains": 1, "settled": True}))
     return tmp_path
 
 

@@ -156,7 +156,7 @@ def _write_bed(folder, settled):
     import gzip
     with gzip.open(folder / "bed.yade.gz", "wb") as fh:
         fh.write(b"a bed")
-    (folder / "bed.json").write_text(json.dumps({"settled": settled}))
+    (folder / "bed.json").write_text(json.dumps({"spec": {}, "n_grains": 1, "settled": settled}))
     return folder / "bed.yade.gz"
 
 

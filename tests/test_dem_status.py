@@ -88,7 +88,7 @@ def test_done_and_an_accepted_unsettled_parent(scenes):
     bed.prepare()
     with gzip.open(bed.folder / "bed.yade.gz", "wb") as fh:
         fh.write(b"a bed")
-    (bed.folder / "bed.json").write_text(json.dumps({"settled": False}))
+    (bed.folder / "bed.json").write_text(json.dumps({"spec": {}, "n_grains": 1, "settled": False}))
     # a bed used without a hold must have settled; the parent of a hold need not
     assert runner.scene_status(bed) == "not started"
     held_parent = dataclasses.replace(bed, unsettled_ok=True)

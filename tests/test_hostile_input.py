@@ -9,6 +9,7 @@ r = 1/2, s = D'/D r^2 = 1/4, q = 9.81/3.71.
 import json
 import os
 import stat
+import sys
 from pathlib import Path
 
 import pytest
@@ -291,14 +292,6 @@ def test_fidelity_refuses_bad_options(capsys, tmp_path, argv, field):
     assert len(err.splitlines()) == 1 and field in err, err
 
 
-#: rft_model's code is fingerprinted into every RFT dataset's spec (table1_rft, pairc_cycles,
-#: ...): a fix there changes the spec hash of each committed RFT dataset, so it waits for a
-#: change that regenerates them.
-RFT_OPEN = pytest.mark.xfail(strict=True, reason="open: needs an rft_model edit, which changes "
-                             "the committed RFT datasets' code fingerprint")
-
-
-@RFT_OPEN
 @pytest.mark.parametrize("out, field", [
     (".", "is not a regular file"),
     ("missing/run.nc", "does not exist; create it first"),
@@ -314,7 +307,26 @@ def test_rft_simulate_out_is_checked_before_the_run(capsys, tmp_path, monkeypatc
     assert status == 2 and len(err.splitlines()) == 1 and field in err, err
 
 
-@RFT_OPEN
+def test_rft_simulate_keeps_the_old_file_when_the_write_fails(capsys, tmp_path, monkeypatch):
+    import xarray as xr
+
+    from rft_model import __main__ as rft_cli
+
+    out = tmp_path / "run.nc"
+    out.write_bytes(b"an earlier run")
+
+    def refuse(self, *a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", refuse)
+    with pytest.raises(OSError, match="disk full"):
+        rft_cli.main(["simulate", "--shape", "cylinder", "--L", "0.1", "--D", "0.1",
+                      "--mass", "10", "--gravity", "9.81", "--omega", "1", "--periods", "2",
+                      "--out", str(out)])
+    assert out.read_bytes() == b"an earlier run"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]
+
+
 def test_rft_simulate_takes_a_0d_array():
     """A 0-d array is one value (it was "'float' object is not iterable")."""
     import numpy as np
@@ -322,6 +334,46 @@ def test_rft_simulate_takes_a_0d_array():
     from rft_model.simulate import _broadcast
 
     assert _broadcast("mass", np.array(10.0), 3) == [10.0, 10.0, 10.0]
+
+
+#: A cylinder of L = D = 0.1 m, 10 kg at 9.81 m/s^2 in xi = 2.02e6 N/m^3: rho_tilde =
+#: xi D L^2 / (M g) = 20.59.  Each absurd input used to run for minutes and return a flagged or
+#: meaningless mean (docs/reliability.md).
+@pytest.mark.parametrize("change, field", [
+    ({"mass": 1e-30}, "rho_tilde = xi D L^2 / (M g) = 2.06e+32"),    # 20.59 x 1e31
+    ({"gravity": 1e12}, "rho_tilde = xi D L^2 / (M g) = 2.02e-10"),  # 20.59 x 9.81e-12
+    ({"drawbar": 1e9}, "F_tilde = F_d / (M g) = 1.02e+07"),          # 1e9 / 98.1
+])
+def test_rft_absurd_groups_are_refused_before_the_run(capsys, monkeypatch, tmp_path, change,
+                                                      field):
+    from rft_model import __main__ as rft_cli
+
+    # the module, not the function of the same name that rft_model exports
+    monkeypatch.setattr(sys.modules["rft_model.simulate"], "integrate",
+                        lambda *a, **k: pytest.fail("ran"))
+    argv = {"--shape": "cylinder", "--L": "0.1", "--D": "0.1", "--mass": "10",
+            "--gravity": "9.81", "--omega": "1", "--out": str(tmp_path / "run.nc")}
+    argv.update({f"--{k}": str(v) for k, v in change.items()})
+    status = rft_cli.main(["simulate", *[a for kv in argv.items() for a in kv]])
+    err = capsys.readouterr().err.strip()
+    assert status == 2 and len(err.splitlines()) == 1 and field in err, err
+    assert not (tmp_path / "run.nc").exists()
+
+
+def test_rft_regime_bounds_hold_every_committed_rft_run():
+    """The bounds refuse absurd inputs, not the studies: the committed Table I runs and the
+    stability sweep (rho_tilde 1 to 1e4) lie inside them."""
+    import xarray as xr
+
+    from rft_model.dynamics import NEWTON_RTOL
+    from rft_model.inputs import RHO_TILDE_MAX, RHO_TILDE_MIN
+
+    for name in ("fig4_table1_rft.nc", "rft_stability.nc"):
+        with xr.open_dataset(TABLES.parent / "data" / name) as ds:
+            rho = ds["rho_tilde"].values
+        assert RHO_TILDE_MIN < rho.min() and rho.max() < RHO_TILDE_MAX, name
+    # the precision bound of its comment: 2.2e-16 rho_tilde M g below the 1e-6 M g tolerance
+    assert RHO_TILDE_MAX * sys.float_info.epsilon < NEWTON_RTOL
 
 
 # --- item 8: a report over a damaged dataset does not pass ----------------------------------

@@ -94,8 +94,11 @@ def cache_dir(data_dir: Path, kind: str, spec: dict) -> Path:
 
 #: Arrays every ``result.npz`` of these scenes holds (all of them are written in one ``np.savez``).
 RESULT_KEYS = {"result.npz": ("meta_json",), "bed.npz": ("x", "z", "r", "meta_json")}
-#: Files written beside a result that its readers need too.
-COMPANIONS = {"bed.yade.gz": ("bed.json",), "bed.npz": ("bed.json",)}
+#: Files written beside a result that its readers need too, each with the keys every bed script
+#: writes into it (``build_bed.py``, ``stiffen_bed.py``, ``rest_bed.py``, ``import_bed.py`` of
+#: either engine).
+BED_INFO_KEYS = ("spec", "n_grains", "settled")
+COMPANIONS = {"bed.yade.gz": {"bed.json": BED_INFO_KEYS}, "bed.npz": {"bed.json": BED_INFO_KEYS}}
 #: Checkpoint files and folders of either engine (a run resumes from them): YADE's pair, and
 #: LAMMPS's folder with the two it may leave while replacing it.
 CHECKPOINTS = ("checkpoint.yade.gz", "checkpoint.npz", "checkpoint", "checkpoint.new",
@@ -114,8 +117,9 @@ def result_problem(path: Path, unsettled_ok: bool = False) -> str | None:
     A ``.npz`` must open with ``numpy.load``, hold the arrays of ``RESULT_KEYS`` and read every
     array to its end (each is a zip member with a CRC-32, so a flipped or missing byte fails);
     a ``.gz`` must decompress to its end (gzip checks its CRC-32 and length); companion files
-    (``COMPANIONS``) must parse as JSON, and a bed whose ``bed.json`` says it did not settle is
-    not used unless ``unsettled_ok``.  A truncated file fails all of these.
+    (``COMPANIONS``) must parse as JSON objects holding their keys (a ``bed.json`` of ``{}``
+    does not), and a bed whose ``bed.json`` says it did not settle is not used unless
+    ``unsettled_ok``.  A truncated file fails all of these.
 
     Parameters
     ----------
@@ -154,13 +158,17 @@ def result_problem(path: Path, unsettled_ok: bool = False) -> str | None:
             return "empty"
     except Exception as exc:  # noqa: BLE001 - whatever stops it reading, the file is unusable
         return f"unreadable ({type(exc).__name__}: {exc})"
-    for name in COMPANIONS.get(path.name, ()):
+    for name, keys in COMPANIONS.get(path.name, {}).items():
         try:
             info = json.loads((path.parent / name).read_text())
         except (OSError, ValueError) as exc:
             return f"its companion {name} is unreadable ({type(exc).__name__})"
-        if isinstance(info, dict) and info.get("settled") is False and not unsettled_ok \
-                and not _held_at_rest(info):
+        if not isinstance(info, dict):
+            return f"its companion {name} is not a JSON object"
+        absent = [k for k in keys if k not in info]
+        if absent:
+            return f"its companion {name} lacks {absent}"
+        if info["settled"] is False and not unsettled_ok and not _held_at_rest(info):
             # build_bed.py writes the bed and exits 3 when the settling criterion is not met
             return f"{name} says the bed did not settle"
     return None
