@@ -13,6 +13,7 @@ import pytest
 from test_xi_ladder import SEED_FACTOR, TABLES, XI_PER_G, _synthetic_results
 
 from replication.context import RunContext
+from replication.datasets import ensure_dataset
 from replication.figures import rft_dem
 from replication.runs import rft_dem_pairs as rdp
 from replication.runs import xi_ladder as xl
@@ -46,10 +47,37 @@ def test_a_ladder_short_of_f_1_is_refused_with_its_fix(ladder):
 
 
 @pytest.mark.parametrize(("tier", "source"), [("quick", "calibration"), ("paper", "ladder")])
-def test_each_tier_measures_xi_its_own_way(monkeypatch, tier, source):
+def test_each_tier_measures_xi_its_own_way(monkeypatch, tmp_path, tier, source):
     monkeypatch.setattr(rdp.xi_calibration, "produce", lambda ctx: [Path("calibration")])
     monkeypatch.setattr(rdp.xi_ladder, "produce", lambda ctx: [Path("ladder")])
-    assert rdp.xi_source(SimpleNamespace(tables=TABLES, tier=tier)) == Path(source)
+    ctx = SimpleNamespace(tables=TABLES, tier=tier, data_dir=tmp_path, force=False)
+    assert rdp.xi_source(ctx) == Path(source)
+
+
+def test_a_ladder_holding_the_f_1_rung_is_used_without_its_size_checks(monkeypatch, ladder,
+                                                                         tmp_path):
+    """The pairs need the f = 1 rung only: a dataset of the groups up to it is read as it is,
+    and the ladder (whose size checks would run next) is not launched; ``--force`` launches."""
+    specs, results, _ = ladder
+    groups = xl.rungs()[:4]
+    assert groups[-1][0] == rdp.PAPER_RUNG
+    n = sum(len(g) for _, g in groups)
+    ds = xl.build_dataset(TABLES, "paper", specs[:n], results[:n])
+    path = xl.dataset_path(tmp_path, "paper")
+    ensure_dataset(path, xl.dataset_spec(TABLES, "paper", groups),
+                   lambda: (ds, "synthetic ladder to f = 1", "test"), log=lambda m: None)
+    monkeypatch.setattr(rdp.xi_ladder, "produce", lambda ctx: [Path("launched")])
+    ctx = SimpleNamespace(tables=TABLES, tier="paper", data_dir=tmp_path, force=False)
+    assert rdp.xi_source(ctx) == path
+    assert rdp.xi_source(SimpleNamespace(**{**vars(ctx), "force": True})) == Path("launched")
+    partial = tmp_path / "partial"
+    k = sum(len(g) for _, g in groups[:3])
+    short = xl.build_dataset(TABLES, "paper", specs[:k], results[:k])
+    ensure_dataset(xl.dataset_path(partial, "paper"), xl.dataset_spec(TABLES, "paper",
+                                                                        groups[:3]),
+                   lambda: (short, "synthetic ladder to f = 0.1", "test"), log=lambda m: None)
+    assert rdp.xi_source(SimpleNamespace(**{**vars(ctx), "data_dir": partial})) == Path(
+        "launched")
 
 
 def test_the_quick_report_leads_with_the_paper_tiers_rft_pairs(tmp_path):
@@ -68,3 +96,41 @@ def test_the_quick_report_leads_with_the_paper_tiers_rft_pairs(tmp_path):
         [f"rft_dem_{m}_paper.png" for m in rdp.MODES] + [f"rft_dem_{m}.png" for m in rdp.MODES])
     assert both.markdown.index("(tier `paper`)") < both.markdown.index("(tier `quick`)")
     assert "figure 6 --tier paper" in both.markdown  # the paper DEM pairs are not there
+
+
+def _dem_cells(markdown: str, mode: str, quantity: str) -> list[str]:
+    """The cells of the RFT-against-DEM table row of ``mode`` and ``quantity``."""
+    row = next(line for line in markdown.splitlines()
+               if line.startswith(f"| {mode} | <{quantity}> |"))
+    return [c.strip() for c in row.strip("|").split("|")]
+
+
+def test_the_dem_side_pools_every_committed_seed(tmp_path):
+    """With a second seed's pair beside the first, the DEM mean is the mean over both seeds'
+    half turns: (n1 m1 + n2 m2) / (n1 + n2) of each seed's own mean and count."""
+    data = tmp_path / "data"
+    data.mkdir()
+    shutil.copy(DATA / "rft_dem_pairs.nc", data)
+    ctx = RunContext(tier="quick", force=False, data_dir=data, fig_dir=tmp_path / "fig",
+                     tables=TABLES)
+    seeds = {}
+    for k, name in enumerate(("dem_walking_quick.nc", "dem_walking_seed2_quick.nc"), 1):
+        alone = data / "alone"
+        shutil.rmtree(alone, ignore_errors=True)
+        alone.mkdir()
+        shutil.copy(DATA / "rft_dem_pairs.nc", alone)
+        shutil.copy(DATA / name, alone / "dem_walking_quick.nc")
+        cells = _dem_cells(rft_dem.plot_pairs(
+            RunContext(tier="quick", force=False, data_dir=alone, fig_dir=tmp_path / "fig",
+                       tables=TABLES)).markdown, "walking", "P_tilde")
+        n_seeds, n = (int(v) for v in cells[9].split(","))
+        assert n_seeds == 1
+        seeds[k] = (float(cells[6].split()[0]), n)
+    shutil.rmtree(data / "alone")
+    shutil.copy(DATA / "dem_walking_quick.nc", data)
+    shutil.copy(DATA / "dem_walking_seed2_quick.nc", data)
+    cells = _dem_cells(rft_dem.plot_pairs(ctx).markdown, "walking", "P_tilde")
+    (m1, n1), (m2, n2) = seeds[1], seeds[2]
+    assert cells[9] == f"2, {n1 + n2}"
+    assert float(cells[6].split()[0]) == pytest.approx((n1 * m1 + n2 * m2) / (n1 + n2), rel=1e-3)
+    assert cells[12] in ("yes", "no", "unbounded")

@@ -7,8 +7,9 @@ Reads datasets only, never runs an engine:
   the force-depth curves with their fitted lines;
 - ``rft_dem_pairs.nc`` (:mod:`replication.runs.rft_dem_pairs`): RFT P_tilde, V_tilde;
 - ``dem_<mode>_<tier>.nc`` (:mod:`replication.runs.dem_pairs`, format in
-  :mod:`replication.dem.assemble`) when present: the DEM curves, whose steady means come from
-  :func:`replication.dem.agreement.agreement` (whole half turns after the transient).
+  :mod:`replication.dem.assemble`) and its other seeds' pairs (:mod:`replication.dem.replicates`)
+  when present: the DEM curves of the tier's seed, and the steady means over every seed's whole
+  half turns after the transient with their 95 % intervals (:mod:`replication.dem.statistics`).
 
 Draws ``xi_vs_g.png`` and ``rft_dem_<mode>.png`` (the DEM pair with RFT as a third pair of
 curves; ``rft_dem_<mode>_<tier>.png`` beyond the quick tier).  At the quick tier, the paper
@@ -19,12 +20,13 @@ DEM pairs) come first wherever ``rft_dem_pairs_paper.nc`` is committed.  Reprodu
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
 
 from replication.context import Section
-from replication.datasets import DatasetError, read_dataset
+from replication.datasets import DatasetError, read_dataset, spec_of
 from replication.figures import subplots
 from replication.vocabulary import MODES, PAPER_TIER, SIZES
 
@@ -147,11 +149,38 @@ def _xi_markdown(ds):
     return "\n".join(lines)
 
 
-def _dem_means(dem):
-    from replication.dem.agreement import agreement
+def _dem_pairs(data_dir, mode: str, tier: str):
+    """(seeds' pairs, {quantity: {"small"|"big"|"ratio": Interval}}) of ``mode`` at ``tier``:
+    every committed seed's pair (``replication.dem.replicates``), one sample per steady half
+    turn, the means with their t-based 95 % intervals and the big/small ratio with Fieller's;
+    ``([], None)`` without the tier's own pair; unbounded intervals where the seeds hold a
+    single half turn in all."""
+    from replication.dem import statistics
+    from replication.dem.replicates import seed_pairs
 
-    a = agreement(dem)
-    return {q: {s: a[q][s] for s in SIZES} for q in ("P_tilde", "V_tilde")}, a["window"]
+    try:
+        sets = seed_pairs(data_dir, mode, tier)
+    except DatasetError:
+        return [], None
+    found = {}
+    for q in ("P_tilde", "V_tilde"):
+        small, big = statistics.half_turn_samples(sets, q)
+        try:
+            found[q] = {"small": statistics.mean_interval(small),
+                        "big": statistics.mean_interval(big),
+                        "ratio": statistics.ratio_interval(small, big)}
+        except ValueError:  # one half turn in all: a mean, no interval
+            found[q] = {k: statistics.Interval(v, -math.inf, math.inf, math.nan, (small.size,))
+                        for k, v in (("small", small.mean()), ("big", big.mean()),
+                                     ("ratio", big.mean() / small.mean()))}
+    return sets, found
+
+
+def _inside(interval, value: float) -> str:
+    """*yes* or *no*: ``value`` in the bounded ``interval``; *unbounded* otherwise."""
+    if not interval.bounded:
+        return "unbounded"
+    return "yes" if interval.contains(value) else "no"
 
 
 def _draw_pair(rft, dem, mode, path):
@@ -162,8 +191,9 @@ def _draw_pair(rft, dem, mode, path):
             ax.plot(r["t_tilde"].values, r[q].values, color=COLOURS[s], ls="--", lw=1,
                     label=f"RFT {s}")
             if dem is not None:
+                seed = spec_of(dem)["runs"][s]["bed"]["seed"]
                 ax.plot(dem["t_tilde"].sel(size=s).values, dem[q].sel(size=s).values,
-                        color=COLOURS[s], lw=0.8, alpha=0.8, label=f"DEM {s}")
+                        color=COLOURS[s], lw=0.8, alpha=0.8, label=f"DEM {s}, seed {seed}")
         ax.set_ylabel(q.replace("_tilde", "~"))
         ax.legend(fontsize=7, ncol=2)
     axes[1].set_xlabel("t~ = t sqrt(g/L)")
@@ -204,37 +234,39 @@ def _pairs_part(ctx):
                          f" N/m^3 at g = {float(rft['g'].sel(mode='walking', size=s, xi_model='calibrated')):g}"
                          for s in SIZES)
              + f"); steady means over the last {int(rft.attrs['periods']) // 2} of "
-             f"{int(rft.attrs['periods'])} half turns.  DEM: whole half turns after the transient "
-             "(`replication.dem.agreement`).  RFT big/small with xi calibrated at each gravity "
-             "and with xi proportional to g (Eq. 7, from the g = 9.8 value); RFT's own "
-             f"tolerance for big against small: {float(rft.attrs['rft_tolerance']):g}.", "",
+             f"{int(rft.attrs['periods'])} half turns.  DEM: every committed seed's pair, one "
+             "sample per whole half turn after the transient (`replication.dem.agreement`), "
+             "the means with their t-based 95 % intervals and big/small with Fieller's "
+             "(`replication.dem.statistics`).  RFT big/small with xi calibrated at each "
+             "gravity and with xi proportional to g (Eq. 7, from the g = 9.8 value); RFT's own "
+             f"tolerance for big against small: {float(rft.attrs['rft_tolerance']):g}.  Last "
+             "column: whether RFT's big/small (calibrated xi) lies in the DEM's interval.", "",
              "| mode | quantity | RFT small | RFT big | RFT big/small (calibrated xi) | "
-             "RFT big/small (xi ~ g) | DEM small | DEM big | DEM window [t~] | RFT/DEM small | "
-             "RFT/DEM big |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "RFT big/small (xi ~ g) | DEM small, 95 % | DEM big, 95 % | DEM big/small, 95 % | "
+             "DEM seeds, half turns | RFT/DEM small | RFT/DEM big | RFT big/small in DEM's |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     absent = []
     for mode in MODES:
-        dem_path = Path(ctx.data_dir) / f"dem_{mode}_{ctx.tier}.nc"
-        try:
-            dem = read_dataset(dem_path)
-            means, window = _dem_means(dem)
-        except DatasetError:
-            dem, means, window = None, None, None
-            absent.append(str(dem_path))
+        sets, dem = _dem_pairs(ctx.data_dir, mode, ctx.tier)
+        if dem is None:
+            absent.append(str(Path(ctx.data_dir) / f"dem_{mode}_{ctx.tier}.nc"))
         path = ctx.fig_dir / (f"rft_dem_{mode}.png" if ctx.tier == "quick"
                               else f"rft_dem_{mode}_{ctx.tier}.png")
-        _draw_pair(rft, dem, mode, path)
+        _draw_pair(rft, sets[0] if sets else None, mode, path)
         figs.append(path)
         for q in ("P_tilde", "V_tilde"):
             m = rft[f"{q}_mean"].sel(mode=mode)
             rs, rb = (float(m.sel(size=s, xi_model="calibrated")) for s in SIZES)
             prop = m.sel(xi_model="proportional")
             ratio_p = float(prop.sel(size="big")) / float(prop.sel(size="small"))
-            if means is not None:
-                d_s, d_b = means[q]["small"], means[q]["big"]
-                dem_cells = (f"{d_s:.4g} | {d_b:.4g} | {window[0]:.1f}-{window[1]:.1f} | "
-                             f"{rs / d_s:.3g} | {rb / d_b:.3g}")
+            if dem is not None:
+                d = dem[q]
+                dem_cells = (f"{d['small'].text(4)} | {d['big'].text(4)} | {d['ratio'].text()} | "
+                             f"{len(sets)}, {d['small'].n[0]} | "
+                             f"{rs / d['small'].value:.3g} | {rb / d['big'].value:.3g} | "
+                             f"{_inside(d['ratio'], rb / rs)}")
             else:
-                dem_cells = "- | - | - | - | -"
+                dem_cells = "- | - | - | - | - | - | -"
             parts.append(f"| {mode} | <{q}> | {rs:.4g} | {rb:.4g} | {rb / rs:.4f} | "
                          f"{ratio_p:.4f} | {dem_cells} |")
     if absent:

@@ -44,6 +44,8 @@ MODES = ("walking", "trudging", "skipping")
 SIZES = ("small", "big")
 XI_MODELS = ("calibrated", "proportional")
 _RFT_ROOT = Path(__file__).resolve().parents[2] / "rft_model"
+#: The xi ladder's group whose xi the paper tier's pairs take (``xi_ladder.rungs``).
+PAPER_RUNG = f"rung f={PAPER_STIFFNESS:g}"
 
 
 def dataset_path(data_dir: Path, tier: str) -> Path:
@@ -52,8 +54,16 @@ def dataset_path(data_dir: Path, tier: str) -> Path:
 
 def xi_source(ctx) -> Path:
     """Produce (or reuse) the xi measurement the tier's RFT pairs use; return its dataset: the
-    LAMMPS xi ladder (``xi_ladder``) at a tier in its engine, else the YADE calibration."""
+    LAMMPS xi ladder (``xi_ladder``) at a tier in its engine, else the YADE calibration.
+
+    The pairs need only the ladder's rung at the paper's stiffness: where the tier's ladder
+    dataset holds it, it is used as it is (without ``--force``), and the groups after it (the
+    bed-size checks) are left to ``figure xi_ladder``."""
     if tiers.tier_of(ctx.tables, ctx.tier).engine == xi_ladder.ENGINE:
+        path = xi_ladder.dataset_path(ctx.data_dir, ctx.tier)
+        if not ctx.force and PAPER_RUNG in xi_ladder.groups_done(ctx.data_dir, ctx.tier,
+                                                                 ctx.tables):
+            return path
         return xi_ladder.produce(ctx)[0]
     return xi_calibration.produce(ctx)[0]
 
@@ -163,7 +173,10 @@ def produce(ctx) -> list[Path]:
     ``[xi dataset, pairs dataset]``."""
     xi_path = xi_source(ctx)
     xi_ds = xi_by_gravity(read_dataset(xi_path))
-    spec = {"kind": "rft_dem_pairs", "tier": ctx.tier, "xi_spec_hash": xi_ds.attrs["spec_hash"],
+    spec = {"kind": "rft_dem_pairs", "tier": ctx.tier,
+            "xi_N_m3": [[float(g), float(x)] for g, x in zip(xi_ds["gravity"].values,
+                                                              xi_ds["xi_mean"].values,
+                                                              strict=True)],
             "periods": PERIODS,
             "pairs": {m: {s: vars(getattr(ctx.tables.dem.pairs[m], s)) for s in SIZES}
                       for m in MODES},
