@@ -181,6 +181,23 @@ def test_needs_run_first(fake_yade, tmp_path):
     assert all("fake 1.0" in done for _, done in order[1:])  # submitted after the bed finished
 
 
+def test_on_done_hears_every_scene_reused_first_then_as_each_finishes(fake_yade, tmp_path):
+    """``on_done`` gets each result once: the reused one before anything is submitted, the
+    bed before the run that needs it."""
+    data = tmp_path / "data"
+    reused = scene(data, 1.0)
+    run([reused], [])
+    bed = scene(data, 2.0)
+    after = scene(data, 3.0, needs=(bed.folder,))
+    heard = []
+    with ThreadPoolExecutor(2) as pool:
+        paths = runner.run_scenes([reused, bed, after], executor=pool, log=lambda m: None,
+                                  progress=False,
+                                  on_done=lambda s, p: heard.append((s.name, value_of(p))))
+    assert heard == [("fake 1.0", 1.0), ("fake 2.0", 2.0), ("fake 3.0", 3.0)]
+    assert paths == [s.result_path for s in (reused, bed, after)]
+
+
 def test_result_problem_on_gz_and_companion(tmp_path):
     bed = tmp_path / "bed.yade.gz"
     with gzip.open(bed, "wb") as fh:

@@ -10,7 +10,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from test_xi_ladder import SEED_FACTOR, TABLES, XI_PER_G, _synthetic_results
+from test_xi_ladder import SEED_FACTOR, TABLES, XI_PER_G, _spec_of, _synthetic_results
 
 from replication.context import RunContext
 from replication.datasets import ensure_dataset
@@ -64,7 +64,7 @@ def test_a_ladder_holding_the_f_1_rung_is_used_without_its_size_checks(monkeypat
     n = sum(len(g) for _, g in groups)
     ds = xl.build_dataset(TABLES, "paper", specs[:n], results[:n])
     path = xl.dataset_path(tmp_path, "paper")
-    ensure_dataset(path, xl.dataset_spec(TABLES, "paper", groups),
+    ensure_dataset(path, _spec_of(groups),
                    lambda: (ds, "synthetic ladder to f = 1", "test"), log=lambda m: None)
     monkeypatch.setattr(rdp.xi_ladder, "produce", lambda ctx: [Path("launched")])
     ctx = SimpleNamespace(tables=TABLES, tier="paper", data_dir=tmp_path, force=False)
@@ -73,8 +73,7 @@ def test_a_ladder_holding_the_f_1_rung_is_used_without_its_size_checks(monkeypat
     partial = tmp_path / "partial"
     k = sum(len(g) for _, g in groups[:3])
     short = xl.build_dataset(TABLES, "paper", specs[:k], results[:k])
-    ensure_dataset(xl.dataset_path(partial, "paper"), xl.dataset_spec(TABLES, "paper",
-                                                                        groups[:3]),
+    ensure_dataset(xl.dataset_path(partial, "paper"), _spec_of(groups[:3]),
                    lambda: (short, "synthetic ladder to f = 0.1", "test"), log=lambda m: None)
     assert rdp.xi_source(SimpleNamespace(**{**vars(ctx), "data_dir": partial})) == Path(
         "launched")

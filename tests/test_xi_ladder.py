@@ -114,6 +114,22 @@ def test_cost_scales_with_the_root_of_f_the_travel_time_and_the_bed_area():
     assert yade == pytest.approx({"bed": 0.0, "plate": base["plate"] * slower}, rel=1e-12)
 
 
+def _spec_of(groups) -> dict:
+    """The ladder dataset's spec holding every run of ``groups`` (``rungs`` entries)."""
+    return xl.dataset_spec(TABLES, "paper", [xc.run_spec(TABLES, "paper", c)
+                                             for _, group in groups for c in group])
+
+
+def _assert_the_whole_synthetic_ladder(path, groups, tmp_path):
+    """The dataset at ``path`` holds every run of ``groups``, as the synthetic ladder."""
+    assert dataset_problem(path, _spec_of(groups)) is None
+    (tmp_path / "whole").mkdir()
+    whole = xl.build_dataset(TABLES, "paper", *_synthetic_results(tmp_path / "whole"))
+    got = xl.read_dataset(path)
+    for name in ("xi", "ratio_to_ref", "ratio_low", "ratio_high", "size_check_rel"):
+        np.testing.assert_allclose(got[name].values, whole[name].values, rtol=1e-12)
+
+
 def _synthetic_xi(c):
     x = XI_PER_G * c["g"] * SEED_FACTOR[c["seed"]] * (1.0 + 0.1 * np.log10(c["stiffness_factor"]))
     return x * (1.0 + SIZE_CHANGE.get(c["case"], 0.0))
@@ -261,7 +277,7 @@ def test_produce_runs_one_group_after_another_and_writes_the_dataset(tmp_path, m
             f"xi {c['case']} g={c['g']:g} seed={c['seed']}" for c in group]
         assert all(f"f={group[0]['stiffness_factor']:g}" in n for n in names)
     assert path == xl.dataset_path(tmp_path, "paper")
-    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", xl.rungs())) is None
+    assert dataset_problem(path, _spec_of(xl.rungs())) is None
 
 
 def test_a_stop_keeps_the_finished_groups_and_a_relaunch_reads_them_not_the_cache(
@@ -295,18 +311,69 @@ def test_a_stop_keeps_the_finished_groups_and_a_relaunch_reads_them_not_the_cach
         xl.produce(ctx)
     path = xl.dataset_path(tmp_path, "paper")
     assert xl.groups_done(tmp_path, "paper", TABLES) == [groups[0][0]]
-    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", groups[:1])) is None
+    assert dataset_problem(path, _spec_of(groups[:1])) is None
     for p in by_group[0]:
         p.unlink()
     stop_at, swept[:] = None, [0]  # the relaunch's sweeps continue from the second group
     (again,) = xl.produce(ctx)
     assert swept == list(range(len(groups)))
-    assert dataset_problem(again, xl.dataset_spec(TABLES, "paper", groups)) is None
-    (tmp_path / "whole").mkdir()
-    whole = xl.build_dataset(TABLES, "paper", *_synthetic_results(tmp_path / "whole"))
-    got = xl.read_dataset(again)
-    for name in ("xi", "ratio_to_ref", "ratio_low", "ratio_high", "size_check_rel"):
-        np.testing.assert_allclose(got[name].values, whole[name].values, rtol=1e-12)
+    _assert_the_whole_synthetic_ladder(again, groups, tmp_path)
+
+
+def test_a_stop_inside_a_group_keeps_its_finished_plates(tmp_path, monkeypatch):
+    """The second sweep finishes two plates, then stops: the dataset holds the first group
+    and those two plates; with the run results then deleted (the cache lost), the relaunch's
+    sweep of that group holds only its other plates (and their beds), and the ladder ends
+    as the synthetic one."""
+    specs, results = _synthetic_results(tmp_path)
+    by_hash = {xl.spec_hash(s): r for s, r in zip(specs, results, strict=True)}
+    groups = xl.rungs()
+    stopped, finished_first = groups[1][1], 2
+    plates_swept = []
+
+    class Stop(Exception):
+        pass
+
+    def run_scenes(scenes, on_done=None, **kw):
+        plates = [s for s in scenes if s.script not in BED_SCRIPTS]
+        plates_swept.append(len(plates))
+        for k, s in enumerate(plates):
+            if stop and len(plates_swept) == 2 and k == finished_first:
+                raise Stop
+            on_done(s, by_hash[folders[str(s.folder)]])
+        return [s.result_path if s.script in BED_SCRIPTS else by_hash[folders[str(s.folder)]]
+                for s in scenes]
+
+    folders = {}
+    for c in xl.cases():
+        spec, _, plate = xl.scenes(TABLES, "paper", c, tmp_path)
+        folders[str(plate.folder)] = xl.spec_hash(spec)
+    monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
+    monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
+    ctx = SimpleNamespace(tier="paper", tables=TABLES, data_dir=tmp_path, force=False,
+                          executor=None, progress=False, log=lambda m: None)
+    stop = True
+    with pytest.raises(Stop):
+        xl.produce(ctx)
+    path = xl.dataset_path(tmp_path, "paper")
+    kept = [xc.run_spec(TABLES, "paper", c) for _, g in groups[:1] for c in g] + [
+        xc.run_spec(TABLES, "paper", c) for c in stopped[:finished_first]]
+    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", kept)) is None
+    assert xl.groups_done(tmp_path, "paper", TABLES) == [groups[0][0]]
+    for r in results:
+        r.unlink()
+    heads = [line for line in xl.status_lines(TABLES, "paper", tmp_path)
+             if line.startswith("xi ladder, ")]
+    assert heads[0].endswith(f"{len(groups[0][1])} of {len(groups[0][1])} plates done")
+    assert heads[1].endswith(f"{finished_first} of {len(stopped)} plates done")
+    assert heads[2].endswith(f"0 of {len(groups[2][1])} plates done")
+    (tmp_path / "again").mkdir()
+    specs, results = _synthetic_results(tmp_path / "again")
+    by_hash = {xl.spec_hash(s): r for s, r in zip(specs, results, strict=True)}
+    stop, plates_swept[:] = False, []
+    (again,) = xl.produce(ctx)
+    assert plates_swept == [len(stopped) - finished_first] + [len(g) for _, g in groups[2:]]
+    _assert_the_whole_synthetic_ladder(again, groups, tmp_path)
 
 
 def test_a_ladder_short_of_f_1_is_not_measured_and_says_how_far_it_got(tmp_path):
@@ -319,6 +386,18 @@ def test_a_ladder_short_of_f_1_is_not_measured_and_says_how_far_it_got(tmp_path)
     assert row.verdict == "not measured"
     assert "reaches f = 0.1 so far (xi(39.2)/xi(9.8) 4" in row.measured
     assert "f = 1 rung is not done" in row.measured
+
+
+def test_a_ladder_inside_its_f_1_rung_is_not_measured_and_counts_its_plates(tmp_path):
+    specs, results = _synthetic_results(tmp_path)
+    n = sum(len(g) for _, g in xl.rungs()[:3]) + 2  # and two plates of the f = 1 rung
+    ds = xl.build_dataset(TABLES, "paper", specs[:n], results[:n])
+    assert xl.plates_done(ds, 1.0) == (2, 9)
+    ensure_dataset(xl.dataset_path(tmp_path, "paper"), {"kind": "synthetic"},
+                   lambda: (ds, "synthetic ladder", "test"), log=lambda m: None)
+    row = _ladder_row(tmp_path)
+    assert row.verdict == "not measured"
+    assert "holds 2 of the 9 plates of its f = 1 rung" in row.measured
 
 
 def test_a_group_added_to_the_ladder_runs_alone_and_the_others_come_from_the_dataset(
@@ -352,4 +431,4 @@ def test_a_group_added_to_the_ladder_runs_alone_and_the_others_come_from_the_dat
     (path,) = xl.produce(ctx)
     assert swept == [{xl.CROSS_ENGINE_CASE}]
     assert xl.groups_done(tmp_path, "paper", TABLES) == [label for label, _ in full]
-    assert dataset_problem(path, xl.dataset_spec(TABLES, "paper", full)) is None
+    assert dataset_problem(path, _spec_of(full)) is None

@@ -31,7 +31,8 @@ def _key(folder) -> str:
 
 
 def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None = None,
-               log=_LOG.info, progress: bool = True, progress_file=None) -> list[Path]:
+               log=_LOG.info, progress: bool = True, progress_file=None,
+               on_done=None) -> list[Path]:
     """Run scenes through the executor seam, each after the scenes it needs; results in order.
 
     Scenes with the same folder run once (two runs on one bed build it once; a bed that one of
@@ -57,6 +58,10 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
         progress line now and then (see :class:`SweepProgress`).
     progress_file : file-like, optional
         Where bars go (default stderr); nothing is drawn unless it is a terminal.
+    on_done : callable, optional
+        ``on_done(scene, result_path)``, called in this process for each reused scene
+        before anything is submitted and for each submitted scene as it finishes, e.g. to
+        write what is finished so far.
 
     Returns
     -------
@@ -79,6 +84,9 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
             log(f"reused {s.name}: {s.result_path}")
             done[key] = s.result_path
     todo = {k: s for k, s in unique.items() if k not in done}
+    if on_done is not None:
+        for key, path in done.items():
+            on_done(unique[key], path)
     failed: dict[str, str] = {}
     if not todo:
         return [done[_key(s.folder)] for s in scenes]
@@ -118,6 +126,8 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
                 for m in messages:
                     log(m)
                 done[key] = Path(path)
+                if on_done is not None:
+                    on_done(unique[key], done[key])
     finally:
         watch.close()
         if own:

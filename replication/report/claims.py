@@ -25,6 +25,7 @@ import numpy as np
 
 from replication.datasets import DatasetError, engine_of, read_dataset, spec_of
 from replication.report.markdown import table
+from replication.runs import xi_ladder
 from replication.vocabulary import PAPER_STIFFNESS
 
 #: what a verdict word means (printed under the table)
@@ -240,6 +241,10 @@ def eq7_ladder(src: Sources) -> tuple[dict, object]:
                            for g, iv in sorted(_ladder_intervals(ds, i).items(), reverse=True))
         raise Missing(f"dataset `xi_ladder_{src.tier}.nc` reaches f = {f:g} so far ({so_far}, "
                       f"95 %); its f = {PAPER_STIFFNESS:g} rung is not done")
+    held, want = xi_ladder.plates_done(ds, f)
+    if held < want:
+        raise Missing(f"dataset `xi_ladder_{src.tier}.nc` holds {held} of the {want} plates of "
+                      f"its f = {f:g} rung")
     return _ladder_intervals(ds, i), ds
 
 

@@ -77,6 +77,10 @@ def xi_by_gravity(ds: xr.Dataset) -> xr.Dataset:
     if not np.isclose(f.max(), PAPER_STIFFNESS):
         raise ValueError(f"xi ladder: reaches f = {f.max():g}, not {PAPER_STIFFNESS:g}; finish "
                          "it with `python -m replication figure xi_ladder --tier paper`")
+    held, want = xi_ladder.plates_done(ds, f.max())
+    if held < want:
+        raise ValueError(f"xi ladder: holds {held} of the {want} plates at f = {f.max():g}; "
+                         "finish it with `python -m replication figure xi_ladder --tier paper`")
     out = ds[["xi_mean"]].isel(stiffness=int(np.argmax(f)), drop=True)
     return out.assign_attrs(ds.attrs, xi_source=f"LAMMPS xi ladder at f = {f.max():g}, tier "
                                                 f"{ds.attrs.get('tier', '?')}")

@@ -6,7 +6,8 @@ Coulomb grains, so xi(39.2)/xi(9.8) = 4 and xi(1.62)/xi(9.8) = 0.165.  The YADE 
 with the stiffness; this ladder measures it up to the paper's stiffness, f = 1, in the paper's
 engine.
 
-Cases (:func:`rungs`, cheapest first, so that an interrupted launch has finished whole rungs):
+Cases (:func:`rungs`, cheapest first, so that an interrupted launch has finished the cheap
+rungs):
 
 - the rungs ``STIFFNESSES``, each at ``GRAVITIES`` (in that order) x ``SEEDS``: the quick
   calibration's plate, speed, depth window and fit (``xi_calibration.BED_L``,
@@ -16,8 +17,8 @@ Cases (:func:`rungs`, cheapest first, so that an interrupted launch has finished
 - then the size checks ``SIZE_CHECKS`` at f = ``SIZE_CHECK_STIFFNESS``, seed ``SEEDS[0]``,
   g in ``SIZE_CHECK_GRAVITIES``: the deeper and the wider bed of the quick calibration.
 
-Dataset ``data/xi_ladder_<tier>.nc`` (:func:`build_dataset`), rewritten after each group
-with the groups done so far (:func:`produce`): the calibration's per-run
+Dataset ``data/xi_ladder_<tier>.nc`` (:func:`build_dataset`), rewritten as each plate
+finishes with every plate done so far (:func:`produce`): the calibration's per-run
 variables (dimension ``run``); per stiffness and gravity the seed mean of xi, its seed scatter,
 and the ratio xi(g)/xi(9.8) with its 95 % interval over the seeds (Fieller's,
 ``replication.dem.statistics.ratio_interval``) beside Eq. 7's g / 9.8; and the size checks'
@@ -49,7 +50,6 @@ from replication.datasets import (
     ensure_dataset,
     read_dataset,
     spec_hash,
-    spec_of,
 )
 from replication.dem import runner, statistics, tiers
 from replication.dem.specs import EngineOptions, SpecError
@@ -165,14 +165,21 @@ def plan_line(label: str, group: list[dict]) -> str:
 
 
 def status_lines(tables, tier: str, data_dir: Path) -> list[str]:
-    """How far each bed and plate of the ladder has got (``runner.scene_status``; runs
-    nothing), under each group's plan line and its count of finished plates."""
+    """How far each bed and plate of the ladder has got (runs nothing): a plate the dataset
+    holds is done; the others, with their beds, as ``runner.scene_status`` reads the run
+    cache; under each group's plan line and its count of finished plates."""
     check_tier(tables, tier)
+    held = _held(dataset_path(data_dir, tier), tables, tier)
+    in_dataset = set() if held is None else set(held["run_spec_hash"].values)
     out, seen = [], set()
     for label, group in rungs():
         lines, done = [], 0
         for c in group:
-            _, beds, plate = scenes(tables, tier, c, Path(data_dir).resolve())
+            spec, beds, plate = scenes(tables, tier, c, Path(data_dir).resolve())
+            if spec_hash(spec) in in_dataset:
+                done += 1
+                lines.append(f"  {plate.name}: done, held in {dataset_path(data_dir, tier).name}")
+                continue
             for s in [*beds, plate]:
                 if s.folder not in seen:
                     seen.add(s.folder)
@@ -189,10 +196,13 @@ def dataset_path(data_dir: Path, tier: str) -> Path:
     return Path(data_dir) / f"xi_ladder_{tier}.nc"
 
 
-def dataset_spec(tables, tier: str, groups) -> dict:
-    """The spec of the ladder's dataset holding the groups ``groups`` of :func:`rungs`."""
-    return {"kind": "xi_ladder", "tier": tier, "groups": [label for label, _ in groups],
-            "runs": [xc.run_spec(tables, tier, c) for _, group in groups for c in group],
+def dataset_spec(tables, tier: str, specs) -> dict:
+    """The spec of the ladder's dataset holding the runs ``specs`` (run specs, in launch
+    order); ``groups`` names the groups of :func:`rungs` it holds whole."""
+    held = {spec_hash(s) for s in specs}
+    whole = [label for label, group in rungs(tables, tier)
+             if all(spec_hash(xc.run_spec(tables, tier, c)) in held for c in group)]
+    return {"kind": "xi_ladder", "tier": tier, "groups": whole, "runs": list(specs),
             "fit_range_L": list(xc.FIT_RANGE_L), "level": statistics.LEVEL,
             "code": code_fingerprint(Path(__file__).resolve(), Path(xc.__file__).resolve(),
                                      Path(statistics.__file__).resolve())}
@@ -380,16 +390,17 @@ def _with_cross_engine(ds: xr.Dataset) -> xr.Dataset:
 
 def _held(path: Path, tables, tier: str) -> xr.Dataset | None:
     """The per-run rows of the ladder's dataset at ``path`` if today's code made it (its spec
-    as :func:`dataset_spec` gives it for the groups it lists), else ``None``."""
+    as :func:`dataset_spec` gives it for the runs it holds), else ``None``."""
     if not Path(path).is_file():
         return None
     try:
         ds = read_dataset(path)
     except DatasetError:
         return None
-    labels = spec_of(ds).get("groups", [])
-    groups = [g for g in rungs(tables, tier) if g[0] in labels]
-    if not groups or dataset_problem(path, dataset_spec(tables, tier, groups)) is not None:
+    held = set(ds["run_spec_hash"].values) if "run_spec_hash" in ds else set()
+    specs = [s for s in (xc.run_spec(tables, tier, c) for c in cases(tables, tier))
+             if spec_hash(s) in held]
+    if not specs or dataset_problem(path, dataset_spec(tables, tier, specs)) is not None:
         return None
     return rows_of(ds)
 
@@ -404,6 +415,17 @@ def _take(held: xr.Dataset | None, specs) -> xr.Dataset | None:
     return None if None in idx else held.isel(run=idx)
 
 
+def plates_done(ds: xr.Dataset, f: float) -> tuple[int, int]:
+    """(plates held, plates of the rung) of the main runs at stiffness ``f`` in the ladder's
+    dataset ``ds``: the rung is done when the two agree."""
+    want = {(g, seed) for g in GRAVITIES for seed in SEEDS}
+    main = (ds["case"].values == "main") & np.isclose(ds["stiffness_factor"].values, f)
+    have = set()
+    for g, seed in zip(ds["g"].values[main], ds["seed"].values[main], strict=True):
+        have |= {(x, int(seed)) for x in GRAVITIES if np.isclose(x, g)}
+    return len(have & want), len(want)
+
+
 def groups_done(data_dir: Path, tier: str, tables) -> list[str]:
     """The labels of the groups of :func:`rungs` whose every run the dataset at ``data_dir``
     holds, as today's code makes them."""
@@ -414,49 +436,72 @@ def groups_done(data_dir: Path, tier: str, tables) -> list[str]:
 
 def produce(ctx, workers: int | None = None) -> list[Path]:
     """Run (or reuse) every bed and plate of the ladder at ``ctx.tier``, one group of
-    :func:`rungs` after another, and rewrite the dataset after each; return its path.
+    :func:`rungs` after another, and rewrite the dataset as each plate finishes; return its
+    path.
 
     Each group goes through ``runner.run_scenes`` on ``ctx.executor`` (or ``workers`` local
     processes, default 2), each plate as soon as its bed is held at rest.  The dataset holds
-    the groups done so far (its spec lists them), so a stop loses no finished group; a relaunch
-    takes every group the dataset holds from it, not from the run cache, and runs the rest.
+    every plate finished so far (its spec lists them), so a stop loses no finished plate, and
+    a lost run cache costs none: a relaunch takes every run the dataset holds from it, not
+    from the run cache, and runs the rest (their beds included).
     """
     check_tier(ctx.tables, ctx.tier)
     groups = rungs(ctx.tables, ctx.tier)
+    order = [spec_hash(xc.run_spec(ctx.tables, ctx.tier, c)) for c in cases(ctx.tables, ctx.tier)]
     path = dataset_path(ctx.data_dir, ctx.tier)
     held = None if ctx.force else _held(path, ctx.tables, ctx.tier)
-    rows = {label: _take(held, [xc.run_spec(ctx.tables, ctx.tier, c) for c in group])
-            for label, group in groups}
-    rows = {label: r for label, r in rows.items() if r is not None}
-    if rows:
-        ctx.log(f"reused {path}: " + ", ".join(rows))
+    rows: dict[str, xr.Dataset] = {}
+    if held is not None:
+        rows = {h: held.isel(run=[i]) for i, h in enumerate(held["run_spec_hash"].values)}
+        ctx.log(f"reused {path}: {len(rows)} plates"
+                + "".join(f", {label}" for label in groups_done(ctx.data_dir, ctx.tier,
+                                                                ctx.tables)))
+    specs = {}
+    first_write = [ctx.force]
 
-    def write(label=None):
-        done = [g for g in groups if g[0] in rows]
+    def write():
+        done = [h for h in order if h in rows]
+        if not done:
+            return
 
         def compute():
             joined = None
-            for lab, _ in done:
-                joined = join_rows(joined, rows[lab])
+            for h in done:
+                joined = join_rows(joined, rows[h])
             engines = {ENGINE} | ({"yade"} if CROSS_ENGINE_CASE in joined["case"].values
                                   else set())
             return (summarise(joined), f"RFT xi of the DEM grains on a stiffness ladder to the "
                                        f"paper's, tier {ctx.tier}",
                     xc.engine_source(engines, ctx.log))
 
-        ensure_dataset(path, dataset_spec(ctx.tables, ctx.tier, done), compute,
-                       force=ctx.force and label is not None, log=ctx.log)
+        ensure_dataset(path, dataset_spec(ctx.tables, ctx.tier, [specs[h] for h in done]),
+                       compute, force=first_write[0], log=ctx.log)
+        first_write[0] = False
 
+    for c in cases(ctx.tables, ctx.tier):
+        s = xc.run_spec(ctx.tables, ctx.tier, c)
+        specs[spec_hash(s)] = s
     for label, group in groups:
-        if label in rows:
-            continue
-        ctx.log(plan_line(label, group))
         made = [scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force) for c in group]
-        beds = list({b.folder: b for s in made for b in s[1]}.values())
-        paths = runner.run_scenes(beds + [s[2] for s in made], executor=ctx.executor,
-                                  workers=workers, log=ctx.log, progress=ctx.progress)
+        todo = [m for m in made if spec_hash(m[0]) not in rows]
+        if not todo:
+            continue
+        ctx.log(plan_line(label, [c for c, m in zip(group, made, strict=True) if m in todo]))
+        plates = {str(m[2].folder): m[0] for m in todo}
+
+        def finished(scene, result, plates=plates):
+            spec = plates.get(str(scene.folder))
+            if spec is not None:
+                rows[spec_hash(spec)] = run_rows(ctx.tables, ctx.tier, [spec], [result])
+                write()
+
+        beds = list({b.folder: b for m in todo for b in m[1]}.values())
+        paths = runner.run_scenes(beds + [m[2] for m in todo], executor=ctx.executor,
+                                  workers=workers, log=ctx.log, progress=ctx.progress,
+                                  on_done=finished)
+        for m, result in zip(todo, paths[len(beds):], strict=True):
+            rows.setdefault(spec_hash(m[0]), run_rows(ctx.tables, ctx.tier, [m[0]], [result]))
         ctx.log(f"xi ladder, {label}: done")
-        rows[label] = run_rows(ctx.tables, ctx.tier, [s[0] for s in made], paths[len(beds):])
-        write(label)
+        write()
     write()
     return [path]
