@@ -216,10 +216,15 @@ def test_committed_ratio_at_the_paper_stiffness_is_eq7s(g, request):
     src = claims.Sources(DATA, TABLES, "paper")
     predicted = g / xc.G_REF
     try:
-        found, _ = claims.eq7_ladder(src)
+        found, _, short = claims.eq7_ladder(src)
     except claims.Missing as exc:
         request.applymarker(pytest.mark.xfail(strict=True, reason=f"not measured: {exc}"))
         raise AssertionError(str(exc)) from None
+    if g in short:
+        held, want = short[g]
+        request.applymarker(pytest.mark.xfail(
+            strict=True, reason=f"not measured: {held} of the {want} plates at g = {g:g}, f = 1"))
+        raise AssertionError(f"{held} of {want} plates")
     iv = found[g]
     if not (iv.bounded and iv.contains(predicted)):
         request.applymarker(pytest.mark.xfail(
@@ -390,14 +395,22 @@ def test_a_ladder_short_of_f_1_is_not_measured_and_says_how_far_it_got(tmp_path)
 
 def test_a_ladder_inside_its_f_1_rung_is_not_measured_and_counts_its_plates(tmp_path):
     specs, results = _synthetic_results(tmp_path)
-    n = sum(len(g) for _, g in xl.rungs()[:3]) + 2  # and two plates of the f = 1 rung
-    ds = xl.build_dataset(TABLES, "paper", specs[:n], results[:n])
-    assert xl.plates_done(ds, 1.0) == (2, 9)
-    ensure_dataset(xl.dataset_path(tmp_path, "paper"), {"kind": "synthetic"},
-                   lambda: (ds, "synthetic ladder", "test"), log=lambda m: None)
-    row = _ladder_row(tmp_path)
-    assert row.verdict == "not measured"
-    assert "holds 2 of the 9 plates of its f = 1 rung" in row.measured
+    """Before the g = 9.8 plates are all in, nothing; then each ratio whose plates are all
+    in, and how far the others have got (the f = 1 rung runs 39.2, 9.8, then 1.62)."""
+    n = sum(len(g) for _, g in xl.rungs()[:3])  # f = 0.01, f = 0.1, the cross-engine check
+    for extra, measured, verdict in (
+            (5, "holds 2 of the 3 plates at g = 9.8 of its f = 1 rung", "not measured"),
+            (8, "xi(39.2)/xi(9.8) 4 [", "xi(39.2)/xi(9.8) consistent, xi(1.62)/xi(9.8) not "
+                                        "measured")):
+        ds = xl.build_dataset(TABLES, "paper", specs[:n + extra], results[:n + extra])
+        assert xl.plates_done(ds, 1.0) == (extra, 9)
+        folder = tmp_path / str(extra)
+        ensure_dataset(xl.dataset_path(folder, "paper"), {"kind": "synthetic"},
+                       lambda ds=ds: (ds, "synthetic ladder", "test"), log=lambda m: None)
+        row = _ladder_row(folder)
+        assert row.verdict == verdict
+        assert measured in row.measured
+    assert "xi(1.62)/xi(9.8): 2 of its 3 plates at g = 1.62 so far" in row.measured
 
 
 def test_a_group_added_to_the_ladder_runs_alone_and_the_others_come_from_the_dataset(

@@ -227,25 +227,33 @@ def _ladder_intervals(ds, i: int) -> dict:
             for j, g in enumerate(float(v) for v in ds["gravity"].values) if j != j_ref}
 
 
-def eq7_ladder(src: Sources) -> tuple[dict, object]:
-    """``({g: Interval}, dataset)``: xi(g)/xi(9.8) at the paper's stiffness on the LAMMPS xi
-    ladder (``replication.runs.xi_ladder``), its 95 % interval over the seeds, for each g but
-    9.8; :class:`Missing` without the tier's dataset or before its f = 1 rung is done (the
-    message then gives the stiffest rung so far)."""
+def eq7_ladder(src: Sources) -> tuple[dict, object, dict]:
+    """``({g: Interval}, dataset, {g: (plates held, plates wanted)})``: xi(g)/xi(9.8) at the
+    paper's stiffness on the LAMMPS xi ladder (``replication.runs.xi_ladder``), its 95 %
+    interval over the seeds, for each g but 9.8 whose plates are all held; the third dict
+    names the gravities still short of their plates.  :class:`Missing` without the tier's
+    dataset, before the ladder reaches f = 1 (the message then gives the stiffest rung so far)
+    or while its g = 9.8 plates at f = 1 are short."""
     ds = src.read(f"xi_ladder_{src.tier}.nc")
     i = int(np.argmax(ds["stiffness"].values))
     f = float(ds["stiffness"].values[i])
+    g_ref = float(ds.attrs["reference_gravity_m_s2"])
     if not np.isclose(f, PAPER_STIFFNESS):
-        g_ref = float(ds.attrs["reference_gravity_m_s2"])
         so_far = "; ".join(f"xi({g:g})/xi({g_ref:g}) {iv.text()}"
                            for g, iv in sorted(_ladder_intervals(ds, i).items(), reverse=True))
         raise Missing(f"dataset `xi_ladder_{src.tier}.nc` reaches f = {f:g} so far ({so_far}, "
                       f"95 %); its f = {PAPER_STIFFNESS:g} rung is not done")
-    held, want = xi_ladder.plates_done(ds, f)
-    if held < want:
-        raise Missing(f"dataset `xi_ladder_{src.tier}.nc` holds {held} of the {want} plates of "
-                      f"its f = {f:g} rung")
-    return _ladder_intervals(ds, i), ds
+    want = len(xi_ladder.SEEDS)
+    held = {g: sum(int(ds["n_seeds"].values[i, j]) for j, x in enumerate(ds["gravity"].values)
+                   if np.isclose(x, g)) for g in xi_ladder.GRAVITIES}
+    short = {g: (n, want) for g, n in held.items() if n < want}
+    ref = next(g for g in held if np.isclose(g, g_ref))
+    if ref in short:
+        raise Missing(f"dataset `xi_ladder_{src.tier}.nc` holds {held[ref]} of the {want} "
+                      f"plates at g = {g_ref:g} of its f = {f:g} rung")
+    found = {g: iv for g, iv in _ladder_intervals(ds, i).items()
+             if not any(np.isclose(g, x) for x in short)}
+    return found, ds, short
 
 
 def contains_verdict(iv, prediction: float) -> str:
@@ -257,17 +265,22 @@ def contains_verdict(iv, prediction: float) -> str:
 
 
 def _eq7_ladder(src):
-    found, ds = eq7_ladder(src)
+    found, ds, short = eq7_ladder(src)
     f = float(ds["stiffness"].values.max())
     g_ref = float(ds.attrs["reference_gravity_m_s2"])
     parts, verdicts = [], []
-    for g, iv in sorted(found.items(), reverse=True):
+    for g in sorted({*found, *short}, reverse=True):
         label = f"xi({g:g})/xi({g_ref:g})"
-        parts.append(f"{label} {iv.text()} (Eq. 7: {g / g_ref:.3g})")
-        verdicts.append(f"{label} {contains_verdict(iv, g / g_ref)}")
+        if g in found:
+            parts.append(f"{label} {found[g].text()} (Eq. 7: {g / g_ref:.3g})")
+            verdicts.append(f"{label} {contains_verdict(found[g], g / g_ref)}")
+        else:
+            parts.append(f"{label}: {short[g][0]} of its {short[g][1]} plates at g = {g:g} "
+                         "so far")
+            verdicts.append(f"{label} not measured")
     size = ds["size_check_rel"].values
     scatter = ds["size_check_seed_sd"].values
-    text = (f"LAMMPS plates at f = {f:g}, {int(ds['n_seeds'].values.min())} seeds, 95 % "
+    text = (f"LAMMPS plates at f = {f:g}, {len(xi_ladder.SEEDS)} seeds, 95 % "
             "interval: " + "; ".join(parts))
     if np.isfinite(size).all():
         text += (f"; the deeper and wider beds move xi by at most "
