@@ -93,7 +93,7 @@ STEPS: dict[str, Step] = {
                     "replication.runs.dem_cross_engine:produce",
                     "replication.figures.cross_engine:plot", issue=21),
     "xi": Step("xi", "RFT constant xi calibrated in the DEM, against Eq. 7 (xi proportional to g)",
-               "replication.runs.xi_calibration:produce", "replication.figures.rft_dem:plot_xi",
+               "replication.runs.xi_measurement:produce", "replication.figures.rft_dem:plot_xi",
                issue=6),
     "xi_ladder": Step("xi_ladder", "Eq. 7 at the paper's stiffness: the xi plate in LAMMPS",
                       "replication.runs.xi_ladder:produce", "replication.figures.xi_ladder:plot",

@@ -14,6 +14,7 @@ intervals exclude Eq. 7, stating what was measured (as ``test_dem_slopes.py``).
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -41,10 +42,18 @@ SIZE_CHANGE = {"deep": 0.01, "wide": -0.02, "yade": 0.03}
 BED_SCRIPTS = ("build_bed.py", "import_bed.py")
 
 
+def _report(scenes, paths, on_done):
+    """``paths``, after ``on_done`` for each scene, as ``runner.run_scenes`` keeps its
+    contract (the stand-ins below finish every scene at once)."""
+    for scene, path in zip(scenes, paths, strict=True):
+        on_done(scene, path)
+    return paths
+
+
 def test_rungs_run_cheapest_first_and_the_size_checks_last():
     groups = xl.rungs()
     fs = [{c["stiffness_factor"] for c in cs} for _, cs in groups]
-    assert fs == [{0.01}, {0.1}, {0.01}, {1.0}, {1.0}]
+    assert fs == [{0.01}, {0.1}, {0.01}, {1.0}, {1.0}, {1.0}]
     for _, cs in (*groups[:2], groups[3]):
         assert [c["g"] for c in cs] == [39.2] * 3 + [9.8] * 3 + [1.62] * 3
         assert [c["seed"] for c in cs] == [1, 2, 3] * 3
@@ -56,6 +65,10 @@ def test_rungs_run_cheapest_first_and_the_size_checks_last():
     assert [(c["case"], c["g"], c["seed"]) for c in checks] == [
         ("deep", 39.2, 1), ("deep", 9.8, 1), ("wide", 39.2, 1), ("wide", 9.8, 1)]
     assert [c["bed_L"] for c in checks] == [xc.DEEP_BED_L] * 2 + [xc.WIDE_BED_L] * 2
+    wide = groups[5][1]
+    assert [(c["case"], c["g"], c["seed"]) for c in wide] == [
+        ("wide", g, s) for g in (39.2, 9.8) for s in (2, 3)]
+    assert all(c["bed_L"] == xc.WIDE_BED_L for c in wide)
 
 
 LAMMPS_CASES = [c for c in xl.cases() if c["case"] != xl.CROSS_ENGINE_CASE]
@@ -178,6 +191,19 @@ def test_synthetic_runs_give_back_their_ratios_and_size_changes(synthetic):
     np.testing.assert_allclose(ds["size_check_rel"].values,
                                [[SIZE_CHANGE["deep"]] * 2, [SIZE_CHANGE["wide"]] * 2], rtol=1e-9)
     assert ds.attrs["size_checks_within_seed_scatter"] == 1
+    # every seed scaled alike by its bed: the seed means' ratio is the size change exactly
+    assert ds["size_check_n_seeds"].values.tolist() == [[1, 1], [3, 3]]
+    wide = ds.sel(size_check="wide")
+    np.testing.assert_allclose(wide["size_check_to_main"].values, 1 + SIZE_CHANGE["wide"],
+                               rtol=1e-12)
+    assert (wide["size_check_to_main_low"] < 1 + SIZE_CHANGE["wide"]).all()
+    assert (wide["size_check_to_main_high"] > 1 + SIZE_CHANGE["wide"]).all()
+    np.testing.assert_allclose(wide["size_check_ratio_to_ref"].values,
+                               wide["check_gravity"].values / 9.8, rtol=1e-12)
+    deep = ds.sel(size_check="deep")  # one seed: a ratio, no interval
+    np.testing.assert_allclose(deep["size_check_to_main"].values,
+                               (1 + SIZE_CHANGE["deep"]) / np.mean(seeds), rtol=1e-12)
+    assert np.isnan(deep["size_check_to_main_low"].values).all()
     np.testing.assert_allclose(ds["cross_engine_rel"].values, SIZE_CHANGE["yade"], rtol=1e-9)
     assert ds.attrs["cross_engine_mean_rel"] == pytest.approx(SIZE_CHANGE["yade"], rel=1e-9)
     assert ds.attrs["cross_engine_beds"] == 6
@@ -194,8 +220,13 @@ def test_the_claim_reads_the_ladder_and_says_not_measured_without_it(synthetic, 
     row = _ladder_row(tmp_path)
     assert row.verdict == "not measured" and "xi_ladder_paper.nc" in row.measured
     row = _ladder_row(synthetic[1])
-    assert row.verdict == "xi(39.2)/xi(9.8) consistent, xi(1.62)/xi(9.8) consistent"
+    assert row.verdict == ("xi(39.2)/xi(9.8) consistent, xi(1.62)/xi(9.8) consistent, "
+                           "xi(39.2)/xi(9.8) on the wide bed consistent")
     assert "f = 1, 3 seeds" in row.measured
+    # the synthetic wide bed: 2 % lower on every seed, Eq. 7 on it exactly
+    assert "the wide bed moves xi by -2.0 / -2.0 %" in row.measured
+    assert "over 3 seeds its xi is 0.98 [" in row.measured
+    assert "on it xi(39.2)/xi(9.8) = 4 [" in row.measured
 
 
 def test_the_figure_draws_the_ladder_and_names_its_command_without_it(synthetic, tmp_path):
@@ -233,6 +264,27 @@ def test_committed_ratio_at_the_paper_stiffness_is_eq7s(g, request):
     assert iv.bounded and iv.contains(predicted), iv.text()
 
 
+@pytest.mark.parametrize("check", [name for name, _ in xl.SIZE_CHECKS])
+@pytest.mark.parametrize("g", xl.SIZE_CHECK_GRAVITIES)
+def test_committed_size_check_moves_xi_less_than_the_seeds_do(check, g, request):
+    """Issue 26: the deeper and the wider bed at f = 1 move xi (against seed 1's main run)
+    by less than the seeds scatter at that g; a strict xfail stating what was measured
+    otherwise, or while the check is not run."""
+    path = xl.dataset_path(DATA, "paper")
+    ds = xl.read_dataset(path) if Path(path).is_file() else None
+    if ds is None or "size_check_rel" not in ds:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=f"{path.name} not produced"))
+        raise AssertionError("no ladder dataset")
+    rel = float(ds["size_check_rel"].sel(size_check=check).sel(check_gravity=g, method="nearest"))
+    sd = float(ds["size_check_seed_sd"].sel(check_gravity=g, method="nearest"))
+    if not (np.isfinite(rel) and abs(rel) < sd):
+        reason = (f"the {check} bed not run at g = {g:g}" if not np.isfinite(rel) else
+                  f"measured: the {check} bed moves xi by {100 * rel:+.1f} % at g = {g:g}, "
+                  f"the seeds scatter by {100 * sd:.1f} %")
+        request.applymarker(pytest.mark.xfail(strict=True, reason=reason))
+    assert np.isfinite(rel) and abs(rel) < sd, (rel, sd)
+
+
 def test_committed_ladder_is_absent_or_current():
     """A committed ladder holds the first groups of ``rungs`` as today's code makes them."""
     path = xl.dataset_path(DATA, "paper")
@@ -264,9 +316,10 @@ def test_produce_runs_one_group_after_another_and_writes_the_dataset(tmp_path, m
     _, results = _synthetic_results(tmp_path)
     sweeps, made = [], iter(results)
 
-    def run_scenes(scenes, **kw):
+    def run_scenes(scenes, on_done, **kw):
         sweeps.append([s.name for s in scenes])
-        return [s.result_path if s.script in BED_SCRIPTS else next(made) for s in scenes]
+        return _report(scenes, [s.result_path if s.script in BED_SCRIPTS else next(made)
+                                for s in scenes], on_done)
 
     monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
     monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
@@ -299,13 +352,14 @@ def test_a_stop_keeps_the_finished_groups_and_a_relaunch_reads_them_not_the_cach
     class Stop(Exception):
         pass
 
-    def run_scenes(scenes, **kw):
+    def run_scenes(scenes, on_done, **kw):
         k = len(swept)
         swept.append(k)
         if k == stop_at:
             raise Stop
         made = iter(by_group[k])
-        return [s.result_path if s.script in BED_SCRIPTS else next(made) for s in scenes]
+        return _report(scenes, [s.result_path if s.script in BED_SCRIPTS else next(made)
+                                for s in scenes], on_done)
 
     monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
     monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
@@ -381,6 +435,50 @@ def test_a_stop_inside_a_group_keeps_its_finished_plates(tmp_path, monkeypatch):
     _assert_the_whole_synthetic_ladder(again, groups, tmp_path)
 
 
+def test_plates_the_run_cache_holds_are_taken_without_their_beds_in_one_write(
+        tmp_path, monkeypatch):
+    """No dataset yet, the run cache holding the first group's plates: the relaunch sweeps
+    none of that group's scenes (its beds neither), writes the dataset once for those plates
+    and then once per plate it runs, and the ladder ends as the synthetic one."""
+    specs, results = _synthetic_results(tmp_path)
+    by_hash = {xl.spec_hash(s): r for s, r in zip(specs, results, strict=True)}
+    groups = xl.rungs()
+    folders, first_group = {}, set()
+    for k, c in enumerate(xl.cases()):
+        spec, beds, plate = xl.scenes(TABLES, "paper", c, tmp_path)
+        folders[str(plate.folder)] = xl.spec_hash(spec)
+        if k < len(groups[0][1]):
+            first_group |= {str(plate.folder)} | {str(b.folder) for b in beds}
+            plate.result_path.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy(by_hash[xl.spec_hash(spec)], plate.result_path)
+    cached = {f for f in first_group if f in folders}
+    swept, writes = [], []
+
+    def run_scenes(scenes, on_done, **kw):
+        swept.append({str(s.folder) for s in scenes})
+        return _report(scenes, [s.result_path if s.script in BED_SCRIPTS
+                                else by_hash[folders[str(s.folder)]] for s in scenes], on_done)
+
+    def ensure_dataset(path, spec, compute, **kw):
+        writes.append(len(spec["runs"]))
+        return real_ensure(path, spec, compute, **kw)
+
+    real_ensure = xl.ensure_dataset
+    monkeypatch.setattr(xl.runner, "scene_reusable", lambda s: str(s.folder) in cached)
+    monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
+    monkeypatch.setattr(xl, "ensure_dataset", ensure_dataset)
+    monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
+    ctx = SimpleNamespace(tier="paper", tables=TABLES, data_dir=tmp_path, force=False,
+                          executor=None, progress=False, log=lambda m: None)
+    (path,) = xl.produce(ctx)
+    assert len(swept) == len(groups) - 1
+    assert not swept[0] & first_group
+    assert not any(sweep & cached for sweep in swept)
+    n = len(groups[0][1])
+    assert writes == list(range(n, len(xl.cases()) + 1))
+    _assert_the_whole_synthetic_ladder(path, groups, tmp_path)
+
+
 def test_a_ladder_short_of_f_1_is_not_measured_and_says_how_far_it_got(tmp_path):
     specs, results = _synthetic_results(tmp_path)
     n = sum(len(g) for _, g in xl.rungs()[:3])  # f = 0.01, f = 0.1, the cross-engine check
@@ -404,6 +502,9 @@ def test_a_ladder_inside_its_f_1_rung_is_not_measured_and_counts_its_plates(tmp_
                                         "measured")):
         ds = xl.build_dataset(TABLES, "paper", specs[:n + extra], results[:n + extra])
         assert xl.plates_done(ds, 1.0) == (extra, 9)
+        # the f = 1 rung runs 39.2, 9.8, then 1.62, three seeds each
+        assert [xl.plates_done(ds, 1.0, g) for g in xl.GRAVITIES] == [
+            (min(max(extra - 3 * k, 0), 3), 3) for k in range(3)]
         folder = tmp_path / str(extra)
         ensure_dataset(xl.dataset_path(folder, "paper"), {"kind": "synthetic"},
                        lambda ds=ds: (ds, "synthetic ladder", "test"), log=lambda m: None)
@@ -423,12 +524,13 @@ def test_a_group_added_to_the_ladder_runs_alone_and_the_others_come_from_the_dat
     without = [g for g in full if g[0] != f"cross-engine f={xl.CROSS_ENGINE_STIFFNESS:g}"]
     swept = []
 
-    def run_scenes(scenes, **kw):
+    def run_scenes(scenes, on_done, **kw):
         plates = [s for s in scenes if s.script not in BED_SCRIPTS]
         swept.append({s.name.split(" ")[1] for s in plates})
         made = iter(by_hash[xl.spec_hash(xc.run_spec(TABLES, "paper", c))]
                     for c in current[len(swept) - 1][1])
-        return [s.result_path if s.script in BED_SCRIPTS else next(made) for s in scenes]
+        return _report(scenes, [s.result_path if s.script in BED_SCRIPTS else next(made)
+                                for s in scenes], on_done)
 
     monkeypatch.setattr(xl.runner, "run_scenes", run_scenes)
     monkeypatch.setattr(xl.xc, "engine_source", lambda engines, log: "LAMMPS (test)")
@@ -445,3 +547,25 @@ def test_a_group_added_to_the_ladder_runs_alone_and_the_others_come_from_the_dat
     assert swept == [{xl.CROSS_ENGINE_CASE}]
     assert xl.groups_done(tmp_path, "paper", TABLES) == [label for label, _ in full]
     assert dataset_problem(path, _spec_of(full)) is None
+
+
+@pytest.mark.parametrize("tier, measured_by", [("paper", "xi_ladder"), ("quick", "xi_calibration"),
+                                               ("smoke", "xi_calibration")])
+def test_figure_xi_measures_on_the_ladder_at_a_lammps_tier(tier, measured_by, tmp_path,
+                                                           monkeypatch):
+    """``figure xi`` at the paper tier (LAMMPS) is the ladder, not the YADE calibration's
+    soft-contact stiffness ladder run at f = 1; at a YADE tier it is the calibration; the
+    section drawn is the one of the dataset produced."""
+    from replication.pipeline import STEPS
+    from replication.runs import xi_measurement
+
+    called = []
+    for name in ("xi_ladder", "xi_calibration"):
+        monkeypatch.setattr(getattr(xi_measurement, name), "produce",
+                            lambda ctx, workers=None, name=name: called.append(name) or [])
+    ctx = SimpleNamespace(tier=tier, tables=TABLES, data_dir=tmp_path, fig_dir=tmp_path,
+                          force=False, executor=None, progress=False, log=lambda m: None)
+    assert STEPS["xi"].run_produce(ctx) == []
+    assert called == [measured_by]
+    title = STEPS["xi"].run_plot(ctx).title
+    assert (title == xi_ladder_figure.TITLE) == (measured_by == "xi_ladder")

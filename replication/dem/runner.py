@@ -37,6 +37,7 @@ from .sweep import (
     run_all,
     run_scenes,
     run_wheel,
+    scene_reusable,
     scene_status,
     sweep_scenes,
     wheel_scene,
@@ -47,6 +48,6 @@ __all__ = [
     "SCENE_CODE", "SCRIPTS", "SCRIPT_DIRS", "EngineMismatch", "Scene", "SceneFailed",
     "SweepProgress", "adopt_legacy_folder", "bed_scene", "bed_scenes", "build_bed", "cache_dir",
     "code_of", "engine_of", "execute", "keyed_spec", "result_problem", "run_all",
-    "run_scenes", "run_wheel", "scene_code", "scene_status", "scene_task", "sweep_scenes",
-    "wheel_scene",
+    "run_scenes", "run_wheel", "scene_code", "scene_reusable", "scene_status", "scene_task",
+    "sweep_scenes", "wheel_scene",
 ]

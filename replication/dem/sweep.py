@@ -80,7 +80,7 @@ def run_scenes(scenes, *, executor: Executor | None = None, workers: int | None 
     for key, s in unique.items():
         if adopt_legacy_folder(s):
             log(f"adopted {s.name}: its folder from before the identity change")
-        if not s.force and _is_done(Path(s.folder), s.spec, s.result, s.unsettled_ok):
+        if scene_reusable(s):
             log(f"reused {s.name}: {s.result_path}")
             done[key] = s.result_path
     todo = {k: s for k, s in unique.items() if k not in done}
@@ -281,6 +281,13 @@ def _last_event(log_path: Path) -> dict | None:
     return None
 
 
+def scene_reusable(scene: Scene) -> bool:
+    """Whether the result in ``scene``'s folder is current, so that :func:`run_scenes` reuses
+    it instead of running the scene (never for a forced scene)."""
+    return not scene.force and _is_done(Path(scene.folder), scene.spec, scene.result,
+                                        scene.unsettled_ok)
+
+
 def scene_status(scene: Scene) -> str:
     """How far a scene has got, read from its folder, in one line (nothing is run).
 
@@ -290,7 +297,7 @@ def scene_status(scene: Scene) -> str:
     resume from, and the age of that log line; "not started" if it has no log.
     """
     folder = Path(scene.folder)
-    if not scene.force and _is_done(folder, scene.spec, scene.result, scene.unsettled_ok):
+    if scene_reusable(scene):
         info = folder / "bed.json"
         if scene.unsettled_ok and info.is_file() and \
                 json.loads(info.read_text()).get("settled") is False:

@@ -287,10 +287,14 @@ def _body(parts: list[str]) -> list[str]:
 def plot_xi(ctx) -> Section:
     """Report section of the xi calibration alone (xi against g, force-depth curves); at the
     quick tier, followed by the paper tier's LAMMPS ladder (``replication.figures.xi_ladder``)
-    wherever its dataset is committed."""
+    wherever its dataset is committed.  At a tier that measures xi on the ladder
+    (``replication.runs.xi_measurement``), the ladder's section."""
     from replication.figures import xi_ladder
     from replication.runs.xi_ladder import dataset_path
+    from replication.runs.xi_measurement import by_ladder
 
+    if by_ladder(ctx.tables, ctx.tier):
+        return xi_ladder.plot(ctx)
     parts, figs = _xi_part(ctx)
     parts = _body(parts)
     if ctx.tier == "quick" and dataset_path(ctx.data_dir, PAPER_TIER).is_file():

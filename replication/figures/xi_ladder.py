@@ -62,8 +62,32 @@ def markdown(ds) -> str:
               f"Every check within the seed scatter: {within}. Linearity (largest bin-mean "
               f"deviation from a free line, relative to it at the deepest point): "
               f"{np.nanmin(ds['linearity'].values):.2f} to {np.nanmax(ds['linearity'].values):.2f}.",
-              "", _cross_engine_line(ds)]
+              *_seed_mean_lines(ds), "", _cross_engine_line(ds)]
     return "\n".join(lines)
+
+
+def _seed_mean_lines(ds) -> list[str]:
+    """Each size check run on more than one seed: its seed mean of xi against the main runs'
+    and Eq. 7's ratio on its bed, with their intervals."""
+    if "size_check_n_seeds" not in ds:
+        return []
+    out = []
+    for i, name in enumerate(ds["size_check"].values):
+        row = ds.isel(size_check=i)
+        n = row["size_check_n_seeds"].values
+        if min(n) < 2:
+            continue
+        parts = [f"g = {g:g}: xi {_iv(row, 'size_check_to_main', j)} of the main runs', "
+                 f"xi(g)/xi(9.8) {_iv(row, 'size_check_ratio_to_ref', j)}"
+                 for j, g in enumerate(row["check_gravity"].values)]
+        out += ["", f"The {name} bed over {min(n)} seeds (95 % intervals): " + "; ".join(parts)
+                + "."]
+    return out
+
+
+def _iv(row, key: str, j: int) -> str:
+    v, lo, hi = (float(row[f"{key}{e}"].values[j]) for e in ("", "_low", "_high"))
+    return f"{v:.3f} [{lo:.3f}, {hi:.3f}]"
 
 
 def _cross_engine_line(ds) -> str:

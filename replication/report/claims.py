@@ -243,14 +243,12 @@ def eq7_ladder(src: Sources) -> tuple[dict, object, dict]:
                            for g, iv in sorted(_ladder_intervals(ds, i).items(), reverse=True))
         raise Missing(f"dataset `xi_ladder_{src.tier}.nc` reaches f = {f:g} so far ({so_far}, "
                       f"95 %); its f = {PAPER_STIFFNESS:g} rung is not done")
-    want = len(xi_ladder.SEEDS)
-    held = {g: sum(int(ds["n_seeds"].values[i, j]) for j, x in enumerate(ds["gravity"].values)
-                   if np.isclose(x, g)) for g in xi_ladder.GRAVITIES}
-    short = {g: (n, want) for g, n in held.items() if n < want}
-    ref = next(g for g in held if np.isclose(g, g_ref))
+    count = {g: xi_ladder.plates_done(ds, f, g) for g in xi_ladder.GRAVITIES}
+    short = {g: n for g, n in count.items() if n[0] < n[1]}
+    ref = next(g for g in count if np.isclose(g, g_ref))
     if ref in short:
-        raise Missing(f"dataset `xi_ladder_{src.tier}.nc` holds {held[ref]} of the {want} "
-                      f"plates at g = {g_ref:g} of its f = {f:g} rung")
+        raise Missing(f"dataset `xi_ladder_{src.tier}.nc` holds {short[ref][0]} of the "
+                      f"{short[ref][1]} plates at g = {g_ref:g} of its f = {f:g} rung")
     found = {g: iv for g, iv in _ladder_intervals(ds, i).items()
              if not any(np.isclose(g, x) for x in short)}
     return found, ds, short
@@ -278,17 +276,47 @@ def _eq7_ladder(src):
             parts.append(f"{label}: {short[g][0]} of its {short[g][1]} plates at g = {g:g} "
                          "so far")
             verdicts.append(f"{label} not measured")
-    size = ds["size_check_rel"].values
-    scatter = ds["size_check_seed_sd"].values
     text = (f"LAMMPS plates at f = {f:g}, {len(xi_ladder.SEEDS)} seeds, 95 % "
-            "interval: " + "; ".join(parts))
-    if np.isfinite(size).all():
-        text += (f"; the deeper and wider beds move xi by at most "
-                 f"{100 * np.max(np.abs(size)):.1f} %, the seeds scatter by "
-                 f"{100 * np.nanmin(scatter):.1f} % or more")
-    else:
-        text += "; the bed-size checks are not yet run"
+            "interval: " + "; ".join(parts) + "; " + _size_checks(ds, verdicts))
     return text, ", ".join(verdicts)
+
+
+def _size_checks(ds, verdicts: list) -> str:
+    """The ladder's bed-size checks in words, each check's verdict added to ``verdicts``:
+    seed 1's change of xi against the seeds' scatter, and over the seeds a check has run
+    its seed mean against the main runs' and Eq. 7's ratio on its bed."""
+    rel, scatter = ds["size_check_rel"].values, ds["size_check_seed_sd"].values
+    if not np.isfinite(rel).all():
+        return "the bed-size checks are not yet run"
+    gs = ds["check_gravity"].values[::-1]
+    at = " / ".join(f"{g:g}" for g in gs)
+    parts = [f"bed-size checks at g = {at} (seed 1): the seeds scatter by "
+             + " / ".join(f"{100 * x:.1f}" for x in scatter[::-1]) + " %"]
+    for i, name in enumerate(ds["size_check"].values):
+        row = ds.isel(size_check=i, check_gravity=slice(None, None, -1))
+        moved = " / ".join(f"{100 * x:+.1f}" for x in rel[i, ::-1])
+        beyond = bool(np.any(np.abs(rel[i]) >= scatter))
+        text = f"the {name} bed moves xi by {moved} %"
+        n = row["size_check_n_seeds"].values if "size_check_n_seeds" in row else [1]
+        if min(n) > 1 and np.isfinite(row["size_check_to_main_low"].values).all():
+            means = " / ".join(_iv_text(row, "size_check_to_main", k) for k in range(len(gs)))
+            j, g_ref = int(np.argmax(gs)), float(ds.attrs["reference_gravity_m_s2"])
+            label = f"xi({gs[j]:g})/xi({g_ref:g})"
+            text += (f"; over {min(n)} seeds its xi is {means} of the main runs', and on it "
+                     f"{label} = {_iv_text(row, 'size_check_ratio_to_ref', j)}")
+            lo, hi = (float(row[f"size_check_ratio_to_ref_{e}"].values[j]) for e in ("low", "high"))
+            inside = lo <= gs[j] / g_ref <= hi
+            verdicts.append(f"{label} on the {name} bed {'consistent' if inside else 'misses'}")
+        elif beyond:
+            verdicts.append(f"the {name} bed moves xi beyond the seeds' scatter")
+        parts.append(text)
+    return "; ".join(parts)
+
+
+def _iv_text(row, key: str, k: int) -> str:
+    """``value [low, high]`` of the variable ``key`` and its interval at index ``k``."""
+    v, lo, hi = (float(row[f"{key}{e}"].values[k]) for e in ("", "_low", "_high"))
+    return f"{v:.3g} [{lo:.3g}, {hi:.3g}]"
 
 
 claim("The same at the paper's contact stiffness, in the paper's engine: xi(39.2)/xi(9.8) = 4 "

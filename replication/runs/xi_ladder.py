@@ -15,14 +15,17 @@ rungs):
   hold (``modelling.dem_tiers.paper``: LAMMPS, dt_factor 0.025, beds held at rest), each bed
   settled directly at its f (no stiffening stages: LAMMPS settles a bed at f = 1 itself);
 - then the size checks ``SIZE_CHECKS`` at f = ``SIZE_CHECK_STIFFNESS``, seed ``SEEDS[0]``,
-  g in ``SIZE_CHECK_GRAVITIES``: the deeper and the wider bed of the quick calibration.
+  g in ``SIZE_CHECK_GRAVITIES``: the deeper and the wider bed of the quick calibration;
+- then the wider bed's further seeds ``WIDE_SEEDS``, so that its seed mean is set against the
+  main runs' with an interval (one seed against one cannot tell a bed's effect from the
+  seeds' scatter).
 
 Dataset ``data/xi_ladder_<tier>.nc`` (:func:`build_dataset`), rewritten as each plate
 finishes with every plate done so far (:func:`produce`): the calibration's per-run
 variables (dimension ``run``); per stiffness and gravity the seed mean of xi, its seed scatter,
 and the ratio xi(g)/xi(9.8) with its 95 % interval over the seeds (Fieller's,
 ``replication.dem.statistics.ratio_interval``) beside Eq. 7's g / 9.8; and the size checks'
-change of xi against the seed scatter.
+change of xi against the seed scatter, with the ratio of their seed means to the main runs'.
 
 Cost rule (``docs/xi_ladder.md``): a bed or a plate costs grains x steps; its steps go as
 sqrt(f) (the step dt ~ 1 / sqrt(f)) times its travel time ~ 1 / sqrt(g) (speed ~ sqrt(g L),
@@ -69,6 +72,10 @@ SEEDS = (1, 2, 3)
 SIZE_CHECKS = (("deep", xc.DEEP_BED_L), ("wide", xc.WIDE_BED_L))
 SIZE_CHECK_STIFFNESS = 1.0
 SIZE_CHECK_GRAVITIES = (39.2, xc.G_REF)
+#: The size check run at every seed, its further seeds ``WIDE_SEEDS`` in a group after the
+#: size checks: the seed mean of xi on that bed against the main runs', and Eq. 7's ratio on it.
+WIDE_CHECK = "wide"
+WIDE_SEEDS = SEEDS[1:]
 #: The cross-engine check: YADE's plate (case ``CROSS_ENGINE_CASE``) on the LAMMPS beds of the
 #: rung at ``CROSS_ENGINE_STIFFNESS`` [-], g in ``CROSS_ENGINE_GRAVITIES`` [m/s^2], every seed,
 #: each against the LAMMPS plate on the same bed.
@@ -112,9 +119,12 @@ def rungs(tables=None, tier: str = "paper") -> list[tuple[str, list[dict]]]:
              for g in CROSS_ENGINE_GRAVITIES for s in SEEDS]
     checks = [case(SIZE_CHECK_STIFFNESS, g, SEEDS[0], name, bed)
               for name, bed in SIZE_CHECKS for g in SIZE_CHECK_GRAVITIES]
+    wide = [case(SIZE_CHECK_STIFFNESS, g, s, WIDE_CHECK, dict(SIZE_CHECKS)[WIDE_CHECK])
+            for g in SIZE_CHECK_GRAVITIES for s in WIDE_SEEDS]
     i = STIFFNESSES.index(CROSS_ENGINE_AFTER) + 1
     return (out[:i] + [(f"cross-engine f={CROSS_ENGINE_STIFFNESS:g}", cross)] + out[i:]
-            + [(f"size checks f={SIZE_CHECK_STIFFNESS:g}", checks)])
+            + [(f"size checks f={SIZE_CHECK_STIFFNESS:g}", checks),
+               (f"{WIDE_CHECK}-bed seeds f={SIZE_CHECK_STIFFNESS:g}", wide)])
 
 
 def cases(tables=None, tier: str = "paper") -> list[dict]:
@@ -322,11 +332,15 @@ def summarise(ds: xr.Dataset) -> xr.Dataset:
 
 def _with_size_checks(ds: xr.Dataset) -> xr.Dataset:
     """Add each size check's relative change of xi against the main run of its g and seed,
-    beside the seed scatter of the main runs at that stiffness and g."""
+    beside the seed scatter of the main runs at that stiffness and g; and, over the seeds
+    each check has run, the ratio of its seed mean to the main runs' and its xi(g)/xi(9.8),
+    each with its ``statistics.LEVEL`` interval (NaN bounds with fewer than two seeds)."""
     names = [name for name, _ in SIZE_CHECKS]
     gs = np.array(sorted(SIZE_CHECK_GRAVITIES))
     f, seed = SIZE_CHECK_STIFFNESS, SEEDS[0]
-    rel = np.full((len(names), len(gs)), np.nan)
+    shape = (len(names), len(gs))
+    rel, n = np.full(shape, np.nan), np.zeros(shape, int)
+    to_main, to_ref = np.full(shape + (3,), np.nan), np.full(shape + (3,), np.nan)
     scatter = np.full(len(gs), np.nan)
     for j, g in enumerate(gs):
         ref = _xi(ds, f=f, g=g, seed=seed)
@@ -334,18 +348,36 @@ def _with_size_checks(ds: xr.Dataset) -> xr.Dataset:
         if len(x) > 1:
             scatter[j] = x.std(ddof=1) / x.mean()
         for i, name in enumerate(names):
-            x = _xi(ds, case=name, f=f, g=g, seed=seed)
-            if len(x) and len(ref):
-                rel[i, j] = x[0] / ref[0] - 1.0
+            y = _xi(ds, case=name, f=f, g=g)
+            n[i, j] = len(y)
+            y1 = _xi(ds, case=name, f=f, g=g, seed=seed)
+            if len(y1) and len(ref):
+                rel[i, j] = y1[0] / ref[0] - 1.0
+            to_main[i, j] = _interval(x, y)[:3]
+            to_ref[i, j] = ((1.0, 1.0, 1.0) if g == xc.G_REF else
+                            _interval(_xi(ds, case=name, f=f, g=xc.G_REF), y)[:3])
     beds = "; ".join(f"{name}: {lx:g} x {lz:g} L bed" for name, (lx, lz) in SIZE_CHECKS)
     ds = ds.assign_coords(size_check=("size_check", np.array(names, dtype=object),
                                       {"units": "1", "long_name": beds}),
                           check_gravity=("check_gravity", gs, {"units": "m s-2"}))
-    ds["size_check_rel"] = (("size_check", "check_gravity"), rel, {
+    dims = ("size_check", "check_gravity")
+    level = f"{100 * statistics.LEVEL:g} %"
+    ds["size_check_rel"] = (dims, rel, {
         "units": "1", "long_name": f"xi of the check / xi of the main run of seed {seed} at "
                                    f"f = {f:g}, minus 1"})
     ds["size_check_seed_sd"] = ("check_gravity", scatter, {
         "units": "1", "long_name": f"seed-to-seed sd of xi over its mean at f = {f:g}"})
+    ds["size_check_n_seeds"] = (dims, n, {"units": "1"})
+    for key, values, what in (
+            ("size_check_to_main", to_main, "seed mean of xi of the check / seed mean of the "
+                                            f"main runs at f = {f:g}"),
+            ("size_check_ratio_to_ref", to_ref, f"xi(g) / xi({xc.G_REF:g}) of the check's seed "
+                                                "means")):
+        ds[key] = (dims, values[..., 0], {"units": "1", "long_name": what})
+        ds[f"{key}_low"] = (dims, values[..., 1], {
+            "units": "1", "long_name": f"{level} interval, low end (Fieller, over the seeds)"})
+        ds[f"{key}_high"] = (dims, values[..., 2], {"units": "1",
+                                                    "long_name": f"{level} interval, high end"})
     done = np.isfinite(rel).all() and np.isfinite(scatter).all()
     ds.attrs["size_checks_within_seed_scatter"] = (
         int(bool(np.all(np.abs(rel) < scatter))) if done else -1)
@@ -415,14 +447,16 @@ def _take(held: xr.Dataset | None, specs) -> xr.Dataset | None:
     return None if None in idx else held.isel(run=idx)
 
 
-def plates_done(ds: xr.Dataset, f: float) -> tuple[int, int]:
-    """(plates held, plates of the rung) of the main runs at stiffness ``f`` in the ladder's
-    dataset ``ds``: the rung is done when the two agree."""
-    want = {(g, seed) for g in GRAVITIES for seed in SEEDS}
+def plates_done(ds: xr.Dataset, f: float, g: float | None = None) -> tuple[int, int]:
+    """(plates held, plates wanted) of the main runs at stiffness ``f`` in the ladder's
+    dataset ``ds``, at gravity ``g`` or over the whole rung (``None``): done when the two
+    agree."""
+    gs = GRAVITIES if g is None else [x for x in GRAVITIES if np.isclose(x, g)]
+    want = {(x, seed) for x in gs for seed in SEEDS}
     main = (ds["case"].values == "main") & np.isclose(ds["stiffness_factor"].values, f)
     have = set()
-    for g, seed in zip(ds["g"].values[main], ds["seed"].values[main], strict=True):
-        have |= {(x, int(seed)) for x in GRAVITIES if np.isclose(x, g)}
+    for x, seed in zip(ds["g"].values[main], ds["seed"].values[main], strict=True):
+        have |= {(y, int(seed)) for y in gs if np.isclose(y, x)}
     return len(have & want), len(want)
 
 
@@ -439,15 +473,15 @@ def produce(ctx, workers: int | None = None) -> list[Path]:
     :func:`rungs` after another, and rewrite the dataset as each plate finishes; return its
     path.
 
-    Each group goes through ``runner.run_scenes`` on ``ctx.executor`` (or ``workers`` local
-    processes, default 2), each plate as soon as its bed is held at rest.  The dataset holds
-    every plate finished so far (its spec lists them), so a stop loses no finished plate, and
-    a lost run cache costs none: a relaunch takes every run the dataset holds from it, not
-    from the run cache, and runs the rest (their beds included).
+    A plate the dataset holds is taken from it, and one whose result the run cache holds from
+    there (its bed not rebuilt); the rest of each group go through ``runner.run_scenes`` on
+    ``ctx.executor`` (or ``workers`` local processes, default 2), each plate as soon as its
+    bed is held at rest.  The dataset holds every plate finished so far (its spec lists
+    them), so a stop loses no finished plate and a lost run cache costs none.
     """
     check_tier(ctx.tables, ctx.tier)
-    groups = rungs(ctx.tables, ctx.tier)
-    order = [spec_hash(xc.run_spec(ctx.tables, ctx.tier, c)) for c in cases(ctx.tables, ctx.tier)]
+    specs = {spec_hash(s): s for s in (xc.run_spec(ctx.tables, ctx.tier, c)
+                                       for c in cases(ctx.tables, ctx.tier))}
     path = dataset_path(ctx.data_dir, ctx.tier)
     held = None if ctx.force else _held(path, ctx.tables, ctx.tier)
     rows: dict[str, xr.Dataset] = {}
@@ -456,13 +490,13 @@ def produce(ctx, workers: int | None = None) -> list[Path]:
         ctx.log(f"reused {path}: {len(rows)} plates"
                 + "".join(f", {label}" for label in groups_done(ctx.data_dir, ctx.tier,
                                                                 ctx.tables)))
-    specs = {}
-    first_write = [ctx.force]
+    rewrite = [ctx.force]
+
+    def add(spec, result):
+        rows[spec_hash(spec)] = run_rows(ctx.tables, ctx.tier, [spec], [result])
 
     def write():
-        done = [h for h in order if h in rows]
-        if not done:
-            return
+        done = [h for h in specs if h in rows]
 
         def compute():
             joined = None
@@ -475,33 +509,34 @@ def produce(ctx, workers: int | None = None) -> list[Path]:
                     xc.engine_source(engines, ctx.log))
 
         ensure_dataset(path, dataset_spec(ctx.tables, ctx.tier, [specs[h] for h in done]),
-                       compute, force=first_write[0], log=ctx.log)
-        first_write[0] = False
+                       compute, force=rewrite[0], log=ctx.log)
+        rewrite[0] = False
 
-    for c in cases(ctx.tables, ctx.tier):
-        s = xc.run_spec(ctx.tables, ctx.tier, c)
-        specs[spec_hash(s)] = s
-    for label, group in groups:
-        made = [scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force) for c in group]
-        todo = [m for m in made if spec_hash(m[0]) not in rows]
+    for label, group in rungs(ctx.tables, ctx.tier):
+        made = [(c, *scenes(ctx.tables, ctx.tier, c, ctx.data_dir, force=ctx.force))
+                for c in group]
+        made = [m for m in made if spec_hash(m[1]) not in rows]
+        cached = [m for m in made if runner.scene_reusable(m[3])]
+        for _, spec, _, plate in cached:
+            ctx.log(f"reused {plate.name}: {plate.result_path}")
+            add(spec, plate.result_path)
+        if cached:
+            write()
+        todo = [m for m in made if spec_hash(m[1]) not in rows]
         if not todo:
             continue
-        ctx.log(plan_line(label, [c for c, m in zip(group, made, strict=True) if m in todo]))
-        plates = {str(m[2].folder): m[0] for m in todo}
+        ctx.log(plan_line(label, [c for c, *_ in todo]))
+        plates = {str(plate.folder): spec for _, spec, _, plate in todo}
 
         def finished(scene, result, plates=plates):
             spec = plates.get(str(scene.folder))
             if spec is not None:
-                rows[spec_hash(spec)] = run_rows(ctx.tables, ctx.tier, [spec], [result])
+                add(spec, result)
                 write()
 
-        beds = list({b.folder: b for m in todo for b in m[1]}.values())
-        paths = runner.run_scenes(beds + [m[2] for m in todo], executor=ctx.executor,
-                                  workers=workers, log=ctx.log, progress=ctx.progress,
-                                  on_done=finished)
-        for m, result in zip(todo, paths[len(beds):], strict=True):
-            rows.setdefault(spec_hash(m[0]), run_rows(ctx.tables, ctx.tier, [m[0]], [result]))
+        beds = list({b.folder: b for _, _, bs, _ in todo for b in bs}.values())
+        runner.run_scenes(beds + [plate for *_, plate in todo], executor=ctx.executor,
+                          workers=workers, log=ctx.log, progress=ctx.progress,
+                          on_done=finished)
         ctx.log(f"xi ladder, {label}: done")
-        write()
-    write()
     return [path]
