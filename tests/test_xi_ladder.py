@@ -229,6 +229,21 @@ def test_the_claim_reads_the_ladder_and_says_not_measured_without_it(synthetic, 
     assert "on it xi(39.2)/xi(9.8) = 4 [" in row.measured
 
 
+def test_the_claim_says_which_bed_moves_xi_beyond_its_interval(tmp_path, monkeypatch):
+    """A wider bed 20 % lower on every seed (five times the seeds' 4.5 % scatter): its
+    interval over the seeds excludes 1 at both gravities, while Eq. 7 holds on it."""
+    monkeypatch.setitem(SIZE_CHANGE, "wide", -0.20)
+    monkeypatch.setitem(SIZE_CHANGE, "deep", 0.10)
+    ds = xl.build_dataset(TABLES, "paper", *_synthetic_results(tmp_path))
+    ensure_dataset(xl.dataset_path(tmp_path, "paper"), {"kind": "synthetic"},
+                   lambda: (ds, "synthetic ladder", "test"), log=lambda m: None)
+    verdict = _ladder_row(tmp_path).verdict
+    assert "the wide bed lowers xi at g = 39.2" in verdict
+    assert "the wide bed lowers xi at g = 9.8" in verdict
+    assert "xi(39.2)/xi(9.8) on the wide bed consistent" in verdict
+    assert "the deep bed moves xi beyond the seeds' scatter (one seed)" in verdict
+
+
 def test_the_figure_draws_the_ladder_and_names_its_command_without_it(synthetic, tmp_path):
     ctx = SimpleNamespace(data_dir=synthetic[1], fig_dir=tmp_path / "fig", tier="paper")
     section = xi_ladder_figure.plot(ctx)
@@ -283,6 +298,23 @@ def test_committed_size_check_moves_xi_less_than_the_seeds_do(check, g, request)
                   f"the seeds scatter by {100 * sd:.1f} %")
         request.applymarker(pytest.mark.xfail(strict=True, reason=reason))
     assert np.isfinite(rel) and abs(rel) < sd, (rel, sd)
+
+
+def test_committed_eq7_ratio_holds_on_the_wider_bed(request):
+    """Eq. 7 on the wider bed (5 x 1.2 L, three seeds at f = 1): 4 inside the 95 % interval
+    of xi(39.2)/xi(9.8); a strict xfail stating what was measured otherwise."""
+    path = xl.dataset_path(DATA, "paper")
+    ds = xl.read_dataset(path) if Path(path).is_file() else None
+    if ds is None or "size_check_ratio_to_ref" not in ds:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=f"{path.name} not produced"))
+        raise AssertionError("no ladder dataset with the wider bed's seeds")
+    row = ds.sel(size_check=xl.WIDE_CHECK).sel(check_gravity=39.2, method="nearest")
+    v, lo, hi = (float(row[f"size_check_ratio_to_ref{e}"]) for e in ("", "_low", "_high"))
+    if not lo <= 4.0 <= hi:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=(
+            f"measured on the wider bed: {v:.3g} [{lo:.3g}, {hi:.3g}]" if np.isfinite(lo)
+            else "the wider bed's seeds are not all run")))
+    assert lo <= 4.0 <= hi, (v, lo, hi)
 
 
 def test_committed_ladder_is_absent_or_current():

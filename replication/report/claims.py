@@ -305,10 +305,16 @@ def _size_checks(ds, verdicts: list) -> str:
             text += (f"; over {min(n)} seeds its xi is {means} of the main runs', and on it "
                      f"{label} = {_iv_text(row, 'size_check_ratio_to_ref', j)}")
             lo, hi = (float(row[f"size_check_ratio_to_ref_{e}"].values[j]) for e in ("low", "high"))
+            for k, g in enumerate(gs):
+                low, high = (float(row[f"size_check_to_main_{e}"].values[k])
+                             for e in ("low", "high"))
+                if high < 1 or low > 1:
+                    verdicts.append(f"the {name} bed {'lowers' if high < 1 else 'raises'} xi "
+                                    f"at g = {g:g}")
             inside = lo <= gs[j] / g_ref <= hi
             verdicts.append(f"{label} on the {name} bed {'consistent' if inside else 'misses'}")
         elif beyond:
-            verdicts.append(f"the {name} bed moves xi beyond the seeds' scatter")
+            verdicts.append(f"the {name} bed moves xi beyond the seeds' scatter (one seed)")
         parts.append(text)
     return "; ".join(parts)
 
