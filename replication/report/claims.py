@@ -299,30 +299,31 @@ def _size_checks(ds, verdicts: list) -> str:
         text = f"the {name} bed moves xi by {moved} %"
         n = row["size_check_n_seeds"].values if "size_check_n_seeds" in row else [1]
         if min(n) > 1 and np.isfinite(row["size_check_to_main_low"].values).all():
-            means = " / ".join(_iv_text(row, "size_check_to_main", k) for k in range(len(gs)))
+            to_main = [_size_interval(row, "size_check_to_main", k) for k in range(len(gs))]
             j, g_ref = int(np.argmax(gs)), float(ds.attrs["reference_gravity_m_s2"])
+            eq7 = _size_interval(row, "size_check_ratio_to_ref", j)
             label = f"xi({gs[j]:g})/xi({g_ref:g})"
-            text += (f"; over {min(n)} seeds its xi is {means} of the main runs', and on it "
-                     f"{label} = {_iv_text(row, 'size_check_ratio_to_ref', j)}")
-            lo, hi = (float(row[f"size_check_ratio_to_ref_{e}"].values[j]) for e in ("low", "high"))
-            for k, g in enumerate(gs):
-                low, high = (float(row[f"size_check_to_main_{e}"].values[k])
-                             for e in ("low", "high"))
-                if high < 1 or low > 1:
-                    verdicts.append(f"the {name} bed {'lowers' if high < 1 else 'raises'} xi "
-                                    f"at g = {g:g}")
-            inside = lo <= gs[j] / g_ref <= hi
-            verdicts.append(f"{label} on the {name} bed {'consistent' if inside else 'misses'}")
+            text += (f"; over {min(n)} seeds its xi is "
+                     + " / ".join(iv.text() for iv in to_main)
+                     + f" of the main runs', and on it {label} = {eq7.text()}")
+            verdicts += [f"the {name} bed {'lowers' if iv.high < 1 else 'raises'} xi at "
+                         f"g = {g:g}" for g, iv in zip(gs, to_main, strict=True)
+                         if not iv.contains(1.0)]
+            verdicts.append(f"{label} on the {name} bed "
+                            f"{contains_verdict(eq7, gs[j] / g_ref)}")
         elif beyond:
             verdicts.append(f"the {name} bed moves xi beyond the seeds' scatter (one seed)")
         parts.append(text)
     return "; ".join(parts)
 
 
-def _iv_text(row, key: str, k: int) -> str:
-    """``value [low, high]`` of the variable ``key`` and its interval at index ``k``."""
-    v, lo, hi = (float(row[f"{key}{e}"].values[k]) for e in ("", "_low", "_high"))
-    return f"{v:.3g} [{lo:.3g}, {hi:.3g}]"
+def _size_interval(row, key: str, k: int):
+    """The size-check variable ``key`` and its ``_low``/``_high`` interval at gravity index
+    ``k`` of ``row`` (one check), as an :class:`~replication.dem.statistics.Interval`."""
+    from replication.dem.statistics import Interval
+
+    value, low, high = (float(row[f"{key}{e}"].values[k]) for e in ("", "_low", "_high"))
+    return Interval(value, low, high, math.nan, n=(int(row["size_check_n_seeds"].values[k]),))
 
 
 claim("The same at the paper's contact stiffness, in the paper's engine: xi(39.2)/xi(9.8) = 4 "
