@@ -33,7 +33,6 @@ import time
 import lmp_common as lc
 import numpy as np
 
-SERIES = ("t", "x", "z", "angle", "V", "V_mean", "T_y", "P", "omega_y", "torque_check")
 #: Margin of the LAMMPS box beyond the walls and above the exit height [in units of r_max].
 BOX_MARGIN_R = 4.0
 
@@ -61,7 +60,7 @@ class Window:
         if box:
             lmp.command(f"change_box all x final {self.rear - self.margin} {self.front + self.margin}"
                         f" y final {self.floor - self.margin} {self.top + self.margin} units box")
-        lc.set_walls(lmp, m, self.run["stiffness_factor"], self.rear, self.front, self.floor)
+        lc.set_walls(lmp, self.run["law"], self.rear, self.front, self.floor)
         if lmp.has_id("region", "inside"):
             lmp.command("region inside delete")
         lmp.command(f"region inside block {self.rear} {self.front} {self.floor - m['r_max']} "
@@ -143,7 +142,7 @@ class Recorder:
     def __init__(self, run, ends):
         self.run = run
         self.ends = ends
-        self.series = {k: [] for k in SERIES}
+        self.series = {k: [] for k in run["series"]}  # the host's result schema
         self.snaps, self.frames = {}, {"t": [], "grains": [], "bar": []}
         self.turns = None
         self.last_angle = None
@@ -161,7 +160,7 @@ class Recorder:
         return d
 
     def restore(self, d):
-        for k in SERIES:
+        for k in self.series:
             self.series[k] = list(d[f"series_{k}"])
         for key in d.files:
             if key.startswith("snap_"):
@@ -240,7 +239,7 @@ def main(run_path, out_dir):
             info = json.load(fh)
         lmp = lc.new_lammps(None, m["r_max"], m["r_min"], dt,
                             restart=os.path.join(CHECKPOINT, "state.restart"))
-        lc.set_law(lmp, m, run["stiffness_factor"])
+        lc.set_law(lmp, run["law"])
         rank = lc.Rank(lmp)
         win = Window(run, lmp, rank, info["rear"], info["front"], walls["floor"], segment)
         ends = tuple(info["ends"])
@@ -248,7 +247,7 @@ def main(run_path, out_dir):
         lmp = lc.new_lammps((walls["rear"] - 1e-3, walls["front"] + 1e-3, walls["floor"] - 1e-3,
                              run["exit_height_L"] * L + 1e-3), m["r_max"], m["r_min"], dt)
         rank = lc.Rank(lmp)
-        lc.set_law(lmp, m, run["stiffness_factor"])
+        lc.set_law(lmp, run["law"])
         if rank.root:
             lc.write_data("bed.data", bed["x"], bed["z"], bed["r"], m["density"], vx=bed["vx"],
                           vz=bed["vz"], spin=bed["spin"])
@@ -286,10 +285,11 @@ def main(run_path, out_dir):
         hub_x, hub_z = lmp.extract_variable("hub_x"), lmp.extract_variable("hub_z")
         angle = rec.angle(math.atan2(-lmp.extract_variable("ey"), lmp.extract_variable("ex")))
         T_y = -T_z
-        vals = (t, hub_x, hub_z, angle, lmp.extract_variable("hub_vx"), V_mean, T_y,
-                -om * T_y, -lmp.extract_variable("wz"), 0.0)
-        for k, v in zip(SERIES, vals, strict=True):
-            rec.series[k].append(float(v))
+        vals = {"t": t, "x": hub_x, "z": hub_z, "angle": angle,
+                "V": lmp.extract_variable("hub_vx"), "V_mean": V_mean, "T_y": T_y, "P": -om * T_y,
+                "omega_y": -lmp.extract_variable("wz"), "torque_check": 0.0}
+        for k, values in rec.series.items():
+            values.append(float(vals[k]))
         n_out = int(round(lmp.extract_variable("n_out")))
         if n_out:
             lmp.command("group kept region inside")

@@ -3,7 +3,7 @@
 Usage: ``[mpirun -np N] python3 build_bed.py SPEC.json OUT_DIR``
 
 SPEC.json is the bed spec ``yade_scripts/build_bed.py`` reads (``material``,
-``stiffness_factor``, ``dt``, ``settle_dt`` [s], ``g`` [m/s^2], ``L`` [m], ``length_L``,
+``law`` (k_n, k_t, gamma_n, mu, scaled by the host), ``dt``, ``settle_dt`` [s], ``g`` [m/s^2], ``L`` [m], ``length_L``,
 ``depth_L``, ``seed``, ``settle_speed_factor``, ``max_settle_steps``) plus ``hold``: the time
 the bed must then stay at rest undamped, in units of sqrt(2 r_min / g) (``null``: none).
 
@@ -177,12 +177,12 @@ def main(spec_path, out_dir):
     lmp = lc.new_lammps((-m["r_max"], length + m["r_max"], -depth - m["r_max"], top),
                         m["r_max"], m["r_min"], spec["settle_dt"])
     rank = lc.Rank(lmp)
-    lc.set_law(lmp, m, spec["stiffness_factor"])
+    lc.set_law(lmp, spec["law"])
     if rank.root:  # rank 0 writes it and reads it for every rank
         lc.write_data("fill.data", x, z, r, m["density"], vx=vx)
     lc.add_atoms(lmp, "fill.data", "grains")
     lc.check_masses(lmp, "grains", float(lc.grain_mass(r, m["density"]).sum()))
-    lc.set_walls(lmp, m, spec["stiffness_factor"], 0.0, length, -depth)
+    lc.set_walls(lmp, spec["law"], 0.0, length, -depth)
     lmp.command("fix move grains nve/sphere")
     lmp.command(f"fix gravity grains gravity {spec['g']} vector 0 -1 0")
     lmp.command("fix flat all enforce2d")
@@ -202,7 +202,7 @@ def main(spec_path, out_dir):
     v_tol, ke_tol = criterion(spec)
     meta = {"engine": "lammps", "lammps_version": lmp.version(), "ranks": rank.size,
             "walls": {"rear": 0.0, "front": length, "floor": -depth},
-            "g": spec["g"], "L": L, "stiffness_factor": spec["stiffness_factor"],
+            "g": spec["g"], "L": L, "law": spec["law"],
             "settled": settled}
     lc.write_bed(rank, "bed.npz", gx, gz, gr, gvx, gvz, gspin, meta)
     info = {"spec": spec, "n_grains": int(len(gx)), **phases, "settled": settled,

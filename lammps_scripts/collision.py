@@ -2,8 +2,8 @@
 
 Usage: ``python3 collision.py SPEC.json OUT_DIR`` (Debian's Python with ``python3-lammps``)
 
-SPEC.json is the one ``yade_scripts/collision.py`` reads: ``material`` (density, k_n, k_t,
-gamma_n, mu, r_min, r_max in SI), ``stiffness_factor``, ``dt`` [s] and ``pairs`` (``name``,
+SPEC.json is the one ``yade_scripts/collision.py`` reads: ``material`` (density, r_min,
+r_max in SI), ``law`` (k_n, k_t, gamma_n, mu, scaled by the host), ``dt`` [s] and ``pairs`` (``name``,
 ``kind`` "grain" | "bar", ``r1``, ``r2`` or ``bar_mass``, ``bar_spheres``, ``sphere_radius``);
 optional ``gap_fraction`` (initial gap over the smaller radius, default 1e-3) and
 ``approach_speed`` [m/s] (default 0.1).  Writes ``OUT_DIR/collision.json`` with, per pair, the
@@ -35,9 +35,8 @@ def analytic(k_n, gamma_n, m_eff):
 
 
 def run_pair(pair, spec):
-    m = spec["material"]
-    f = spec["stiffness_factor"]
-    k_n, _, gamma_n, _ = lc.scaled_law(m, f)
+    m, law = spec["material"], spec["law"]
+    k_n, gamma_n = law["k_n"], law["gamma_n"]
     v0 = spec.get("approach_speed", APPROACH_SPEED)
     r1 = pair["r1"]
     if pair["kind"] == "grain":
@@ -60,7 +59,7 @@ def run_pair(pair, spec):
     span = 4.0 * max(m["r_max"], r1) + (0 if pair["kind"] == "grain" else pair["bar_spheres"]
                                         * pair["sphere_radius"])
     lmp = lc.new_lammps((-span, span, -span, span), max(m["r_max"], r1), m["r_min"], spec["dt"])
-    lc.set_law(lmp, m, f)
+    lc.set_law(lmp, law)
     lc.write_data("pair.data", x, z, r, m["density"], vx, vz)
     lc.add_atoms(lmp, "pair.data", "grains")
     lc.check_masses(lmp, "grains", float(lc.grain_mass(r, m["density"]).sum()))

@@ -10,9 +10,9 @@ package z is a LAMMPS y, and a rotation +omega about the package's +y is -omega 
 (bed files, results) is in the package's frame; only the LAMMPS commands use LAMMPS's.
 
 Contact law: ``pair_style gran/hooke/history k_n k_t gamma_n gamma_t mu 0`` (the paper's
-engine and law, ``../shared/reference/dem.md``) with the stiffness knob of
-``replication.dem.specs.ContactSpec``: k_n, k_t scaled by f and gamma_n by sqrt(f); the same
-law on the walls (``fix wall/gran``).  Grains carry sphere masses rho 4/3 pi r^3 (set
+engine and law, ``../shared/reference/dem.md``) with the coefficients the host sends, already
+scaled by its stiffness knob (``law``: ``replication.dem.specs.ContactSpec.law``); the same law
+on the walls (``fix wall/gran``).  Grains carry sphere masses rho 4/3 pi r^3 (set
 explicitly, so the 2D density convention of the LAMMPS release does not matter).
 """
 import json
@@ -63,10 +63,10 @@ def save_atomic(rank, path, writer):
         os.replace(tmp, path)
 
 
-def scaled_law(material, f):
-    """(k_n [N/m], k_t [N/m], gamma_n [1/s], mu) at stiffness factor f (gamma_n ~ sqrt(f))."""
-    return (material["k_n"] * f, material["k_t"] * f, material["gamma_n"] * math.sqrt(f),
-            material["mu"])
+def law_terms(law):
+    """``k_n k_t gamma_n 0.0 mu 0`` of ``gran/hooke/history`` from the host's ``law`` (k_n,
+    k_t [N/m], gamma_n [1/s], mu [-]); gamma_t = 0 and dampflag 0: no tangential dashpot."""
+    return f"{law['k_n']} {law['k_t']} {law['gamma_n']} 0.0 {law['mu']} 0"
 
 
 def grain_mass(r, density):
@@ -104,10 +104,9 @@ def new_lammps(box, r_max, r_min, dt, log_file="lammps.log", restart=None):
     return lmp
 
 
-def set_law(lmp, material, f):
-    """The pair style at stiffness factor ``f`` (dampflag 0: no tangential dashpot)."""
-    k_n, k_t, gamma_n, mu = scaled_law(material, f)
-    lmp.command(f"pair_style gran/hooke/history {k_n} {k_t} {gamma_n} 0.0 {mu} 0")
+def set_law(lmp, law):
+    """The pair style of the host's ``law`` (:func:`law_terms`)."""
+    lmp.command(f"pair_style gran/hooke/history {law_terms(law)}")
     lmp.command("pair_coeff * *")
 
 
@@ -118,13 +117,12 @@ def unfix(lmp, *fixes):
             lmp.command(f"unfix {fix}")
 
 
-def set_walls(lmp, material, f, rear, front, floor):
-    """Frictional walls with the grains' law: x = rear, front and the floor z = floor [m]."""
-    k_n, k_t, gamma_n, mu = scaled_law(material, f)
-    law = f"hooke/history {k_n} {k_t} {gamma_n} 0.0 {mu} 0"
+def set_walls(lmp, law, rear, front, floor):
+    """Frictional walls with the grains' ``law``: x = rear, front and the floor z = floor [m]."""
+    terms = f"hooke/history {law_terms(law)}"
     unfix(lmp, "side_walls", "floor_wall")
-    lmp.command(f"fix side_walls grains wall/gran {law} xplane {rear} {front}")
-    lmp.command(f"fix floor_wall grains wall/gran {law} yplane {floor} NULL")
+    lmp.command(f"fix side_walls grains wall/gran {terms} xplane {rear} {front}")
+    lmp.command(f"fix floor_wall grains wall/gran {terms} yplane {floor} NULL")
 
 
 def write_data(path, x, z, r, density, vx=None, vz=None, spin=None, atom_type=GRAIN):

@@ -16,7 +16,7 @@ argue xi = rho g xi_hat(mu, mu_w).
 Scene
 -----
 The bed's grains and walls (``lmp_common.set_walls``) with the paper's ``gran/hooke/history``
-at ``stiffness_factor``.  The plate is ``n_spheres`` touching spheres of radius
+of the host's ``law``.  The plate is ``n_spheres`` touching spheres of radius
 ``sphere_radius`` along x, centred at x = ``x_centre_L`` L, moved by ``fix move linear`` at
 (0, -``speed``): position and velocity are set, never integrated, so the speed is imposed
 exactly and the plate does not respond to its load.  Each plate sphere weighs
@@ -68,9 +68,8 @@ EXTRA_SAMPLES = 10
 #: Exit status of a plate that stopped short of ``max_depth_L``.
 SHORT_EXIT = 3
 #: Fields SPEC.json must hold (SI units).
-REQUIRED = ("bed_file", "material", "stiffness_factor", "dt", "g", "L", "n_spheres",
+REQUIRED = ("bed_file", "material", "law", "series", "dt", "g", "L", "n_spheres",
             "sphere_radius", "speed", "max_depth_L", "x_centre_L", "start_gap_r", "sample_every")
-SERIES = ("t", "z_plate", "depth", "F_z", "F_x")
 
 
 def read_spec(path):
@@ -150,13 +149,13 @@ def main(spec_path, out_dir):
     lmp = lc.new_lammps((walls["rear"] - margin, walls["front"] + margin,
                          walls["floor"] - margin, top), m["r_max"], m["r_min"], dt)
     rank = lc.Rank(lmp)
-    lc.set_law(lmp, m, spec["stiffness_factor"])
+    lc.set_law(lmp, spec["law"])
     if rank.root:
         lc.write_data("bed.data", bed["x"], bed["z"], bed["r"], m["density"], vx=bed["vx"],
                       vz=bed["vz"], spin=bed["spin"])
     lc.add_atoms(lmp, "bed.data", "grains")
     lc.check_masses(lmp, "grains", float(lc.grain_mass(bed["r"], m["density"]).sum()))
-    lc.set_walls(lmp, m, spec["stiffness_factor"], walls["rear"], walls["front"],
+    lc.set_walls(lmp, spec["law"], walls["rear"], walls["front"],
                  walls["floor"])
     z0 = place_plate(spec, lmp, rank, z_max)
     define_scene(spec, lmp)
@@ -170,7 +169,7 @@ def main(spec_path, out_dir):
     lc.log(rank, {"event": "start", "n_grains": len(bed["x"]), "n_total": n_total, "dt": dt,
                   "z_surface_mean": z_mean, "z_surface_max": z_max, "speed": spec["speed"],
                   "sample_every": every, "ranks": rank.size})
-    series = {k: [] for k in SERIES}
+    series = {k: [] for k in spec["series"]}  # the host's result schema
     step, pre, done, last_log, wall0 = 0, "yes", False, 0.0, time.time()
     while step < n_max and not done:
         lmp.command(f"run {every} pre {pre} post no")
@@ -180,8 +179,9 @@ def main(spec_path, out_dir):
         z_plate = lmp.extract_variable("plate_z")
         depth = z_mean - (z_plate - rs)
         f_x, f_z = (lmp.extract_fix("sample", 0, 1, i) for i in (0, 1))
-        for k, v in zip(SERIES, (step * dt, z_plate, depth, f_z, f_x), strict=True):
-            series[k].append(float(v))
+        vals = {"t": step * dt, "z_plate": z_plate, "depth": depth, "F_z": f_z, "F_x": f_x}
+        for k, values in series.items():
+            values.append(float(vals[k]))
         done = depth >= max_depth
         if not (math.isfinite(f_z) and math.isfinite(f_x)):
             break

@@ -4,7 +4,7 @@ A small executable plays ``yade -n -j1 -x SCRIPT INPUT.json OUT_DIR``: it prints
 lines, writes ``result.npz`` (holding a value of its input, so a result can be traced to its
 spec) and counts its launches, so the tests see exactly when a scene is recomputed.  The scenes
 go through ``runner.run_scenes`` on a thread pool (an executor of the seam, and one that sees
-the monkeypatched ``process.find_yade``).  Real YADE runs are reused, recomputed and compared in
+the monkeypatched ``engines.yade.find_yade``).  Real YADE runs are reused, recomputed and compared in
 ``tests/test_scaleout.py``.
 """
 import gzip
@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 
 from replication.datasets import spec_hash
-from replication.dem import process, progress, runner
+from replication.dem import progress, runner
+from replication.dem.engines import yade as yade_engine
 
 FAKE_YADE = """#!{python}
 import json, os, sys
@@ -48,7 +49,7 @@ def fake_yade(tmp_path, monkeypatch):
     exe = tmp_path / "fake_yade"
     exe.write_text(FAKE_YADE.format(python=sys.executable))
     exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
-    monkeypatch.setattr(process, "find_yade", lambda log=None: str(exe))
+    monkeypatch.setattr(yade_engine, "find_yade", lambda log=None: str(exe))
     return exe
 
 

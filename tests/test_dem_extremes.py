@@ -17,12 +17,12 @@ import numpy as np
 import pytest
 
 from replication.datasets import dataset_problem, read_dataset, spec_hash, spec_of
-from replication.dem import energy, extremes, runner
+from replication.dem import energy, engines, extremes, runner
 from replication.dem.assemble import load_result
 from replication.runs import dem_extremes
 from replication.tables import load_tables
 
-DATASET = runner.SCRIPTS.parent / "data" / dem_extremes.FILENAME
+DATASET = engines.YADE.scripts.parent / "data" / dem_extremes.FILENAME
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ import subprocess
 
 import pytest
 
-from replication.dem import rest_check, runner, tiers
+from replication.dem import engines, rest_check, runner, tiers
 from replication.dem.specs import SpecError
 from replication.tables import load_tables
 
@@ -128,7 +128,7 @@ def test_a_bed_that_moves_settles_again_before_it_is_held(tables, bed_cache, tmp
     inp = tmp_path / "input.json"
     inp.write_text(json.dumps(bed.yade_input(parent_file=str(lifted))))
     out = tmp_path / "out"
-    subprocess.run([yade, "-n", "-j1", "-x", str(runner.SCRIPTS / "rest_bed.py"), str(inp),
+    subprocess.run([yade, "-n", "-j1", "-x", str(engines.YADE.scripts / "rest_bed.py"), str(inp),
                     str(out)], check=True, capture_output=True)
     info = json.loads((out / "bed.json").read_text())
     kinds = [(h["damping"], h["held"]) for h in info["holds"]]
@@ -145,7 +145,7 @@ def test_a_hold_that_is_not_a_positive_number_is_refused(tables, tmp_path):
     inp = tmp_path / "input.json"
     inp.write_text(json.dumps({"hold": 0}))
     done = subprocess.run([find_yade(log=lambda m: None), "-n", "-x",
-                           str(runner.SCRIPTS / "rest_bed.py"), str(inp), str(tmp_path / "out")],
+                           str(engines.YADE.scripts / "rest_bed.py"), str(inp), str(tmp_path / "out")],
                           capture_output=True, text=True)
     assert done.returncode != 0 and "hold = 0" in done.stdout + done.stderr
     assert not (tmp_path / "out").exists()

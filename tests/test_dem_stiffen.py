@@ -11,7 +11,7 @@ import shutil
 
 import pytest
 
-from replication.dem import runner, tiers
+from replication.dem import engines, runner, tiers
 from replication.dem.specs import STIFFEN_STAGE_FACTOR, SpecError
 from replication.tables import load_tables
 
@@ -146,7 +146,7 @@ def test_a_grain_below_the_floor_is_erased_and_counted(tables, bed_cache, tmp_pa
     inp.write_text(json.dumps(bed.yade_input(parent_file=str(dropped))))
     out = tmp_path / "out"
     subprocess.run([find_yade(log=lambda m: None), "-n", "-j1", "-x",
-                    str(runner.SCRIPTS / "stiffen_bed.py"), str(inp), str(out)],
+                    str(engines.YADE.scripts / "stiffen_bed.py"), str(inp), str(out)],
                    check=True, capture_output=True)
     info = json.loads((out / "bed.json").read_text())
     assert info["escaped_grains"] == 1
@@ -189,6 +189,6 @@ def test_missed_contacts_finds_an_overlap_without_a_contact(tables, bed_cache, t
     script = tmp_path / "miss.py"
     script.write_text(_MISS_ONE)
     out = subprocess.run([find_yade(log=lambda m: None), "-n", "-x", str(script), str(soft),
-                          str(runner.SCRIPTS)], check=True, capture_output=True, text=True).stdout
+                          str(engines.YADE.scripts)], check=True, capture_output=True, text=True).stdout
     line = [ln for ln in out.splitlines() if ln.startswith("MISSED")][0]
     assert line.split()[1:] == ["0", "0", "1"]

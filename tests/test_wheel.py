@@ -92,9 +92,9 @@ def test_the_wheel_holds_the_tables_and_scripts_and_runs_from_site_packages(inst
     where = _run(installed, "python", "-c",
                  "import replication, rft_model\n"
                  "from replication import resources\n"
-                 "from replication.dem import runner\n"
+                 "from replication.dem import engines\n"
                  "print(replication.__file__, rft_model.__file__, resources.tables_path(),\n"
-                 "      runner.SCRIPTS, resources.default_data_dir(), resources.checkout())")
+                 "      engines.YADE.scripts, resources.default_data_dir(), resources.checkout())")
     package, rft, tables, scripts, data, checkout = where.stdout.split()
     for path in (package, rft, tables, scripts):
         assert Path(path).is_relative_to(site), path

@@ -40,8 +40,6 @@ from yade.wrapper import PyRunner  # noqa: E402
 
 import __main__  # noqa: E402
 
-SERIES = ("t", "x", "z", "angle", "V", "V_mean", "T_y", "P", "omega_y", "torque_check")
-
 
 def log(obj):
     print(json.dumps(obj), flush=True)
@@ -156,7 +154,7 @@ class Recorder:
         self.every = max(1, int(round(run["sample_interval_t_tilde"] * self.t_scale / O.dt)))
         n = int(math.ceil(run["duration_t_tilde"] * self.t_scale / O.dt))
         self.n_total = int(math.ceil(n / self.every)) * self.every  # ends on a sample
-        self.series = {k: [] for k in SERIES}
+        self.series = {k: [] for k in run["series"]}  # the host's result schema
         self.acc_T = 0.0
         self.acc_V = 0.0
         self.acc_n = 0
@@ -188,7 +186,7 @@ class Recorder:
         return d
 
     def restore(self, d):
-        for k in SERIES:
+        for k in self.series:
             self.series[k] = list(d[f"series_{k}"])
         for key in d.files:
             if key.startswith("snap_"):
@@ -237,10 +235,12 @@ class Recorder:
                 f = O.forces.f(m, sync=True)
                 tot += (O.bodies[m].state.pos - c).cross(f) + O.forces.t(m, sync=True)
             check = abs(tot[1] - T[1]) / max(abs(T[1]), 1e-30)
-        vals = (O.time - self.time0, clump.state.pos[0], clump.state.pos[2], self.turns, clump.state.vel[0],
-                V_mean, T_mean, -run["omega"] * T_mean, clump.state.angVel[1], check)
-        for k, v in zip(SERIES, vals, strict=True):
-            self.series[k].append(float(v))
+        vals = {"t": O.time - self.time0, "x": clump.state.pos[0], "z": clump.state.pos[2],
+                "angle": self.turns, "V": clump.state.vel[0], "V_mean": V_mean, "T_y": T_mean,
+                "P": -run["omega"] * T_mean, "omega_y": clump.state.angVel[1],
+                "torque_check": check}
+        for k, values in self.series.items():
+            values.append(float(vals[k]))
         self.acc_T = self.acc_V = 0.0
         self.acc_n = 0
         self.remove_escaped()
@@ -328,7 +328,7 @@ def main(run_path, out_dir):
         run = json.load(fh)
     os.makedirs(out_dir, exist_ok=True)
     m = run["material"]
-    law = contact_law.scaled_law(m, run["stiffness_factor"])
+    law = contact_law.law_of(run)
     ckpt = os.path.join(out_dir, "checkpoint.yade.gz")
     resumed = os.path.exists(ckpt) and os.path.exists(os.path.join(out_dir, "checkpoint.npz"))
     O.load(ckpt if resumed else run["bed_file"])

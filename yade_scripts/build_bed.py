@@ -2,8 +2,8 @@
 
 Usage (inside YADE): ``yade -n -x build_bed.py SPEC.json OUT_DIR``
 
-SPEC.json (engine-neutral bed spec, SI units): ``material`` (density, k_n, k_t, gamma_n, mu,
-r_min, r_max), ``stiffness_factor``, ``dt`` [s], ``g`` [m/s^2], ``L`` [m] (the wheel's length
+SPEC.json (engine-neutral bed spec, SI units): ``material`` (density, r_min, r_max),
+``law`` (k_n, k_t, gamma_n, mu, scaled by the host), ``dt`` [s], ``g`` [m/s^2], ``L`` [m] (the wheel's length
 that sets the bed size), ``length_L``, ``depth_L`` (bed size in units of L), ``seed``,
 ``settle_speed_factor`` (criterion below), ``n_size_classes``, ``settle_dt`` [s] (a larger,
 stable step for the damped settling phases).
@@ -126,7 +126,7 @@ def main(spec_path, out_dir):
     with open(spec_path) as fh:
         spec = json.load(fh)
     m = spec["material"]
-    law = contact_law.scaled_law(m, spec["stiffness_factor"])
+    law = contact_law.law_of(spec)
     length = spec["length_L"] * spec["L"]  # [m]
     depth = spec["depth_L"] * spec["L"]  # [m]
     rng = np.random.default_rng(spec["seed"])

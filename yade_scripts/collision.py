@@ -2,8 +2,8 @@
 
 Usage (inside YADE): ``yade -n -x collision.py SPEC.json OUT_DIR``
 
-SPEC.json holds ``material`` (density, k_n, k_t, gamma_n, mu, r_min, r_max in SI),
-``stiffness_factor``, ``dt`` [s], ``n_size_classes``, ``fixer_period`` (as in the runs) and ``pairs``: a list of ``{"name", "kind": "grain" | "bar", "r1", "r2",
+SPEC.json holds ``material`` (density, r_min, r_max in SI),
+``law`` (k_n, k_t, gamma_n, mu, scaled by the host), ``dt`` [s], ``n_size_classes``, ``fixer_period`` (as in the runs) and ``pairs``: a list of ``{"name", "kind": "grain" | "bar", "r1", "r2",
 "bar_mass", "bar_spheres", "sphere_radius"}`` (``r2``/bar fields per kind).  Optional ``gap_fraction`` (initial gap over the smaller radius, default 1e-3; varying it
 varies the phase of the contact's start within a step) and
 ``undamped`` (true: gamma_n = 0 and mu = 0, for the energy check).  Writes
@@ -132,11 +132,11 @@ def run_pair(pair, law, dt, spec):
 def main(spec_path, out_dir):
     with open(spec_path) as fh:
         spec = json.load(fh)
-    material = dict(spec["material"])
+    law = dict(spec["law"])
     if spec.get("undamped"):
-        material["gamma_n"] = 0.0
-        material["mu"] = 0.0
-    law = contact_law.scaled_law(material, spec["stiffness_factor"])
+        law["gamma_n"] = 0.0
+        law["mu"] = 0.0
+    law = contact_law.law_of(spec, law)
     results = [run_pair(p, law, spec["dt"], spec) for p in spec["pairs"]]
     os.makedirs(out_dir, exist_ok=True)
     tmp = os.path.join(out_dir, "collision.json.tmp")

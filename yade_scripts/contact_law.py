@@ -22,12 +22,8 @@ contact is the LAMMPS one from its first force evaluation on.
 Tangential damping: gamma_t = 0 (LAMMPS ``dampflag 0``), the classic choice of the granular
 set-ups of the paper's lineage; the paper does not state gamma_t.
 
-Stiffness knob (issue 5)
-------------------------
-A softening factor f scales k_n and k_t by f and gamma_n by sqrt(f).  For the linear
-spring-dashpot the restitution of a pair depends only on gamma_n / omega_0 with
-omega_0 = sqrt(k_n / m_eff), so every pair keeps its paper restitution exactly; contact times
-grow by 1/sqrt(f) and so may the time step.
+The law a scene uses (``law``: k_n, k_t, gamma_n, mu) comes from the host already scaled by
+its stiffness knob (``replication.dem.specs.ContactSpec.law``); the scripts apply it as given.
 """
 import math
 
@@ -58,31 +54,26 @@ WALL_MASS = 1.0e20
 PLACEHOLDER_BETA = 0.1
 
 
-def scaled_law(material, stiffness_factor):
-    """Contact coefficients actually used, after the stiffness knob.
+def law_of(spec, law=None):
+    """The contact coefficients a scene uses: the host's ``law`` with the grains' density.
 
     Parameters
     ----------
-    material : dict
-        ``k_n`` [N/m], ``k_t`` [N/m], ``gamma_n`` [1/s], ``mu`` [-], ``density`` [kg/m^3].
-    stiffness_factor : float
-        f = k used / k paper, 0 < f <= 1 (or above, for stiff checks).
+    spec : dict
+        A scene input: ``law`` (``k_n``, ``k_t`` [N/m], ``gamma_n`` [1/s], ``mu`` [-], already
+        scaled by the host) and ``material`` (``density`` [kg/m^3], ``r_min``, ``r_max`` [m]).
+    law : dict, optional
+        Another law of the same form (a stiffening stage's), instead of ``spec["law"]``.
 
     Returns
     -------
     dict
-        ``k_n``, ``k_t`` scaled by f; ``gamma_n`` scaled by sqrt(f); ``mu``, ``density`` copied.
+        ``k_n``, ``k_t``, ``gamma_n``, ``mu`` and ``density``.
     """
-    f = float(stiffness_factor)
-    if not f > 0:
-        raise ValueError(f"stiffness_factor = {f!r} must be > 0; use 1 for the paper's contacts")
-    return {
-        "k_n": material["k_n"] * f,
-        "k_t": material["k_t"] * f,
-        "gamma_n": material["gamma_n"] * math.sqrt(f),
-        "mu": material["mu"],
-        "density": material["density"],
-    }
+    law = spec["law"] if law is None else law
+    return {"k_n": float(law["k_n"]), "k_t": float(law["k_t"]),
+            "gamma_n": float(law["gamma_n"]), "mu": float(law["mu"]),
+            "density": float(spec["material"]["density"])}
 
 
 def placeholder_beta(law, mass):
@@ -106,7 +97,7 @@ class Materials:
     Parameters
     ----------
     law : dict
-        Output of ``scaled_law``.
+        Output of ``law_of``.
     r_min, r_max : float
         Grain radius range [m].
     n_classes : int
@@ -230,7 +221,7 @@ def install(law, gravity, dt, runners_after=(), newton_damping=0.0, verlet_dista
     Parameters
     ----------
     law : dict
-        Output of ``scaled_law``.
+        Output of ``law_of``.
     gravity : float
         g [m/s^2], acting along -z.
     dt : float

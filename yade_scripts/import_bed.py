@@ -4,7 +4,7 @@ Usage (inside YADE): ``yade -n -x import_bed.py SPEC.json OUT_DIR``
 
 SPEC.json: ``bed_file`` (a ``bed.npz``: grain x, z, r [m], velocities vx, vz [m/s], spins about
 +y [rad/s] in the package's frame, walls ``rear``, ``front``, ``floor`` [m] in its ``meta``),
-``material``, ``stiffness_factor``, ``dt`` [s], ``g`` [m/s^2] and ``n_size_classes``, as the
+``material``, ``law`` (k_n, k_t, gamma_n, mu, scaled by the host), ``dt`` [s], ``g`` [m/s^2] and ``n_size_classes``, as the
 other bed scripts read them.  Nothing is settled or moved: the grains, walls and velocities are
 the file's, so a run in YADE and one in LAMMPS start from the same state (neither keeps the
 tangential contact history, which the file does not hold).  Output: ``OUT_DIR/bed.yade.gz``
@@ -31,7 +31,7 @@ def main(spec_path, out_dir):
     with np.load(spec["bed_file"], allow_pickle=False) as d:
         bed = {k: d[k] for k in ("x", "z", "r", "vx", "vz", "spin")}
         meta = json.loads(str(d["meta_json"]))
-    law = contact_law.scaled_law(m, spec["stiffness_factor"])
+    law = contact_law.law_of(spec)
     mats = contact_law.Materials(law, m["r_min"], m["r_max"], spec["n_size_classes"])
     walls = meta["walls"]
     for pos, axis in (((0, 0, walls["floor"]), 2), ((walls["rear"], 0, 0), 0),

@@ -20,7 +20,7 @@ starts over.  Nothing is erased.  Exit 3 (not settled) after ``max_settle_steps`
 all.
 
 SPEC.json (SI units): ``bed_file`` (the bed's ``bed.yade.gz``), ``material`` (the paper's
-values), ``stiffness_factor``, ``dt`` (the run's step), ``settle_dt``, ``g``, ``L``,
+values), ``law`` (k_n, k_t, gamma_n, mu, scaled by the host), ``dt`` (the run's step), ``settle_dt``, ``g``, ``L``,
 ``length_L``, ``settle_speed_factor``, ``hold`` [-], ``max_settle_steps``, ``fixer_period``
 (steps between exact-damping fixes of grain-grain contacts in the undamped hold: the runs').
 
@@ -93,7 +93,7 @@ def main(spec_path, out_dir):
         raise SystemExit(f"{spec_path}: hold = {spec.get('hold')!r}; give the time a bed must "
                          "stay at rest, in units of sqrt(2 r_min / g), as a number > 0")
     O.load(spec["bed_file"])
-    law = contact_law.scaled_law(spec["material"], spec["stiffness_factor"])
+    law = contact_law.law_of(spec)
     fixer = contact_law.install(law, gravity=spec["g"], dt=spec["dt"], newton_damping=0.0,
                                 fixer_period=spec["fixer_period"])
     fixer()  # the exact dashpot on every existing contact before the first step

@@ -11,7 +11,7 @@ its final stiffness, NewtonIntegrator damping 0 (or ``newton_damping``) and the 
 records every check.  It is the independent test of ``rest_bed.py``, which holds a bed at
 rest before it is accepted (``BedSpec.rest_hold``).
 
-SPEC.json (SI units): ``bed_file``, ``material`` (the paper's values), ``stiffness_factor``,
+SPEC.json (SI units): ``bed_file``, ``material``, ``law`` (k_n, k_t, gamma_n, mu, scaled by the host),
 ``dt``, ``g``, ``settle_speed_factor`` (the bed's criterion), ``checks``, ``check_every``
 (steps per check), ``newton_damping`` (0 for the runs' dynamics; the builders settle at
 0.5).  Output: ``OUT_DIR/rest.json`` with the criterion's ``v_tol`` and ``ke_tol`` and per
@@ -39,7 +39,7 @@ def main(spec_path, out_dir):
         if not (isinstance(spec.get(key), int) and spec[key] >= 1):
             raise SystemExit(f"{spec_path}: {key} = {spec.get(key)!r}; give a whole number >= 1")
     O.load(spec["bed_file"])
-    law = contact_law.scaled_law(spec["material"], spec["stiffness_factor"])
+    law = contact_law.law_of(spec)
     damping = float(spec.get("newton_damping", 0.0))
     if not 0.0 <= damping < 1.0:
         raise SystemExit(f"{spec_path}: newton_damping = {damping!r}; give a value in [0, 1)")

@@ -8,8 +8,8 @@ any affordable budget (measured at f = 1 and 10: grains still at 0.02-0.04 m/s a
 steps).  A bed settled at a soft f_0 is already packed; only its contacts must stiffen, which
 shrinks every overlap by f_0 / f (the weight it carries does not change).
 
-SPEC.json (SI units): ``bed_file`` (the soft bed's ``bed.yade.gz``), ``material`` (density, k_n,
-k_t, gamma_n, mu, r_min, r_max: the paper's values), ``stages``: a list of {``stiffness_factor``,
+SPEC.json (SI units): ``bed_file`` (the soft bed's ``bed.yade.gz``), ``material`` (density,
+r_min, r_max), ``stages``: a list of {``stiffness_factor``, ``law`` (its f's, scaled by the host),
 ``dt``, ``settle_dt``} ending at the target f, ``g``, ``L``, ``length_L``, ``depth_L``,
 ``settle_speed_factor``, ``n_size_classes``, ``max_settle_steps``.
 
@@ -180,7 +180,7 @@ def main(spec_path, out_dir):
     records = []
     fixer = None
     for st in stages:
-        law = contact_law.scaled_law(spec["material"], st["stiffness_factor"])
+        law = contact_law.law_of(spec, st["law"])
         set_law(law, spec)
         if fixer is None:
             fixer = contact_law.install(

@@ -64,7 +64,7 @@ import __main__  # noqa: E402
 #: sees it, for one step, before ``contact_law.DampingFixer`` sets the exact m_grain gamma_n.
 PLATE_MEMBER_MASS = 1.0e-3
 #: Fields SPEC.json must hold (SI units).
-REQUIRED = ("bed_file", "material", "stiffness_factor", "dt", "n_size_classes", "fixer_period",
+REQUIRED = ("bed_file", "material", "law", "series", "dt", "n_size_classes", "fixer_period",
             "g", "L", "n_spheres", "sphere_radius", "speed", "max_depth_L", "x_centre_L",
             "start_gap_r", "sample_every")
 
@@ -96,7 +96,7 @@ class Recorder:
         self.max_depth = spec["max_depth_L"] * spec["L"]
         self.acc = np.zeros(2)
         self.n = 0
-        self.series = {k: [] for k in ("t", "z_plate", "depth", "F_z", "F_x")}
+        self.series = {k: [] for k in spec["series"]}  # the host's result schema
         self.t0 = O.time
         self.it0 = O.iter
         self.wall0 = time.time()
@@ -120,9 +120,10 @@ class Recorder:
         self.acc[:] = 0.0
         self.n = 0
         d = self.depth()
-        for k, v in zip(self.series, (O.time - self.t0, O.bodies[self.cid].state.pos[2], d,
-                                      fz_m, fx_m), strict=True):
-            self.series[k].append(float(v))
+        vals = {"t": O.time - self.t0, "z_plate": O.bodies[self.cid].state.pos[2], "depth": d,
+                "F_z": fz_m, "F_x": fx_m}
+        for k, values in self.series.items():
+            values.append(float(vals[k]))
         now = time.time()
         if d >= self.max_depth:
             self.done = True
@@ -168,7 +169,7 @@ def main(spec_path, out_dir):
             raise SystemExit(f"{spec_path}: {k} = {spec[k]!r} must be > 0")
     os.makedirs(out_dir, exist_ok=True)
     m = spec["material"]
-    law = contact_law.scaled_law(m, spec["stiffness_factor"])
+    law = contact_law.law_of(spec)
     O.load(spec["bed_file"])
     mats = contact_law.Materials.from_scene(law, m["r_min"], m["r_max"], spec["n_size_classes"])
     cid, members, z_mean, z_max, n_grains = place_plate(spec, mats)

@@ -19,11 +19,12 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from replication.dem.engines.schema import WHEEL_SERIES
 from replication.scaling import P_tilde, V_tilde, g_tilde, rho_tilde, t_tilde
 from replication.vocabulary import SIZES
 
-SERIES_UNITS = {"x": "m", "z": "m", "angle": "rad", "V": "m s-1", "V_mean": "m s-1",
-                "T_y": "N m", "P": "W"}
+#: The dimensional series a pair's dataset keeps, with their units (the result schema's).
+SERIES_UNITS = {k: WHEEL_SERIES[k] for k in ("x", "z", "angle", "V", "V_mean", "T_y", "P")}
 
 
 def load_result(path: Path) -> dict:

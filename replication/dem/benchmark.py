@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from replication.datasets import DatasetError, read_dataset
-from replication.dem import runner, tiers
+from replication.dem import engines, runner, tiers
 from replication.dem.yade_env import find_yade
 from replication.resources import default_data_dir
 from replication.tables import load_tables
@@ -45,7 +45,7 @@ def _bench(bed: Path, gamma_n: float, steps: int, threads: int, tmp: Path) -> su
     inp = tmp / "in.json"
     inp.write_text(json.dumps({"bed_file": str(bed), "steps": steps, "gamma_n": gamma_n}))
     return subprocess.Popen([find_yade(), "-n", f"-j{threads}", "-x",
-                             str(runner.SCRIPTS / "bench_step_rate.py"), str(inp), str(tmp)],
+                             str(engines.YADE.scripts / "bench_step_rate.py"), str(inp), str(tmp)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 

@@ -20,58 +20,24 @@ from pathlib import Path
 import numpy as np
 
 from replication.datasets import code_fingerprint, legacy_spec, spec_hash, write_text_atomic
-from replication.resources import scripts_dir
 
+from . import engines
 from .lock import _is_locked
-from .specs import ENGINES, kind_on
 
-#: The folder of each engine's scene scripts.
-SCRIPT_DIRS = {name: scripts_dir(folder) for name, folder in ENGINES.items()}
-SCRIPTS = SCRIPT_DIRS["yade"]
-
-#: The scripts each kind of scene runs (its own script, what it imports, and what built its
-#: input bed): their fingerprint is part of the scene's cache key.
-_SETTLED_CODE = {"beds": ("contact_law.py", "build_bed.py"),
-                 "stiff_beds": ("contact_law.py", "build_bed.py", "scene_io.py", "stiffen_bed.py")}
-_BED_CODE = {**_SETTLED_CODE,
-             # the same beds held at rest (``BedSpec.rest_hold``)
-             **{"rest_" + kind: tuple(dict.fromkeys(files + ("scene_io.py", "rest_bed.py")))
-                for kind, files in _SETTLED_CODE.items()}}
-_RUN_CODE = {"runs": ("bar_wheel.py",), "drawbar_runs": ("bar_wheel.py", "drawbar_wheel.py")}
-SCENE_CODE = {
-    **_BED_CODE,
-    # a run on a bed of kind "beds" is of kind "runs"; on "stiff_beds", of kind "stiff_runs";
-    # on "rest_stiff_beds", "rest_stiff_runs"
-    **{kind_on(bed, run): _BED_CODE[bed] + files
-       for bed in _BED_CODE for run, files in _RUN_CODE.items()},
-    # a plate on a bed of kind "beds" is of kind "xi"; on "stiff_beds" (the xi stiffness
-    # ladder), "stiff_xi"; on "rest_beds", "rest_xi"
-    **{kind_on(bed, "xi"): tuple(dict.fromkeys(files + ("scene_io.py", "xi_calibration.py")))
-       for bed, files in _BED_CODE.items()},
-    # LAMMPS (``lammps_scripts/``): a bed, a run on it, and the xi plate on it
-    "lammps_beds": ("lmp_common.py", "build_bed.py"),
-    "lammps_runs": ("lmp_common.py", "build_bed.py", "bar_wheel.py"),
-    "lammps_xi": ("lmp_common.py", "build_bed.py", "xi_plate.py"),
-    # YADE on a LAMMPS bed read from its bed.npz (``BedSpec.imported_from``)
-    "imported_beds": ("contact_law.py", "scene_io.py", "import_bed.py"),
-    "imported_runs": ("contact_law.py", "scene_io.py", "import_bed.py", "bar_wheel.py"),
-    "imported_xi": ("contact_law.py", "scene_io.py", "import_bed.py", "xi_calibration.py"),
-}
-#: Kinds whose key also fingerprints the LAMMPS scene that made their bed.
-_ON_LAMMPS_BEDS = ("imported_beds", "imported_runs", "imported_xi")
+#: Every scene kind, with the script files (``"<scripts folder>/<file>"``) whose fingerprint is
+#: part of its key: its own script, what it imports and what built its input bed
+#: (``replication.dem.engines``).
+SCENE_CODE = engines.scene_kinds()
 
 
 def engine_of(kind: str) -> str:
-    """The engine that runs scenes of ``kind``."""
-    return "lammps" if kind.startswith("lammps_") else "yade"
+    """The name of the engine that runs scenes of ``kind``."""
+    return engines.owner(kind).name
 
 
 def scene_code(kind: str) -> list[Path]:
     """The script files whose fingerprint keys a scene of ``kind``."""
-    files = [SCRIPT_DIRS[engine_of(kind)] / f for f in SCENE_CODE[kind]]
-    if kind in _ON_LAMMPS_BEDS:
-        files = [SCRIPT_DIRS["lammps"] / f for f in SCENE_CODE["lammps_beds"]] + files
-    return files
+    return engines.owner(kind).code_files(kind)
 
 
 def code_of(specs) -> str:

@@ -18,8 +18,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from replication.dem import lammps_env, runner, tiers
-from replication.dem.yade_env import find_yade
+from replication.dem import engines, tiers
 from replication.tables import load_tables
 
 #: The pairs of the check: radii [m]; the bar is the walking test's small wheel (12.7e-6 kg).
@@ -46,7 +45,7 @@ def _spec(tier: str, dt_factor: float | None = None, **extra) -> tuple[dict, str
     run = tiers.run_specs(load_tables(), "walking", tier)["small"]
     c = run.bed.contact
     dt = c.dt if dt_factor is None else dt_factor * c.time_unit
-    spec = {"material": c.material_json(), "stiffness_factor": c.stiffness_factor, "dt": dt,
+    spec = {"material": c.material_json(), "law": c.law, "dt": dt,
             "n_size_classes": run.bed.engine.n_size_classes,
             "fixer_period": run.bed.engine.fixer_period, "pairs": list(PAIRS)}
     spec.update(extra)
@@ -55,11 +54,8 @@ def _spec(tier: str, dt_factor: float | None = None, **extra) -> tuple[dict, str
 
 def command(engine: str, spec_path: Path, out_dir: Path) -> list[str]:
     """The command that runs the collision scene of ``engine``."""
-    script = str(runner.SCRIPT_DIRS[engine] / "collision.py")
-    if engine == "yade":
-        return [find_yade(), "-n", "-x", script, str(spec_path), str(out_dir)]
-    python, _ = lammps_env.find_lammps()
-    return [python, script, str(spec_path), str(out_dir)]
+    e = engines.engine(engine)
+    return e.command(e.find()[0], "collision.py", spec_path, out_dir)
 
 
 def run_spec(spec: dict, engine: str) -> list[dict]:

@@ -19,11 +19,10 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import lammps_env
+from . import engines
 from .cache import (
     CHECKPOINTS,
     NOT_SETTLED_EXIT,
-    SCRIPT_DIRS,
     _is_done,
     _saved_spec_matches,
     _write_json,
@@ -32,7 +31,6 @@ from .cache import (
 )
 from .lock import _locked
 from .progress import PROGRESS_LINE_S, _free, _scene_line, _slot
-from .yade_env import find_yade, yade_version
 
 _LOG = logging.getLogger(__name__)
 #: YADE's message when a run was killed between writing its two checkpoint files.
@@ -93,26 +91,18 @@ class Scene:
         """Where the finished result is."""
         return Path(self.folder) / self.result
 
-    def command(self, exe: str = "yade") -> list[str]:
-        """The command line that runs the scene: YADE with one thread, no GUI, exiting when
-        done; LAMMPS's Python (``exe``) on ``ranks`` MPI ranks."""
+    def command(self, exe: str) -> list[str]:
+        """The command line that runs the scene in its engine (``exe``: what
+        :meth:`find_engine` found)."""
         folder = Path(self.folder)
-        args = [str(SCRIPT_DIRS[self.engine] / self.script), str(folder / "input.json"),
-                str(folder)]
-        if self.engine == "yade":
-            return [exe, "-n", "-j1", "-x", *args]
-        prefix = [*lammps_env.mpirun(), "-np", str(self.ranks)] if self.ranks > 1 else []
-        return [*prefix, exe, *args]
+        return engines.engine(self.engine).command(exe, self.script, folder / "input.json",
+                                                   folder, self.ranks)
 
     def find_engine(self, log) -> str:
-        """The executable that runs it; a LAMMPS release other than the spec's is refused."""
+        """The executable that runs it; an installed release other than the spec's is refused."""
         scene = self.spec.get("scene", {})
         wanted = (scene.get("engine") or scene.get("bed", {}).get("engine") or {}).get("version")
-        if self.engine == "yade":
-            exe = find_yade(log=log)
-            version = yade_version(exe).removeprefix("YADE ") if wanted else None
-        else:
-            exe, version = lammps_env.find_lammps()
+        exe, version = engines.engine(self.engine).find(log=log)
         if wanted and wanted != version:
             raise EngineMismatch(
                 f"engine.version: {self.name} is specified for {self.engine} {wanted}, and "
@@ -264,18 +254,9 @@ def _execute_locked(scene: Scene, log, progress: bool, lock_fd: int) -> Path:
             continue
         raise SceneFailed(f"{scene.name}: {scene.engine} exited with {rc} in {folder} (result: "
                           f"{problem or 'written'}); last output:\n"
-                          + "\n".join(tail + _engine_errors(folder)))
+                          + "\n".join(tail + engines.engine(scene.engine).errors(folder)))
     log(f"computed {scene.name}: {result}")
     return result
-
-
-def _engine_errors(folder: Path) -> list[str]:
-    """The ERROR lines of a LAMMPS scene's own log (it stops the process on an error)."""
-    try:
-        lines = (Path(folder) / "lammps.log").read_text(errors="replace").splitlines()
-    except OSError:
-        return []
-    return [line for line in lines if line.startswith("ERROR")][-3:]
 
 
 def scene_task(scene: Scene) -> tuple[str, list[str]]:

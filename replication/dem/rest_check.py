@@ -23,7 +23,7 @@ import json
 import subprocess
 from pathlib import Path
 
-from replication.dem import runner
+from replication.dem import engines, runner
 from replication.dem.yade_env import find_yade
 
 #: Steps per check (``build_bed.CHECK_EVERY``, the builders' own).
@@ -60,7 +60,7 @@ def rest_input(bed_folder: Path, checks: int, check_every: int = CHECK_EVERY,
         raise ValueError(f"bed folder: {folder}: bed.yade.gz is {problem}; build the bed first")
     final = built["stages"][-1] if "stages" in built else built
     return {"bed_file": str((folder / "bed.yade.gz").resolve()), "material": built["material"],
-            "stiffness_factor": final["stiffness_factor"], "dt": final["dt"] * dt_scale,
+            "law": final["law"], "dt": final["dt"] * dt_scale,
             "g": built["g"],
             "settle_speed_factor": built["settle_speed_factor"], "checks": checks,
             "check_every": check_every, "newton_damping": float(newton_damping)}
@@ -76,7 +76,7 @@ def run(bed_folder: Path, checks: int, exe: str | None = None,
     out = Path(bed_folder) / name
     out.mkdir(exist_ok=True)
     (out / "input.json").write_text(json.dumps(spec, indent=1))
-    script = runner.SCRIPTS / "rest_check.py"
+    script = engines.YADE.scripts / "rest_check.py"
     exe = exe or find_yade()
     proc = subprocess.run([exe, "-n", "-j1", "-x", str(script), str(out / "input.json"), str(out)],
                           capture_output=True, text=True)

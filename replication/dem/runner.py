@@ -18,8 +18,6 @@ from .cache import (
     NOT_SETTLED_EXIT,
     RESULT_KEYS,
     SCENE_CODE,
-    SCRIPT_DIRS,
-    SCRIPTS,
     adopt_legacy_folder,
     cache_dir,
     code_of,
@@ -45,7 +43,7 @@ from .sweep import (
 
 __all__ = [
     "CHECKPOINTS", "COMPANIONS", "NOT_SETTLED_EXIT", "PROGRESS_LINE_S", "RESULT_KEYS",
-    "SCENE_CODE", "SCRIPTS", "SCRIPT_DIRS", "EngineMismatch", "Scene", "SceneFailed",
+    "SCENE_CODE", "EngineMismatch", "Scene", "SceneFailed",
     "SweepProgress", "adopt_legacy_folder", "bed_scene", "bed_scenes", "build_bed", "cache_dir",
     "code_of", "engine_of", "execute", "keyed_spec", "result_problem", "run_all",
     "run_scenes", "run_wheel", "scene_code", "scene_reusable", "scene_status", "scene_task",

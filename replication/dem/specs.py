@@ -26,6 +26,8 @@ from dataclasses import asdict, dataclass, field, replace
 
 from replication.datasets import spec_hash
 
+from .engines.schema import WHEEL_SERIES
+
 #: Fraction of the two-grain leapfrog stability limit a step may use [-].
 STABILITY_SAFETY = 0.1
 #: Largest dt_factor whose collision check passes within 2 % (measured; see module docstring).
@@ -104,9 +106,19 @@ class ContactSpec:
         return self.density * 4.0 / 3.0 * math.pi * self.r_min**3
 
     @property
+    def law(self) -> dict:
+        """The contact law the engines are given, after the stiffness knob (the one place the
+        rule is written): ``k_n``, ``k_t`` [N/m] times f, ``gamma_n`` [1/s] times sqrt(f),
+        ``mu`` [-].  For the linear spring-dashpot a pair's restitution depends only on
+        gamma_n / sqrt(k_n / m_eff), so every pair keeps the paper's restitution at any f."""
+        f = self.stiffness_factor
+        return {"k_n": self.k_n * f, "k_t": self.k_t * f,
+                "gamma_n": self.gamma_n * math.sqrt(f), "mu": self.mu}
+
+    @property
     def k_n_used(self) -> float:
         """Normal stiffness used [N/m]."""
-        return self.k_n * self.stiffness_factor
+        return self.law["k_n"]
 
     @property
     def time_unit(self) -> float:
@@ -124,9 +136,8 @@ class ContactSpec:
         return STABILITY_SAFETY * math.sqrt(2.0 * self.m_min / self.k_n_used)
 
     def material_json(self) -> dict:
-        return {"density": self.density, "k_n": self.k_n, "k_t": self.k_t,
-                "gamma_n": self.gamma_n, "mu": self.mu, "r_min": self.r_min,
-                "r_max": self.r_max}
+        """The grains an engine builds: density [kg/m^3] and radii [m] (the law: :attr:`law`)."""
+        return {"density": self.density, "r_min": self.r_min, "r_max": self.r_max}
 
 
 #: The DEM engines a scene can run on, and the folder of each one's scene scripts.
@@ -323,7 +334,8 @@ class BedSpec:
         while f < target:
             f = min(f * STIFFEN_STAGE_FACTOR, target)
             bed = replace(self.settled_at(f), settle_step_factor=self.settle_step_factor)
-            out.append({"stiffness_factor": f, "dt": bed.contact.dt, "settle_dt": bed.settle_dt})
+            out.append({"stiffness_factor": f, "law": bed.contact.law, "dt": bed.contact.dt,
+                        "settle_dt": bed.settle_dt})
         return out
 
     @property
@@ -339,10 +351,10 @@ class BedSpec:
             if parent_file is None:
                 raise SpecError("bed.imported_from: an imported bed needs its bed.npz")
             return {"bed_file": parent_file, "material": c.material_json(),
-                    "stiffness_factor": c.stiffness_factor, "dt": c.dt, "g": self.g,
+                    "law": c.law, "dt": c.dt, "g": self.g,
                     "n_size_classes": self.engine.n_size_classes}
         if self.engine.name == "lammps":
-            return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
+            return {"material": c.material_json(), "law": c.law,
                     "dt": c.dt, "settle_dt": self.settle_dt, "g": self.g, "L": self.L,
                     "length_L": self.length_L, "depth_L": self.depth_L, "seed": self.seed,
                     "settle_speed_factor": self.settle_speed_factor, "hold": self.rest_hold,
@@ -351,7 +363,7 @@ class BedSpec:
             if parent_file is None:
                 raise SpecError("bed.rest_hold: a bed held at rest needs its settled bed's file")
             return {"bed_file": parent_file, "material": c.material_json(),
-                    "stiffness_factor": c.stiffness_factor, "dt": c.dt,
+                    "law": c.law, "dt": c.dt,
                     "settle_dt": self.settle_dt, "g": self.g, "L": self.L,
                     "length_L": self.length_L, "settle_speed_factor": self.settle_speed_factor,
                     "hold": self.rest_hold, "max_settle_steps": self.max_settle_steps,
@@ -365,7 +377,7 @@ class BedSpec:
                     "settle_speed_factor": self.settle_speed_factor,
                     "n_size_classes": self.engine.n_size_classes,
                     "max_settle_steps": self.max_settle_steps}
-        return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
+        return {"material": c.material_json(), "law": c.law,
                 "dt": c.dt, "settle_dt": self.settle_dt,
                 "g": self.g, "L": self.L, "length_L": self.length_L, "depth_L": self.depth_L,
                 "seed": self.seed, "settle_speed_factor": self.settle_speed_factor,
@@ -539,7 +551,7 @@ class WheelRunSpec:
     def yade_input(self, bed_file: str, checkpoint_wall_s: float = 300.0) -> dict:
         """The JSON ``yade_scripts/bar_wheel.py`` reads (``bed_file`` is not part of the hash)."""
         b, c = self.bed, self.bed.contact
-        return {"material": c.material_json(), "stiffness_factor": c.stiffness_factor,
+        return {"material": c.material_json(), "law": c.law,
                 "dt": c.dt, "n_size_classes": b.engine.n_size_classes,
                 "fixer_period": b.engine.fixer_period, "g": b.g, "L": b.L, "M": self.M,
                 "omega": self.omega, "n_spheres": self.n_spheres,
@@ -554,4 +566,5 @@ class WheelRunSpec:
                 "checkpoint_wall_s": checkpoint_wall_s, "check_torque": False,
                 "conveyor": None if self.window is None else asdict(self.window),
                 "drawbar_force": self.drawbar_force, "bed_file": bed_file,
-                "frame_interval_t_tilde": self.frame_interval_t_tilde}
+                "frame_interval_t_tilde": self.frame_interval_t_tilde,
+                "series": list(WHEEL_SERIES)}

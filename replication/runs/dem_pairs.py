@@ -41,7 +41,7 @@ def write_pair(data_dir, mode, tier, runs, results, log=print, **variant) -> Pat
     other = knobs.words({**variant, "drawbar_ratio": ratio})
     other = f", {other}" if other else ""
     write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){other}, tier {tier}",
-                  source=engines.source(runs["small"], log=log),
+                  source=engines.source(runs["small"]),
                   spec=tiers.pair_spec(runs), wall_time_s=wall)
     log(f"computed {path}")
     return path

@@ -58,7 +58,8 @@ import xarray as xr
 
 from replication.datasets import code_fingerprint, ensure_dataset, spec_hash
 from replication.dem import lammps_env, runner, tiers
-from replication.dem.specs import EngineOptions, kind_on
+from replication.dem.engines.schema import PLATE_SERIES
+from replication.dem.specs import ContactSpec, EngineOptions, kind_on
 from replication.dem.yade_env import find_yade, yade_version
 
 # Parameters
@@ -240,13 +241,12 @@ def plate_input(spec: dict, bed_file: Path, dt: float) -> dict:
     ``lammps_scripts/xi_plate.py``; ``dt`` [s]: the bed's ``contact.dt``); YADE's options only
     for YADE."""
     b, p = spec["bed"], spec["plate"]
-    c, engine = b["contact"], b["engine"]
+    contact, engine = ContactSpec(**b["contact"]), b["engine"]
     every = max(1, int(round(spec["sample_depth_L"] * p["L"] / (p["speed"] * dt))))
     own = {k: engine[k] for k in ("n_size_classes", "fixer_period") if engine["name"] == "yade"}
     return {"bed_file": str(bed_file),
-            "material": {k: c[k] for k in ("density", "k_n", "k_t", "gamma_n", "mu", "r_min",
-                                           "r_max")},
-            "stiffness_factor": c["stiffness_factor"], "dt": dt, **own, "g": b["g"], "L": p["L"],
+            "material": contact.material_json(), "law": contact.law,
+            "series": list(PLATE_SERIES), "dt": dt, **own, "g": b["g"], "L": p["L"],
             "n_spheres": p["n_spheres"], "sphere_radius": p["sphere_radius"],
             "speed": p["speed"], "max_depth_L": p["max_depth_L"], "x_centre_L": p["x_centre_L"],
             "start_gap_r": p["start_gap_r"], "sample_every": every}
@@ -375,7 +375,7 @@ def _load(path):
     import json
 
     with np.load(path) as d:
-        return {k: d[k] for k in ("t", "z_plate", "depth", "F_z", "F_x")}, json.loads(str(d["meta_json"]))
+        return {k: d[k] for k in PLATE_SERIES}, json.loads(str(d["meta_json"]))
 
 
 def build_dataset(tables, tier, specs, results, fit_range_L=FIT_RANGE_L) -> xr.Dataset:

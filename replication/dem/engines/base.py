@@ -1,0 +1,83 @@
+"""What every DEM engine says about itself: the seam between the host and an engine's scripts.
+
+An engine is one object: its scripts folder, the command that runs a scene, how it finds and
+names its release, the scene kinds it runs with the script files whose fingerprint keys each
+(``replication.dem.cache``), and how it turns a spec into its scripts' input.  Everything the
+host asks of an engine goes through these; no other module tests an engine's name.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from replication.resources import scripts_dir
+
+
+@dataclass(frozen=True)
+class Engine:
+    """One DEM engine.
+
+    Attributes
+    ----------
+    name : str
+        Its name in the tables and specs (``engine.name``).
+    label : str
+        Its name in prose and dataset sources ("YADE", "LAMMPS").
+    folder : str
+        Its top-level scripts folder (``replication.resources.scripts_dir``).
+    kinds : mapping of str to tuple of str
+        Each scene kind it runs, with the script files whose fingerprint keys a scene of that
+        kind, as ``"<scripts folder>/<file>"``: the scene's own script, what it imports and what
+        made the bed it runs on.
+    default_release : str or None
+        The release its specs name when they name none; ``None``: a spec must name one.
+    throughput : float
+        [particle-steps/s] one run's throughput with two runs side by side on two otherwise
+        idle cores (``replication.dem.tiers.cost_estimate``; docs/costs.md).
+    mpi : bool
+        Whether a scene may be split over MPI ranks.
+    """
+
+    name: str
+    label: str
+    folder: str
+    kinds: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    default_release: str | None = None
+    throughput: float = 1.0e6
+    mpi: bool = False
+
+    @property
+    def scripts(self) -> Path:
+        """Its scripts folder."""
+        return scripts_dir(self.folder)
+
+    def script(self, name: str) -> Path:
+        """The path of one of its scene scripts."""
+        return self.scripts / name
+
+    def code_files(self, kind: str) -> list[Path]:
+        """The script files whose fingerprint keys a scene of ``kind``."""
+        return [scripts_dir(folder) / name
+                for folder, name in (entry.split("/") for entry in self.kinds[kind])]
+
+    def ranks(self, ranks: int) -> int:
+        """The MPI ranks a scene of this engine runs on when ``ranks`` are asked for."""
+        return ranks if self.mpi else 1
+
+    def find(self, log=None) -> tuple[str, str]:
+        """``(executable, release)`` of the installed engine; raises when it is missing."""
+        raise NotImplementedError
+
+    def command(self, exe: str, script: str, input_path: Path, folder: Path,
+                ranks: int = 1) -> list[str]:
+        """The command line that runs ``script`` on ``input_path``, writing into ``folder``."""
+        raise NotImplementedError
+
+    def errors(self, folder: Path) -> list[str]:
+        """The engine's own error lines a failed scene left in ``folder`` (none by default)."""
+        return []
+
+    def source(self, script: str, release: str) -> str:
+        """A dataset's ``source``: ``"<label> <release> via <folder>/<script>"``."""
+        return f"{self.label} {release} via {self.folder}/{script}"
