@@ -159,16 +159,39 @@ def half_turn_samples(datasets, quantity: str) -> tuple[np.ndarray, np.ndarray]:
             np.array([r[f"{quantity}_big"] for r in rows]))
 
 
+def seed_samples(datasets, quantity: str) -> tuple[np.ndarray, np.ndarray]:
+    """(small, big) samples of ``quantity``'s steady mean: one per seed's pair, the mean of
+    its half turns' means.  The seeds are independent whatever the correlation of one bed's
+    half turns."""
+    means = [half_turn_samples([ds], quantity) for ds in datasets]
+    return (np.array([np.nanmean(s) for s, _ in means]),
+            np.array([np.nanmean(b) for _, b in means]))
+
+
+#: how :func:`mode_slopes` may sample a mode's steady means: per half turn or per seed
+SAMPLES = {"half turns": half_turn_samples, "seeds": seed_samples}
+
+
 def pair_intervals(datasets) -> dict:
     """``{quantity: Interval}`` of the big/small ratio of P_tilde and V_tilde, over the seeds'
     pairs ``datasets`` of one mode."""
     return {q: ratio_interval(*half_turn_samples(datasets, q)) for q in ("P_tilde", "V_tilde")}
 
 
-def mode_slopes(by_mode: dict) -> dict:
-    """``{quantity: Interval}`` of the slope through the origin across modes; ``by_mode``:
-    ``{mode: [datasets, one per seed]}``."""
-    return {q: slope_interval({m: half_turn_samples(d, q) for m, d in by_mode.items()})
+def mode_slopes(by_mode: dict, samples: str = "half turns") -> dict:
+    """``{quantity: Interval}`` of the slope through the origin across modes.
+
+    Parameters
+    ----------
+    by_mode : dict
+        ``{mode: [datasets, one per seed]}``.
+    samples : {"half turns", "seeds"}
+        - ``"half turns"``: one sample per steady half turn of every seed (may be correlated);
+        - ``"seeds"``: one sample per seed (:func:`seed_samples`), which needs two seeds or
+          more per mode.
+    """
+    take = SAMPLES[samples]
+    return {q: slope_interval({m: take(d, q) for m, d in by_mode.items()})
             for q in ("P_tilde", "V_tilde")}
 
 

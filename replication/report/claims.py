@@ -400,19 +400,31 @@ def _floor_note(sets) -> str:
             "half-space the scaling assumes")
 
 
+def slope_samples(by_mode: dict) -> str:
+    """How the slopes' intervals sample each mode's steady means: ``"seeds"`` when every
+    mode has two seeds or more (the seeds are independent), else ``"half turns"``."""
+    return "seeds" if min(len(d) for d in by_mode.values()) >= 2 else "half turns"
+
+
 def mode_slopes(src: Sources) -> dict:
     """``{quantity: Interval}``: the slopes of big against small through the origin across
-    the three modes, over every seed's pair at the tier (``statistics.mode_slopes``)."""
+    the three modes, over every seed's pair at the tier (``statistics.mode_slopes``), their
+    intervals over the seeds where every mode has two or more (:func:`slope_samples`)."""
     from replication.dem.statistics import mode_slopes as slopes
     from replication.vocabulary import MODES
 
-    return slopes({m: seed_pairs(src, m) for m in MODES})
+    by_mode = {m: seed_pairs(src, m) for m in MODES}
+    return slopes(by_mode, slope_samples(by_mode))
 
 
 def _dem_slopes(src):
+    from replication.vocabulary import MODES
+
     found = mode_slopes(src)
+    unit = slope_samples({m: seed_pairs(src, m) for m in MODES})
     parts = [f"{label} {found[q].text()}" for q, label in (("P_tilde", "P~"), ("V_tilde", "V~"))]
-    return (f"tier {src.tier}, slopes across the three modes, 95 % interval: " + "; ".join(parts),
+    return (f"tier {src.tier}, slopes across the three modes, 95 % interval over the {unit}: "
+            + "; ".join(parts),
             ", ".join(f"{label} {interval_verdict(found[q])}"
                       for q, label in (("P_tilde", "P~"), ("V_tilde", "V~"))))
 
