@@ -35,6 +35,10 @@ VERDICTS = {
     "misses": "that interval lies wholly outside the band",
     "not resolved": "the interval straddles the band's edge, is unbounded, or there is none",
     "consistent": "a claim without a band (Eq. 7): the prediction lies in the 95 % interval",
+    "overlaps": "a pair's folded curves over the seeds: in every phase block the size effect's "
+                "simultaneous 95 % interval lies inside one seed's s.d. either side of 0",
+    "parts": "some phase block's simultaneous 95 % interval of big - small excludes 0: the "
+             "sizes differ by more than the seeds do",
     "not measured": "the dataset the claim reads is not in the data folder",
 }
 
@@ -118,8 +122,9 @@ def markdown(src: Sources) -> list[str]:
                   [(c.claim, c.where, c.measured, c.verdict, c.command) for c in rows(src)])
     lines += ["", "Verdicts: " + "; ".join(f"*{k}*: {v}" for k, v in VERDICTS.items())
               + f". The band of every big/small ratio is the paper's Fig. 4 claim, "
-              f"{100 * BAND:g} % about 1; the DEM intervals treat half turns as independent "
-              "samples, so they may be too narrow (docs/statistics.md)."]
+              f"{100 * BAND:g} % about 1. The DEM rows at the paper tier take the bed seed as "
+              "the unit (with one seed of a mode, the half turns); the others treat half "
+              "turns as independent samples, so they may be too narrow (docs/statistics.md)."]
     return lines
 
 
@@ -355,9 +360,13 @@ def seed_pairs(src: Sources, mode: str) -> list:
         raise Missing(f"dataset `dem_{mode}_{src.tier}.nc` missing") from None
 
 
-def _describe(iv, seeds: int) -> str:
+def _describe(iv, seeds: int, unit: str = "half turns") -> str:
+    """``"<interval> over n_s/n_b <unit> of <seeds> seed(s)"``; ``unit="seeds"`` drops the
+    repetition."""
     n_s, n_b = iv.n[0], iv.n[1]
-    return f"{iv.text()} over {n_s}/{n_b} half turns of {seeds} seed(s)"
+    if unit == "seeds":
+        return f"{iv.text()} over {n_s}/{n_b} seeds"
+    return f"{iv.text()} over {n_s}/{n_b} {unit} of {seeds} seed(s)"
 
 
 def _dem_pair(mode: str):
@@ -384,6 +393,95 @@ def _dem_pair(mode: str):
         return (f"{engine}, tier {src.tier} (f = {bed['contact']['stiffness_factor']:g}), "
                 "big/small, 95 % interval: " + "; ".join(parts) + _floor_note(sets),
                 ", ".join(verdicts))
+    return measure
+
+
+_LABELS = (("P_tilde", "P~"), ("V_tilde", "V~"))
+
+
+def _phase(j: int, blocks: int) -> str:
+    """Block ``j`` of ``blocks`` as the phase it spans, ``"0.50-0.75"``."""
+    return f"{j / blocks:.2f}-{(j + 1) / blocks:.2f}"
+
+
+def _block_iv(test, j: int, scale: float):
+    """Block ``j``'s simultaneous interval of big - small, over ``scale``, as an Interval."""
+    from replication.dem.statistics import Interval
+
+    return Interval(*(float(x[j]) / scale for x in (test.difference, test.low, test.high)),
+                    test.dof, test.n)
+
+
+def overlap_words(found) -> str:
+    """The verdict of one quantity's overlap test (``seed_overlap.Overlap``) in words: where
+    and by how much the curves part, that they overlap, or the interval that leaves it open."""
+    from replication.dem import seed_overlap as so
+
+    test, k = found.test, found.test.blocks
+    if found.verdict == so.PARTS:
+        where = [int(j) for j in test.parting]
+        j = max(where, key=lambda i: abs(test.t[i]))
+        return (f"parts: by {_block_iv(test, j, found.rms).text()} of the small RMS at phase "
+                f"{_phase(j, k)} (blocks parting: "
+                f"{', '.join(_phase(i, k) for i in where)}), beyond the seeds")
+    bounds = test.effect_bounds
+    if found.verdict == so.OVERLAPS:
+        return (f"overlaps: big and small part no more than the seeds do (size effect inside "
+                f"+-{so.MARGIN:g} seed s.d. in every block, widest "
+                f"[{bounds[:, 0].min():.3g}, {bounds[:, 1].max():.3g}])")
+    j = int(np.nanargmax(np.abs(test.t)))
+    return (f"not resolved: at phase {_phase(j, k)}, nearest to parting (adjusted p "
+            f"{test.family_p:.2g}), the size effect is {test.effect[j]:.3g} "
+            f"[{bounds[j, 0]:.3g}, {bounds[j, 1]:.3g}] seed s.d., neither clear of 0 nor "
+            f"inside +-{so.MARGIN:g}")
+
+
+def _means_words(found, label: str) -> str:
+    """The steady means of one quantity over the seeds: big - small over the small RMS and,
+    where the small mean is resolved from 0, big/small."""
+    diff = found.mean_difference
+    word = contains_verdict(diff, 0.0)
+    text = (f"<{label}> big - small {diff.text()} of the small RMS over {diff.n[0]}/{diff.n[1]} "
+            f"seeds ({'consistent with' if word == 'consistent' else word} 0)")
+    if found.ratio is None:
+        return text + (f", no ratio (the small mean {found.small_mean.text()} is not resolved "
+                       "from 0)")
+    return text + (f", big/small {found.ratio.text()} "
+                   f"({interval_verdict(found.ratio)} within {100 * BAND:g} % of 1)")
+
+
+def _mean_parts(found, label: str) -> str:
+    """``"; <label> parts by ..."`` when the steady means' difference over the seeds excludes
+    0, else nothing."""
+    diff = found.mean_difference
+    if not diff.bounded or diff.contains(0.0):
+        return ""
+    return f"; its steady mean <{label}> parts by {diff.text()} of the small RMS"
+
+
+def _dem_overlap(mode: str):
+    """The pair claim of ``mode`` decided over the seeds (``replication.dem.seed_overlap``);
+    with one seed, the half-turn measure of :func:`_dem_pair`."""
+    def measure(src):
+        from replication.dem import seed_overlap as so
+
+        sets = seed_pairs(src, mode)
+        if len(sets) < 2:
+            text, word = _dem_pair(mode)(src)
+            return text + "; one seed: no seed-to-seed spread", word
+        bed = spec_of(sets[0])["runs"]["small"]["bed"]
+        found = {q: so.overlap(sets, q) for q, _ in _LABELS}
+        k = found["P_tilde"].test.blocks
+        curves = [f"{label} " + " / ".join(_block_iv(found[q].test, j, found[q].rms).text()
+                                           for j in range(k)) for q, label in _LABELS]
+        means = [_means_words(found[q], label) for q, label in _LABELS]
+        text = (f"{engine_of(sets[0], 'DEM')}, tier {src.tier} "
+                f"(f = {bed['contact']['stiffness_factor']:g}), {len(sets)} seeds per size, the "
+                "seed the unit (pooled t, 95 %, docs/statistics.md): folded curves in "
+                f"{k} blocks of the half turn, big - small over the small RMS (simultaneous): "
+                + "; ".join(curves) + "; steady means: " + "; ".join(means) + _floor_note(sets))
+        return text, "; ".join(f"{label} {overlap_words(found[q])}" + _mean_parts(found[q], label)
+                               for q, label in _LABELS)
     return measure
 
 
@@ -436,7 +534,7 @@ for _fig, _mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping")):
     claim(f"The same at the paper's contact stiffness, in the paper's engine ({_mode})",
           f"Fig. {_fig}; Sec. Potential Extraplanetary Applications (the paper's LAMMPS runs)",
           f"replication launch --tier paper --modes {_mode} (then figure {_fig} --tier paper)"
-          )(_at_tier("paper", _dem_pair(_mode)))
+          )(_at_tier("paper", _dem_overlap(_mode)))
 
 claim("Across the three modes, the best-fit slopes of <P~_b> against <P~_s> and of <V~_b> "
       "against <V~_s> are 1", "Figs. 6-8 together; the slopes of Fig. 4 for the DEM",
