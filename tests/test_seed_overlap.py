@@ -122,6 +122,18 @@ def test_the_effect_interval_inverts_the_noncentral_t():
     assert stats.nct.cdf(t_obs, dof, high / h) == pytest.approx(0.025, abs=1e-8)
 
 
+@pytest.mark.parametrize(("t", "dof", "lam"), [(1.3, 3.0, 2.1), (-0.5, 2.0, -1.0), (4.0, 6.0, 5.0)])
+def test_the_noncentral_t_mixture_is_scipys_where_scipys_is_finite(t, dof, lam):
+    assert so.nct_mixture(t, dof, lam) == pytest.approx(stats.nct.cdf(t, dof, lam), abs=1e-9)
+
+
+def test_the_noncentral_t_cdf_is_finite_where_scipys_is_not():
+    """scipy's nct.cdf is NaN at (-1, 2, 18.4), deep in the lower tail: P(T <= -1) there is
+    below P(Z <= -18.4) < 1e-70 (T <= -1 needs Z <= -18.4 - W, W >= 0), so 0 to quad's
+    absolute tolerance."""
+    assert 0.0 <= so.nct_cdf(-1.0, 2.0, 18.4) <= 1e-8
+
+
 def test_identical_folded_curves_overlap_only_with_many_seeds():
     """No difference at all: two seeds cannot bound the effect within one seed s.d.; the
     curves then overlap once the seeds are enough."""

@@ -35,7 +35,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import integrate, optimize, stats
 
 from .agreement import _series, half_turn_means, phase_means, steady_window
 from .statistics import LEVEL, Interval, mean_interval
@@ -161,17 +161,29 @@ def _pooled_sd(small: np.ndarray, big: np.ndarray) -> np.ndarray:
     return np.sqrt(ss / (len(small) + len(big) - 2))
 
 
-def _nct_root(t_obs: float, dof: float, tail: float) -> float:
-    """The noncentrality lam with P(T <= t_obs | dof, lam) = tail (decreasing in lam).
+def nct_cdf(t: float, dof: float, lam: float) -> float:
+    """P(T <= t) for T noncentral t with ``dof`` degrees of freedom and noncentrality lam.
 
-    Where scipy's noncentral t returns NaN, far in its tail, the limit is taken: the cdf
-    tends to 0 for lam well above t_obs and to 1 well below it.
+    scipy's ``nct.cdf``, or where it returns NaN (it does far in its tails) the mixture
+    E[Phi(t W - lam)] over W = sqrt(chi2_dof / dof), integrated numerically.
     """
+    cdf = float(stats.nct.cdf(t, dof, lam))
+    return cdf if math.isfinite(cdf) else nct_mixture(t, dof, lam)
+
+
+def nct_mixture(t: float, dof: float, lam: float) -> float:
+    """P(T <= t) of the noncentral t as E[Phi(t W - lam)], W = sqrt(chi2_dof / dof),
+    integrated numerically over chi2_dof."""
+    def integrand(x):
+        return stats.chi2.pdf(x, dof) * stats.norm.cdf(t * math.sqrt(x / dof) - lam)
+
+    return float(integrate.quad(integrand, 0.0, math.inf, limit=200)[0])
+
+
+def _nct_root(t_obs: float, dof: float, tail: float) -> float:
+    """The noncentrality lam with P(T <= t_obs | dof, lam) = tail (decreasing in lam)."""
     def f(lam):
-        cdf = stats.nct.cdf(t_obs, dof, lam)
-        if not math.isfinite(cdf):
-            cdf = 0.0 if lam > t_obs else 1.0
-        return cdf - tail
+        return nct_cdf(t_obs, dof, lam) - tail
 
     width = 10.0 + 2.0 * abs(t_obs)
     while f(t_obs - width) < 0 or f(t_obs + width) > 0:
@@ -262,7 +274,7 @@ def _power_part(effect: float, n: int, blocks: int, level: float) -> float:
     dof = 2 * n - 2
     lam = abs(effect) / math.sqrt(2 / n)
     c = stats.t.ppf(1 - (1 - level) / (2 * blocks), dof)
-    return float(stats.nct.sf(c, dof, lam) + stats.nct.cdf(-c, dof, lam))
+    return 1.0 - nct_cdf(c, dof, lam) + nct_cdf(-c, dof, lam)
 
 
 def _power_overlap(effect: float, n: int, blocks: int, level: float, margin: float) -> float:
@@ -275,7 +287,7 @@ def _power_overlap(effect: float, n: int, blocks: int, level: float, margin: flo
     if q <= 0:
         return 0.0
     lam = effect / h
-    return float(stats.nct.cdf(q, dof, lam) - stats.nct.cdf(-q, dof, lam))
+    return nct_cdf(q, dof, lam) - nct_cdf(-q, dof, lam)
 
 
 def seeds_to_part(effect: float, blocks: int = BLOCKS, level: float = LEVEL,
