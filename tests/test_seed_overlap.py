@@ -144,6 +144,25 @@ def test_identical_folded_curves_overlap_only_with_many_seeds():
     assert so.verdict(so.block_test(many, many[::-1])) == so.OVERLAPS
 
 
+def test_hedges_factor_is_the_gamma_ratio():
+    """At 2 dof: Gamma(1) / (1 * Gamma(1/2)) = 1 / sqrt(pi)."""
+    assert so.hedges_factor(2.0) == pytest.approx(1 / math.sqrt(math.pi))
+    assert so.hedges_factor(1e4) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_seeds_to_part_reach_the_asked_power_and_no_fewer_do():
+    n = so.seeds_to_part(2.0)
+    dof = 2 * n - 2
+    c = stats.t.ppf(1 - ALPHA / (2 * K), dof)
+
+    def power(n, dof, c):
+        lam = 2.0 / math.sqrt(2 / n)
+        return stats.nct.sf(c, dof, lam) + stats.nct.cdf(-c, dof, lam)
+
+    assert power(n, dof, c) >= so.POWER
+    assert power(n - 1, dof - 2, stats.t.ppf(1 - ALPHA / (2 * K), dof - 2)) < so.POWER
+
+
 def test_the_smallest_permutation_p_counts_the_relabellings():
     assert so.smallest_permutation_p(2, 2) == pytest.approx(2 / 6)
     assert so.smallest_permutation_p(4, 4) == pytest.approx(2 / 70)

@@ -374,3 +374,32 @@ def overlap(datasets, quantity: str, blocks: int = BLOCKS, level: float = LEVEL,
              if not small.contains(0.0) else None)
     diff = _scaled(mean_difference(c["small_mean"], c["big_mean"], level), c["rms"])
     return Overlap(test, verdict(test, margin), c["rms"], diff, small, ratio)
+
+
+def hedges_factor(dof: float) -> float:
+    """The factor that makes a standardized difference d = difference / pooled s.d. unbiased
+    for delta (Hedges 1981, J. Educ. Stat. 6, 107): Gamma(dof/2) / (sqrt(dof/2)
+    Gamma((dof - 1)/2)); it tends to 1 with many seeds."""
+    return math.exp(math.lgamma(dof / 2) - math.lgamma((dof - 1) / 2)) / math.sqrt(dof / 2)
+
+
+def seeds_needed(found: Overlap, power: float = POWER) -> dict:
+    """Seeds per size that would decide ``found`` at the measured spread, with ``power``.
+
+    Returns
+    -------
+    dict
+        ``"block"``: the block nearest to parting (largest |t|); ``"part"``: seeds to part
+        there if its true delta is the measured one; ``"part_unbiased"``: the same with the
+        measured delta times :func:`hedges_factor` (the measured one is biased away from 0,
+        more so as the block is picked for its |t|); ``"overlap"``: seeds to overlap in
+        every block if the sizes were one process (delta = 0).  ``None``: beyond 1000.
+    """
+    test = found.test
+    j = int(np.nanargmax(np.abs(test.t)))
+    d = float(test.effect[j])
+    return {"block": j, "part": seeds_to_part(d, test.blocks, test.level, power),
+            "part_unbiased": seeds_to_part(d * hedges_factor(test.dof), test.blocks,
+                                           test.level, power),
+            "overlap": seeds_to_overlap(np.zeros(test.blocks), test.blocks, test.level,
+                                        power=power)}
