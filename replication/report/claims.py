@@ -441,8 +441,8 @@ def _means_words(found, label: str) -> str:
     where the small mean is resolved from 0, big/small."""
     diff = found.mean_difference
     word = contains_verdict(diff, 0.0)
-    text = (f"<{label}> big - small {diff.text()} of the small RMS over {diff.n[0]}/{diff.n[1]} "
-            f"seeds ({'consistent with' if word == 'consistent' else word} 0)")
+    text = (f"<{label}> big - small over the small RMS {_describe(diff, 0, 'seeds')} "
+            f"({'consistent with' if word == 'consistent' else word} 0)")
     if found.ratio is None:
         return text + (f", no ratio (the small mean {found.small_mean.text()} is not resolved "
                        "from 0)")
