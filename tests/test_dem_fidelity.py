@@ -7,6 +7,7 @@ import pytest
 import xarray as xr
 
 from replication.datasets import read_dataset
+from replication.datasets.netcdf import _store_checksum
 from replication.dem import fidelity, fidelity_error, overlap, tiers
 from replication.tables import load_tables
 
@@ -275,6 +276,7 @@ def _committed_copy(tmp_path, edit=None):
         edit(spec)
         ds.attrs["spec_json"] = json.dumps(spec)
     ds.to_netcdf(dem_fidelity.dataset_path(tmp_path))
+    _store_checksum(dem_fidelity.dataset_path(tmp_path))  # read_dataset refuses a file without
     return read_dataset(src)
 
 

@@ -230,10 +230,13 @@ def test_checksum_is_of_the_contents_and_not_returned_as_data(tmp_path):
         read_dataset(path)
 
 
-def test_a_dataset_without_checksum_is_still_reused(tmp_path):
+def test_a_dataset_without_checksum_is_refused(tmp_path):
+    """Deleting the checksum was a way past it: contents altered, then the attribute removed."""
     path = write_dataset(_dataset(), tmp_path / "run.nc", title="t", source="s", spec=SPEC,
                          wall_time_s=0.0)
-    with netCDF4.Dataset(path, "r+") as nc:               # as written before checksums existed
+    with netCDF4.Dataset(path, "r+") as nc:
+        nc.variables["slope"][0] = 5 * MARKER
         nc.delncattr(CHECKSUM_ATTR)
-    assert is_current(path, SPEC)
-    assert read_dataset(path)["slope"].values[0] == MARKER
+    with pytest.raises(DatasetError, match=f"no {CHECKSUM_ATTR}: its contents cannot be verified"):
+        read_dataset(path)
+    assert not is_current(path, SPEC)

@@ -51,6 +51,7 @@ from .provenance import (
 )
 from .reuse import (
     carry_across,
+    collecting_specs,
     dataset_problem,
     ensure_dataset,
     is_current,
@@ -61,7 +62,7 @@ from .reuse import (
 __all__ = [
     "CHECKSUM_ATTR", "CONVENTIONS", "IDENTITY_CHANGE", "MIN_FREE_BYTES", "PAPER_DOI", "REFERENCES",
     "REQUIRED_ATTRS", "STANDARD_NAMES", "DatasetError", "OutputError", "ProvenanceRow",
-    "canonical_json", "carry_across", "check_output_dir", "code_fingerprint", "code_text",
+    "canonical_json", "carry_across", "check_output_dir", "collecting_specs", "code_fingerprint", "code_text",
     "content_checksum", "dataset_problem", "engine_of", "ensure_dataset", "git_commit",
     "git_state", "is_current", "legacy_spec", "provenance_attrs", "provenance_rows",
     "read_dataset", "remove_stale_temporaries", "reuse_costly", "software_versions", "spec_hash",

@@ -75,6 +75,19 @@ def code_text(source: str) -> str:
     return "\n".join(line for line in kept if line)
 
 
+#: :func:`code_text` of each source this process fingerprinted, by the sha256 of its bytes
+#: (by content, so an edited file is read afresh).
+_CODE_TEXT: dict[bytes, str] = {}
+
+
+def _cached_code_text(data: bytes) -> str:
+    """:func:`code_text` of the UTF-8 source ``data``, computed once per content."""
+    key = hashlib.sha256(data).digest()
+    if key not in _CODE_TEXT:
+        _CODE_TEXT[key] = code_text(data.decode("utf-8"))
+    return _CODE_TEXT[key]
+
+
 #: Each fingerprint this process computed, with the fingerprint of the same files' raw bytes,
 #: the rule of datasets written before code_text: :func:`legacy_spec` maps one to the other.
 _BYTE_FINGERPRINTS: dict[str, str] = {}
@@ -98,7 +111,7 @@ def code_fingerprint(*roots: Path | str) -> str:
         for file in files:
             name = (file.relative_to(root).as_posix() if root.is_dir() else file.name).encode()
             data = file.read_bytes()
-            for d, body in ((digest, code_text(data.decode("utf-8")).encode()), (raw, data)):
+            for d, body in ((digest, _cached_code_text(data).encode()), (raw, data)):
                 d.update(name)
                 d.update(b"\0")
                 d.update(body)

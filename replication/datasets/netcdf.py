@@ -15,7 +15,8 @@ coordinates (test, sample) without ``axis``; label coordinates (``size``, ``mode
 
 Each dataset written here also stores ``data_sha256``, a checksum of its encoded contents
 (:func:`content_checksum`); :func:`read_dataset` refuses a file whose contents no longer match
-it (datasets written before checksums existed have none and are read as they are).
+it, and one without it (its contents cannot be verified: removing the attribute must not be a
+way past the check).
 """
 
 from __future__ import annotations
@@ -243,14 +244,14 @@ def _store_checksum(path: Path | str) -> None:
 def read_dataset(path: Path | str) -> xr.Dataset:
     """Read a dataset fully into memory, check its contents and close the file.
 
-    A dataset written with a :data:`CHECKSUM_ATTR` (every one :func:`write_dataset` writes) must
-    still match it; one written before checksums existed is read as it is.
+    Every dataset :func:`write_dataset` writes stores its :data:`CHECKSUM_ATTR`; the contents
+    must still match it, and a file without one is refused (its contents cannot be verified).
 
     Raises
     ------
     DatasetError
-        If the file is missing, unreadable (truncated, corrupt), its contents differ from the
-        checksum stored when it was written, or it lacks a required attribute.
+        If the file is missing, unreadable (truncated, corrupt), lacks a required attribute or
+        its checksum, or its contents differ from the checksum stored when it was written.
     """
     path = Path(path)
     if not path.is_file():
@@ -264,13 +265,17 @@ def read_dataset(path: Path | str) -> xr.Dataset:
     except Exception as exc:  # netCDF4 raises OSError, RuntimeError or ValueError by cause
         reason = f"unreadable ({type(exc).__name__}: {exc}); delete it and rerun"
         raise DatasetError(f"{path}: {reason}", reason) from None
-    if stored is not None and stored != actual:
-        reason = (f"corrupted: its contents no longer match the {CHECKSUM_ATTR} stored when "
-                  "it was written; delete it and rerun what produces it")
-        raise DatasetError(f"{path}: {reason}", reason)
     missing = [a for a in REQUIRED_ATTRS if a not in loaded.attrs]
     if missing:
         reason = f"missing provenance attributes {missing}; rerun to regenerate it"
+        raise DatasetError(f"{path}: {reason}", reason)
+    if stored is None:
+        reason = (f"no {CHECKSUM_ATTR}: its contents cannot be verified; restore it (`git "
+                  "checkout -- FILE` for a committed one) or rerun what produces it")
+        raise DatasetError(f"{path}: {reason}", reason)
+    if stored != actual:
+        reason = (f"corrupted: its contents no longer match the {CHECKSUM_ATTR} stored when "
+                  "it was written; delete it and rerun what produces it")
         raise DatasetError(f"{path}: {reason}", reason)
     return loaded
 

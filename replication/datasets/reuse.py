@@ -4,14 +4,18 @@ A dataset is current when it reads intact (:func:`~.netcdf.read_dataset`) and it
 ``spec_hash`` is that of the spec that would produce it now (:func:`dataset_problem`); a
 truncated, corrupt or altered file is reported as not current, with the reason.
 :func:`ensure_dataset` reuses or computes a cheap dataset; :func:`reuse_costly` refuses to
-rebuild a damaged costly (DEM) one behind the user's back.
+rebuild a damaged costly (DEM) one behind the user's back.  Within :func:`collecting_specs`
+these three gather the spec each producer would write its dataset from, and compute, read and
+write nothing (``replication.current``: which spec each dataset must have now).
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from contextvars import ContextVar
 from pathlib import Path
 
 import xarray as xr
@@ -20,6 +24,39 @@ from .identity import IDENTITY_CHANGE, canonical_json, legacy_spec, spec_hash
 from .netcdf import DatasetError, read_dataset, write_dataset
 
 _LOG = logging.getLogger(__name__)
+#: ``{file name: spec}`` gathered while :func:`collecting_specs` is active, else None.
+_COLLECTED: ContextVar[dict | None] = ContextVar("collected_specs", default=None)
+
+
+@contextmanager
+def collecting_specs() -> Iterator[dict]:
+    """Gather the spec each producer would write its dataset from; compute and write nothing.
+
+    Within it, :func:`ensure_dataset`, :func:`reuse_costly` and :func:`is_current` record
+    ``{file name: spec}`` in the dict this yields and answer "reuse it" without reading the
+    file, so a producer called here returns at once; :func:`dataset_problem` carries nothing
+    across (it only reads).
+
+    Yields
+    ------
+    dict
+        File name -> the spec its producer gave, filled as producers run.
+    """
+    found: dict = {}
+    token = _COLLECTED.set(found)
+    try:
+        yield found
+    finally:
+        _COLLECTED.reset(token)
+
+
+def _collected(path: Path | str, spec: Mapping) -> bool:
+    """Record ``spec`` for ``path`` when collecting (:func:`collecting_specs`); whether it did."""
+    found = _COLLECTED.get()
+    if found is None:
+        return False
+    found[Path(path).name] = spec
+    return True
 
 
 def reuse_costly(path: Path | str, spec: Mapping, *, force: bool = False, log=print) -> bool:
@@ -36,6 +73,8 @@ def reuse_costly(path: Path | str, spec: Mapping, *, force: bool = False, log=pr
         The file is damaged and ``force`` is off.
     """
     path = Path(path)
+    if _collected(path, spec):
+        return True
     if force:
         return False
     if path.exists():
@@ -81,6 +120,8 @@ def dataset_problem(path: Path | str, spec: Mapping) -> str | None:
         return str(exc)
     if ds.attrs.get("spec_hash") != spec_hash(spec):
         if ds.attrs.get("spec_hash") == spec_hash(legacy_spec(spec)):
+            if _COLLECTED.get() is not None:
+                return f"{path}: written before {IDENTITY_CHANGE}; not carried across here"
             carry_across(path, ds, spec)
             return None
         return f"{path}: produced from another spec (spec_hash {str(ds.attrs.get('spec_hash'))[:12]})"
@@ -89,7 +130,10 @@ def dataset_problem(path: Path | str, spec: Mapping) -> str | None:
 
 def is_current(path: Path | str, spec: Mapping) -> bool:
     """True when ``path`` is a readable, intact dataset produced from exactly this spec."""
+    if _collected(path, spec):
+        return True
     return dataset_problem(path, spec) is None
+
 
 def carry_across(path: Path | str, ds: xr.Dataset, spec: Mapping, why: str = IDENTITY_CHANGE) -> Path:
     """Rewrite a dataset made before an identity change under ``spec``'s new identity.
@@ -130,6 +174,8 @@ def ensure_dataset(path: Path | str, spec: Mapping, compute, *, force: bool = Fa
         Receives "reused PATH", or why it recomputes and then "computed PATH (N s)".
     """
     path = Path(path)
+    if _collected(path, spec):
+        return path
     problem = "recompute forced (--force)" if force else dataset_problem(path, spec)
     if problem is None:
         log(f"reused {path}")
