@@ -10,6 +10,9 @@ figure N|all [--tier T] [--force] [--workers N] [--scheduler tcp://HOST:PORT]
     workers of a Dask cluster, which must share the data folder (README, "Running on a cluster").
 report [--tier T]
     Redraw every figure whose datasets exist and rewrite ``figures/REPORT.md`` (runs no engine).
+    First every dataset of the data folder must be current (``replication.current``): intact,
+    with its checksum, and produced from the spec the tables and code give now; else nothing
+    is written.  ``figure all`` checks the same after producing, before drawing.
 plan --g G --L L --M M --D D --omega W [--F-d F] --lab-g G_LAB --fix NAME=VALUE ... [--out FILE]
     Plan the scaled lab twin of a target locomotor (q, r, s and every lab input, SI units).
 predict (--plan FILE | the plan options) [--P P_LAB] [--V V_LAB]
@@ -34,8 +37,10 @@ rest-check [BED_FOLDER] [--tier T | --rung NAME] [--mode M] [--size S] [--checks
 bench
     Print the package's speed benchmarks, each ratio measured side by side in one run.
 provenance [--data-dir DIR] [--strict]
-    List the datasets in the data folder with the commit and software versions they name;
-    ``--strict`` exits 1 when one was written from a dirty tree.
+    List the datasets in the data folder with the commit and software versions they name,
+    each read in full against its checksum and checked to be current (``NOT CURRENT: why``
+    where it is not); ``--strict`` exits 1 when one was written from a dirty tree or is not
+    current.
 
 Options mean the same in every command: ``--tier`` (default quick), ``--data-dir``,
 ``--workers`` (local processes, default 2), ``--scheduler``, ``--checkpoint`` (wall seconds
@@ -48,9 +53,10 @@ stderr with a timestamp.  Datasets go to ``--data-dir`` (default ``$REPLICATION_
 
 Exit status: 0 on success, 2 on bad input (one line on stderr naming the field and the fix: a
 malformed table, spec, plan or executor option, a missing engine, an output path that cannot
-take the file), 3 when a requested figure is not implemented in this checkout or could not be
-produced, or when a report is written while a dataset in the data folder is unreadable or
-corrupted, 4 when a run failed (its error on stderr, no traceback).  Any other exception is a
+take the file, a dataset of the data folder that is damaged or not current when a report is to
+be written, a missing ``--data-dir`` for ``provenance``), 3 when a requested figure is not
+implemented in this checkout or could not be produced, or the claims table could not be built,
+4 when a run failed (its error on stderr, no traceback).  Any other exception is a
 bug and shows its traceback.
 """
 
@@ -64,11 +70,11 @@ from pathlib import Path
 
 from . import __version__, logs
 from .context import RunContext
+from .current import NotCurrent, check_current
 from .datasets import (
     DatasetError,
     OutputError,
     check_output_dir,
-    unreadable_datasets,
     write_text_atomic,
 )
 from .dem.runner import SceneFailed
@@ -76,7 +82,7 @@ from .dem.specs import SpecError
 from .dem.yade_env import YadeMissing
 from .excerpt import excerpt
 from .executor import ExecutorError
-from .pipeline import STEPS, StepMissing, tables_section, write_report
+from .pipeline import STEPS, StepMissing, claims_table, tables_section, write_report
 from .planner import PlanError
 from .resources import ResourceMissing, default_data_dir, default_fig_dir
 from .scaling import ScalingError
@@ -97,7 +103,7 @@ class OptionError(ValueError):
 
 #: The project's own validation errors: each is one line naming the field, value and fix.
 INPUT_ERRORS = (TablesError, SpecError, PlanError, ScalingError, ExecutorError, YadeMissing,
-                ResourceMissing, OutputError, OptionError)
+                ResourceMissing, OutputError, OptionError, NotCurrent)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -240,8 +246,10 @@ def _parser() -> argparse.ArgumentParser:
 
     prov = command("provenance", help="list the datasets' commits and software versions")
     prov.add_argument("--data-dir", type=Path, default=default_data_dir())
+    prov.add_argument("--tables", type=Path, default=None,
+                      help="paper tables YAML the datasets are checked against")
     prov.add_argument("--strict", action="store_true",
-                      help="exit 1 if a dataset was written from a dirty tree")
+                      help="exit 1 if a dataset was written from a dirty tree or is not current")
     return parser
 
 
@@ -253,13 +261,16 @@ def _context(args, force: bool, executor=None, produce: bool = True) -> RunConte
         check_output_dir(data_dir, "--data-dir")
     elif data_dir.exists() and not data_dir.is_dir():  # absent: nothing produced yet
         raise OutputError(f"--data-dir {data_dir}: not a folder; give the folder of the datasets")
+    tables = load_tables(args.tables)
+    if not produce:  # a report of what is there: refused before anything is written
+        check_current(tables, data_dir)
     fig_dir = check_output_dir(args.fig_dir.resolve(), "--fig-dir")
     return RunContext(
         tier=args.tier,
         force=force,
         data_dir=data_dir,  # engines run in their own folders: no relative paths
         fig_dir=fig_dir,
-        tables=load_tables(args.tables),
+        tables=tables,
         executor=executor,
         progress=True,  # bars on a terminal, plain lines in the log otherwise
     )
@@ -303,20 +314,32 @@ def _cmd_figures(args, *, produce: bool) -> int:
             for key in which:
                 for path in attempt(key, lambda step: step.run_produce(ctx)) or ():
                     ctx.log(f"dataset {path}")
+        report = len(which) > 1 or not produce
+        claims = _claims_first(ctx, missing, check=produce) if report else []
         for key in which:
             if key not in failed:
                 section = attempt(key, lambda step: step.run_plot(ctx))
                 if section is not None:
                     sections.append(section)
-        if len(which) > 1 or not produce:
-            for problem in unreadable_datasets(ctx.data_dir):  # present but damaged: exit 3
-                missing.append(problem)
-                ctx.log(problem)
-            ctx.log(f"wrote {write_report(ctx, sections, missing)}")
+        if report:
+            ctx.log(f"wrote {write_report(ctx, sections, missing, claims)}")
     finally:
         if executor is not None:
             executor.shutdown()
     return EXIT_MISSING if missing else 0
+
+
+def _claims_first(ctx, missing: list, check: bool) -> list[str]:
+    """The claims table, built before any figure is drawn; with ``check``, every dataset of the
+    data folder checked to be current first.  A table that cannot be built goes to
+    ``missing``, with its reason, and the report says so."""
+    if check:
+        check_current(ctx.tables, ctx.data_dir)
+    lines, problem = claims_table(ctx)
+    if problem is not None:
+        missing.append(problem)
+        ctx.log(problem)
+    return lines
 
 
 #: The largest plan file ``predict --plan`` reads (a plan is about 600 bytes).
@@ -421,15 +444,24 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_provenance(args) -> int:
+    from .current import dataset_problems
     from .datasets import provenance_rows
 
-    rows = provenance_rows(args.data_dir)
+    try:
+        rows = provenance_rows(args.data_dir)
+    except OSError as exc:
+        raise OptionError(f"--data-dir {exc}; give the folder of the datasets") from None
+    problems = dataset_problems(load_tables(args.tables), args.data_dir)
+    rows = [r if r.problem is not None or r.name not in problems
+            else dataclasses.replace(r, problem=problems[r.name]) for r in rows]
     for row in rows:
         print(row.line())
     dirty = [r for r in rows if r.dirty]
+    bad = [r for r in rows if r.problem is not None]
     print(f"{len(rows)} datasets in {args.data_dir}; {len(dirty)} written from a dirty tree, "
-          f"{sum(not r.versions for r in rows)} without software versions")
-    return 1 if args.strict and dirty else 0
+          f"{sum(not r.versions for r in rows)} without software versions, {len(bad)} damaged "
+          "or not current")
+    return 1 if args.strict and (dirty or bad) else 0
 
 
 def _checkpoint(args) -> float:

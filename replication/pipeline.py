@@ -133,12 +133,29 @@ def tables_section(ctx: RunContext) -> Section:
     return Section("Consistency of the paper's tables", report_markdown(ctx.tables), key="tables")
 
 
-def write_report(ctx: RunContext, sections: list[Section], missing: list[str]) -> Path:
-    """Write ``figures/REPORT.md`` (atomically): the claims table from the datasets, then the
-    sections where the template (``replication.report.template``) places them."""
-    from .report import claims, template
+def claims_table(ctx: RunContext) -> tuple[list[str], str | None]:
+    """The claims table's Markdown lines from the datasets, and why it could not be built
+    (``None`` when it was).
 
-    src = claims.Sources(ctx.data_dir, ctx.tables, ctx.tier)
-    text = template.render(tier=ctx.tier, claims=claims.markdown(src), sections=sections,
+    Built before any figure is drawn, so that a claim that cannot be measured stops nothing
+    half-way: a ``ValueError`` of a measurement (an interval of fewer than two samples) gives
+    a one-line table saying so, and the reason is listed as missing.
+    """
+    from .report import claims
+
+    try:
+        return claims.markdown(claims.Sources(ctx.data_dir, ctx.tables, ctx.tier)), None
+    except ValueError as exc:
+        reason = f"claims table at tier {ctx.tier}: not built ({exc})"
+        return [f"The claims table could not be built: {exc}."], reason
+
+
+def write_report(ctx: RunContext, sections: list[Section], missing: list[str],
+                 claims: list[str]) -> Path:
+    """Write ``figures/REPORT.md`` (atomically): the claims table (:func:`claims_table`), then
+    the sections where the template (``replication.report.template``) places them."""
+    from .report import template
+
+    text = template.render(tier=ctx.tier, claims=claims, sections=sections,
                            missing=missing, fig_dir=ctx.fig_dir)
     return write_text_atomic(ctx.fig_dir / "REPORT.md", text)

@@ -379,8 +379,9 @@ def test_rft_regime_bounds_hold_every_committed_rft_run():
 # --- item 8: a report over a damaged dataset does not pass ----------------------------------
 
 
-def test_report_with_an_unreadable_dem_dataset_exits_3(capsys, tmp_path):
-    """Every committed dataset but one DEM dataset, truncated: the report was exit 0."""
+def test_report_with_an_unreadable_dem_dataset_is_refused(capsys, tmp_path):
+    """Every committed dataset but one DEM dataset, truncated: the report was exit 0, then a
+    report listing it (exit 3); now nothing is written (``replication.current``)."""
     import shutil
 
     data, figs = tmp_path / "data", tmp_path / "figs"
@@ -389,9 +390,10 @@ def test_report_with_an_unreadable_dem_dataset_exits_3(capsys, tmp_path):
     damaged.write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)   # a truncated netCDF-4 file
     status, _, err = run(capsys, "report", "--tier", "quick", "--data-dir", data,
                          "--fig-dir", figs)
-    assert status == 3
-    assert f"{damaged}: unreadable" in err
-    assert f"{damaged}: unreadable" in (figs / "REPORT.md").read_text()
+    assert status == 2 and len(err.strip().splitlines()) == 1, err
+    assert err.startswith(f"error: {damaged}: unreadable") and "git checkout --" in err
+    assert len(err.strip()) <= len("error: ") + cli.MAX_ERROR_CHARS
+    assert not (figs / "REPORT.md").exists()
     assert damaged.read_bytes().startswith(b"\x89HDF")          # left for the user to see
 
 

@@ -16,7 +16,7 @@ from replication.datasets import DatasetError, read_dataset, spec_of
 from replication.dem.agreement import CLAIM_TOLERANCE, agreement
 from replication.dem.knobs import dataset_path
 from replication.dem.variants import overview
-from replication.figures import subplots
+from replication.figures import subplots, tier_figure
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
 from replication.vocabulary import MODES, PAPER_TIER
 
@@ -125,13 +125,14 @@ def _draw(rows, path) -> None:
 
 
 def plot(ctx) -> Section:
-    """Draw ``figures/dem_overview.png`` and return its report section."""
+    """Draw ``figures/dem_overview.png`` (``dem_overview_<tier>.png`` off the quick tier) and return
+    its report section."""
     rows, missing = _read(ctx)
     if not rows:
         return Section(TITLE, "Not available: " + "; ".join(missing) + ". Produce them with "
                        f"`python -m replication figure all --tier {ctx.tier}`.", ())
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
-    path = ctx.fig_dir / "dem_overview.png"
+    path = tier_figure(ctx.fig_dir, "dem_overview", ctx.tier)
     _draw(rows, path)
     lead = (f"the paper tier's own pairs (LAMMPS at the paper's stiffness, tier `{PAPER_TIER}`, "
             "every seed) where committed, then " if ctx.tier == "quick" else "")

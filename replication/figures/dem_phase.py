@@ -23,7 +23,7 @@ from replication.dem.agreement import phase_means, steady_window
 from replication.dem.knobs import dataset_path
 from replication.dem.replicates import seed_pairs
 from replication.dem.statistics import phase_curves
-from replication.figures import subplots
+from replication.figures import subplots, tier_figure
 from replication.vocabulary import MODES, PAPER_TIER
 
 TITLE = "Figs. 6-8 over the seeds: the phase-averaged curves of big and small"
@@ -109,7 +109,8 @@ def _draw(panels: dict, path) -> None:
 
 
 def plot(ctx) -> Section:
-    """Draw ``figures/dem_phase.png`` and return its report section."""
+    """Draw ``figures/dem_phase.png`` (``dem_phase_<tier>.png`` off the quick tier) and return
+    its report section."""
     panels = {(tier, mode): f for tier in tiers_drawn(ctx.tier) for mode in MODES
               if (f := folded(ctx.data_dir, mode, tier)) is not None}
     if not panels:
@@ -117,7 +118,7 @@ def plot(ctx) -> Section:
                        "window holds a whole half turn. Produce them with "
                        f"`python -m replication figure all --tier {ctx.tier}`.", ())
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
-    path = ctx.fig_dir / "dem_phase.png"
+    path = tier_figure(ctx.fig_dir, "dem_phase", ctx.tier)
     _draw(panels, path)
     md = [f"Each mode's pair on every committed seed (tiers {', '.join(tiers_drawn(ctx.tier))}), "
           f"its steady half turns folded onto one in {PARTS} blocks "
