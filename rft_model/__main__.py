@@ -19,6 +19,20 @@ import warnings
 from pathlib import Path
 
 from . import Wheel, simulate
+from .inputs import number_from_text
+
+
+def _typed(integer: bool):
+    """An argparse ``type``: a plain decimal number (``9_81`` is refused, not read as 981)."""
+    def parse(text: str):
+        try:
+            return number_from_text(text, integer=integer)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    return parse
+
+
+_REAL, _WHOLE = _typed(False), _typed(True)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -27,18 +41,18 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("simulate", help="run one driven wheel and write its time series")
     s.add_argument("--shape", choices=("cylinder", "lug", "bar"), required=True)
-    s.add_argument("--L", type=float, required=True, help="characteristic length [m]")
-    s.add_argument("--D", type=float, required=True, help="width [m]")
-    s.add_argument("--mass", type=float, required=True, help="hub mass [kg]")
-    s.add_argument("--gravity", type=float, required=True, help="gravity [m/s^2]")
-    s.add_argument("--omega", type=float, required=True, help="spin rate [rad/s]")
-    s.add_argument("--xi", type=float, default=2.02e6, help="RFT constant [N/m^3]")
-    s.add_argument("--periods", type=int, default=6, help="periods of the shape")
-    s.add_argument("--discard-periods", type=int, default=None)
-    s.add_argument("--drawbar", type=float, default=0.0, help="backward force F_d [N]")
-    s.add_argument("--steps-per-period", type=int, default=None)
-    s.add_argument("--bend", choices=("leading", "trailing"), default="leading",
-                   help="lug elbow bend direction")
+    s.add_argument("--L", type=_REAL, required=True, help="characteristic length [m]")
+    s.add_argument("--D", type=_REAL, required=True, help="width [m]")
+    s.add_argument("--mass", type=_REAL, required=True, help="hub mass [kg]")
+    s.add_argument("--gravity", type=_REAL, required=True, help="gravity [m/s^2]")
+    s.add_argument("--omega", type=_REAL, required=True, help="spin rate [rad/s]")
+    s.add_argument("--xi", type=_REAL, default=2.02e6, help="RFT constant [N/m^3]")
+    s.add_argument("--periods", type=_WHOLE, default=6, help="periods of the shape")
+    s.add_argument("--discard-periods", type=_WHOLE, default=None)
+    s.add_argument("--drawbar", type=_REAL, default=0.0, help="backward force F_d [N]")
+    s.add_argument("--steps-per-period", type=_WHOLE, default=None)
+    s.add_argument("--bend", choices=("leading", "trailing"), default=None,
+                   help="lug elbow bend direction (a lug wheel only; default leading)")
     s.add_argument("--out", required=True, help="netCDF file to write")
     return p
 
@@ -71,11 +85,14 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     out_path = Path(args.out)
     problem = _out_problem(out_path)
+    if args.bend is not None and args.shape != "lug":
+        problem = (f"--bend {args.bend!r}: applies to a lug wheel only, and --shape is "
+                   f"{args.shape}; drop --bend")
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2
     try:
-        extra = {"bend": args.bend} if args.shape == "lug" else {}
+        extra = {"bend": args.bend or "leading"} if args.shape == "lug" else {}
         wheel = getattr(Wheel, args.shape)(L=args.L, D=args.D, **extra)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

@@ -8,6 +8,7 @@ written ``xi_tilde`` in :mod:`replication.scaling`), ``g_tilde = g / (L omega^2)
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +28,43 @@ RHO_TILDE_MIN = 1e-2
 #: its rounding leaves, about 2.2e-16 rho_tilde M g at a hub height of order L, must stay below
 #: the Newton tolerance 1e-6 M g (:mod:`rft_model.dynamics`), i.e. rho_tilde below 4.5e9
 RHO_TILDE_MAX = 1e9
+
+
+#: A number as a person types it on a command line: ASCII digits, an optional sign, point and
+#: exponent, or inf / nan (left for the bounds to name).  Python's own ``float`` and ``int`` also
+#: take ``9_81`` (read as 981) and non-ASCII digits, which a user means as no number.
+_FLOAT_TEXT = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?(?:inf|infinity|nan)",
+                         re.ASCII | re.IGNORECASE)
+_INT_TEXT = re.compile(r"[-+]?\d+", re.ASCII)
+
+
+def number_from_text(text: str, *, integer: bool = False) -> float | int:
+    """The number ``text`` spells, read strictly.
+
+    Parameters
+    ----------
+    text : str
+        What the user typed; surrounding blanks are ignored.
+    integer : bool
+        Whether a whole number is wanted (``"12"``, not ``"12.0"`` or ``"1e3"``).
+
+    Returns
+    -------
+    float or int
+
+    Raises
+    ------
+    ValueError
+        ``text`` is not a plain decimal number: an underscore (``9_81``), a non-ASCII digit,
+        a hexadecimal or any other spelling, with the fix in the message.
+    """
+    body = str(text).strip()
+    pattern = _INT_TEXT if integer else _FLOAT_TEXT
+    if pattern.fullmatch(body) is None:
+        kind = "a whole number such as 12" if integer else "a decimal number such as 9.81 or 2e-3"
+        why = " (no underscores between digits)" if "_" in body else ""
+        raise ValueError(f"{body[:40]!r} is not {kind}{why}")
+    return int(body) if integer else float(body)
 
 
 def _number(name: str, value, *, minimum: float | None = 0.0, strict: bool = True,
