@@ -10,6 +10,10 @@ is the tier's.  Adding a knob is adding a row; its tag joins the names in the ta
 The pair knobs (the first six) tag the datasets they make; then come the numerical choices
 of the fidelity ladder (``replication.dem.fidelity``), and last the inputs the extreme cases
 (``replication.dem.extremes``) move far from the paper's; each of those two writes one dataset.
+
+A knob's own check takes any finite value of the right sign; how far each may go is bounded on
+the run it makes (``replication.dem.bounds``: particle-steps, the bar's motion per step, its
+loads, the result's size), where each bound is derived.
 """
 from __future__ import annotations
 
@@ -20,7 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from rft_model.inputs import number_from_text
+
 from ..scaling import scaled_twin
+from .bounds import MAX_SEED
 from .specs import BedWindow, WheelRunSpec
 
 
@@ -74,11 +81,20 @@ def _finite(lo: float, strict: bool) -> Callable[[Any], bool]:
     return lambda v: math.isfinite(v) and (v > lo if strict else v >= lo)
 
 
+def _real(text: str) -> float:
+    """A knob's number as typed (``number_from_text``: ``9_81`` is no number)."""
+    return number_from_text(text)
+
+
+def _whole(text: str) -> int:
+    return number_from_text(text, integer=True)
+
+
 def _window(text: str):
     """``fixed`` or ``BEHIND/AHEAD/SEGMENT`` [L] -> the window knob's value."""
     if text == "fixed":
         return text
-    behind, ahead, segment = (float(x) for x in text.split("/"))
+    behind, ahead, segment = (_real(x) for x in text.split("/"))
     return BedWindow(behind_L=behind, ahead_L=ahead, segment_L=segment)
 
 
@@ -102,42 +118,42 @@ def _gravity(v, base, got) -> dict:
 
 
 KNOBS: tuple[Knob, ...] = (
-    Knob("drawbar_ratio", "pull", float, _finite(0.0, False),
+    Knob("drawbar_ratio", "pull", _real, _finite(0.0, False),
          "give F_d / (M g) as a finite number >= 0",
          lambda v: f"_pull{v:g}" if v else "", lambda v: f"pulled back by F_d = {v:g} M g",
          lambda v, b, _: {"run.drawbar_force": v * b.M * b.bed.g},
          lambda s: s.drawbar_force / (s.M * s.bed.g)),
-    Knob("seed", "seed", int, lambda v: isinstance(v, int) and v >= 0,
-         "give the bed's random seed as a whole number >= 0, or None for the tier's",
+    Knob("seed", "seed", _whole, lambda v: isinstance(v, int) and 0 <= v <= MAX_SEED,
+         "give the bed's random seed as a whole number from 0 to 2^53, or None for the tier's",
          lambda v: f"_seed{v}", lambda v: f"bed seed {v}", lambda v, b, _: {"bed.seed": v},
          lambda s: s.bed.seed),
-    Knob("stiffness_factor", "stiffness", float, _finite(0.0, True),
+    Knob("stiffness_factor", "stiffness", _real, _finite(0.0, True),
          "give k used / k paper as a finite number > 0 (1 = the paper's contacts), or None for "
          "the tier's",
          lambda v: f"_f{v:g}", lambda v: f"stiffness factor {v:g}",
          lambda v, b, _: {"contact.stiffness_factor": float(v)},
          lambda s: s.bed.contact.stiffness_factor),
-    Knob("bed_depth_L", "depth", float, _finite(0.0, True),
+    Knob("bed_depth_L", "depth", _real, _finite(0.0, True),
          "give the bed's depth in units of L as a finite number > 0, or None for the tier's",
          lambda v: f"_d{v:g}", lambda v: f"beds {v:g} L deep",
          lambda v, b, _: {"bed.depth_L": float(v)}, lambda s: s.bed.depth_L),
-    Knob("rest_hold", "hold", float, _finite(0.0, False),
+    Knob("rest_hold", "hold", _real, _finite(0.0, False),
          "give the hold in units of sqrt(2 r_min / g) as a finite number >= 0 (0: beds as "
          "built), or None for the tier's",
          lambda v: f"_hold{v:g}" if v else "_asbuilt",
          lambda v: f"beds held at rest for {v:g} sqrt(2 r_min / g)" if v else "beds as built",
          lambda v, b, _: {"bed.rest_hold": float(v) or None},
          lambda s: s.bed.rest_hold or 0.0),
-    Knob("duration_t_tilde", "duration", float, _finite(0.0, True),
+    Knob("duration_t_tilde", "duration", _real, _finite(0.0, True),
          "give the run length in t_tilde as a finite number > 0, or None for the tier's",
          lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long", _duration,
          lambda s: s.duration_t_tilde),
     # the fidelity ladder's numerical choices
-    Knob("dt_factor", "dt", float, _finite(0.0, True),
+    Knob("dt_factor", "dt", _real, _finite(0.0, True),
          "give dt / sqrt(m_min / k) as a finite number > 0",
          lambda v: f"_dt{v:g}", lambda v: f"step factor {v:g}",
          lambda v, b, _: {"contact.dt_factor": v}),
-    Knob("bed_length_L", "length", float, _finite(0.0, True),
+    Knob("bed_length_L", "length", _real, _finite(0.0, True),
          "give the settled bed's length in units of L as a finite number > 0",
          lambda v: f"_len{v:g}", lambda v: f"beds {v:g} L long",
          lambda v, b, _: {"bed.length_L": v}),
@@ -147,35 +163,35 @@ KNOBS: tuple[Knob, ...] = (
          lambda v: "a fixed bed" if v == "fixed" else
          f"a window {v.behind_L:g} L behind, {v.ahead_L:g} L ahead",
          lambda v, b, _: {"run.window": None if v == "fixed" else v}),
-    Knob("stiffened_from", "settled-at", float, _finite(0.0, False),
+    Knob("stiffened_from", "settled-at", _real, _finite(0.0, False),
          "give the stiffness factor the beds settled at before they were stiffened (0: their "
          "own)",
          lambda v: f"_from{v:g}", lambda v: f"beds stiffened from f = {v:g}",
          lambda v, b, _: {"bed.stiffened_from": v or None}),
-    Knob("settle_step_factor", "settle-step", float, _finite(0.0, False),
+    Knob("settle_step_factor", "settle-step", _real, _finite(0.0, False),
          "give the settling step in units of sqrt(m_min / k) (0: the default)",
          lambda v: f"_ss{v:g}", lambda v: f"settling step {v:g}",
          lambda v, b, _: {"bed.settle_step_factor": v or None}),
-    Knob("sample_interval_t_tilde", "sample", float, _finite(0.0, True),
+    Knob("sample_interval_t_tilde", "sample", _real, _finite(0.0, True),
          "give the sample interval in t_tilde as a finite number > 0",
          lambda v: f"_s{v:g}", lambda v: f"sampled every {v:g} t_tilde",
          lambda v, b, _: {"run.sample_interval_t_tilde": v}),
-    Knob("snapshots", "snapshots", lambda t: tuple(float(x) for x in t.split(",")),
+    Knob("snapshots", "snapshots", lambda t: tuple(_real(x) for x in t.split(",")),
          lambda v: len(v) > 0 and all(0.0 <= f <= 1.0 for f in v),
          "give the snapshots as fractions of the run, 0 to 1",
          lambda v: "_snap" + "-".join(f"{f:g}" for f in v),
          lambda v: "snapshots at " + ", ".join(f"{f:g}" for f in v) + " of the run",
          _snapshots),
     # the extreme cases' inputs
-    Knob("mass_factor", "mass", float, _finite(0.0, True),
+    Knob("mass_factor", "mass", _real, _finite(0.0, True),
          "give M used / M of the pair as a finite number > 0",
          lambda v: f"_m{v:g}", lambda v: f"{v:g} times the mass",
          lambda v, b, _: {"run.M": v * b.M}),
-    Knob("omega_factor", "omega", float, _finite(0.0, True),
+    Knob("omega_factor", "omega", _real, _finite(0.0, True),
          "give omega used / omega of the pair as a finite number > 0",
          lambda v: f"_om{v:g}", lambda v: f"{v:g} times omega",
          lambda v, b, _: {"run.omega": v * b.omega}),
-    Knob("gravity", "gravity", float, _finite(0.0, True),
+    Knob("gravity", "gravity", _real, _finite(0.0, True),
          "give the twin's gravity in m/s^2 as a finite number > 0",
          lambda v: f"_g{v:g}", lambda v: f"the scaled twin at g = {v:g} m/s^2", _gravity),
 )
@@ -243,5 +259,8 @@ def parse_settings(items) -> dict:
             raise ValueError(f"--set {item!r}: {text!r} is not a value of {flag}; "
                              f"{knob.need}") from None
         knob.check(value)
+        if knob.name in out:
+            raise ValueError(f"{knob.flag}: given twice ({out[knob.name]!r} and "
+                             f"{value!r}); give each knob once")
         out[knob.name] = value
     return out

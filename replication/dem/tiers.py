@@ -89,7 +89,9 @@ def run_specs(tables, mode: str, tier: str, **knobs) -> dict:
             snapshot_t_tilde=(0.25 * d, 0.5 * d, 0.75 * d, d),
             hub_height_L=HUB_HEIGHT_L, start_x_L=START_X_L, window=WINDOW,
             drawbar_force=0.0, frame_interval_t_tilde=t.frame_interval_t_tilde)
-    return apply_knobs(out, knobs)
+    from .bounds import check_run
+
+    return {size: check_run(run) for size, run in apply_knobs(out, knobs).items()}
 
 
 def pair_spec(runs: dict) -> dict:
