@@ -14,6 +14,7 @@ Everything a caller needs is importable from here.
 from .atomic import (
     MIN_FREE_BYTES,
     OutputError,
+    check_links,
     check_output_dir,
     remove_stale_temporaries,
     write_atomic,
@@ -61,7 +62,7 @@ from .reuse import (
 __all__ = [
     "CHECKSUM_ATTR", "CONVENTIONS", "IDENTITY_CHANGE", "MIN_FREE_BYTES", "PAPER_DOI", "REFERENCES",
     "REQUIRED_ATTRS", "STANDARD_NAMES", "DatasetError", "OutputError", "ProvenanceRow",
-    "canonical_json", "carry_across", "check_output_dir", "code_fingerprint", "code_text",
+    "canonical_json", "carry_across", "check_links", "check_output_dir", "code_fingerprint", "code_text",
     "content_checksum", "dataset_problem", "engine_of", "ensure_dataset", "git_commit",
     "git_state", "is_current", "legacy_spec", "provenance_attrs", "provenance_rows",
     "read_dataset", "remove_stale_temporaries", "reuse_costly", "software_versions", "spec_hash",

@@ -5,6 +5,13 @@ same folder (named for this host and process), fsynced, then ``os.replace``.  A 
 folder, device or pipe is refused and a symlink's target is written; a full or unwritable folder
 is one :class:`OutputError` line naming the path and the fix, raised before anything is
 replaced.  :func:`check_output_dir` makes the same checks before any compute starts.
+
+No folder is made that the user did not name: a dangling symlink on the path (whose missing
+target folders a write would make, at the filesystem root for an absolute target) and a symlink
+loop are refused; the folders of a folder path given are made, those of a file path given on
+the command line are not (``make_folder=False``).  Ctrl-C while the
+temporary file is written is held until the write is done (an interrupt inside netCDF's file
+lock deadlocked it), then raised before the rename, so the old file stays.
 """
 
 from __future__ import annotations
@@ -13,11 +20,16 @@ import errno
 import os
 import re
 import shutil
+import signal
 import socket
 import stat
 import tempfile
+import threading
 import time
+from contextlib import contextmanager
 from pathlib import Path
+
+from ..files import kind_of
 
 
 def _umask() -> int:
@@ -38,9 +50,6 @@ class OutputError(ValueError):
 #: The room a folder must have before a step computes anything into it.
 MIN_FREE_BYTES = 64 * 2**20
 _HOST = socket.gethostname().replace(".", "_") or "host"
-_KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISCHR, "a character device"),
-          (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a named pipe"),
-          (stat.S_ISSOCK, "a socket"))
 #: A temporary file older than this, of a process this host cannot check, is left behind.
 _STALE_AGE_S = 24 * 3600
 
@@ -49,8 +58,9 @@ def _destination(path: Path) -> Path:
 
     A symlink is followed: its target is written (atomically), the link itself stays. Anything
     at the path that is not a regular file (a folder, a device node such as /dev/full, a named
-    pipe, a socket) is refused, never replaced.
+    pipe, a socket) is refused, never replaced, and so is a dangling symlink or a loop.
     """
+    check_links(path, "output")
     dest = Path(os.path.realpath(path)) if path.is_symlink() else path
     try:
         mode = dest.stat().st_mode
@@ -59,19 +69,39 @@ def _destination(path: Path) -> Path:
     except OSError as exc:
         raise OutputError(f"{path}: cannot be inspected ({exc.strerror}); choose another path") from None
     if not stat.S_ISREG(mode):
-        kind = next((name for test, name in _KINDS if test(mode)), "not a regular file")
+        kind = kind_of(mode)
         via = f" (the target of the link {path})" if dest != path else ""
         raise OutputError(f"{dest}{via}: is {kind}, which a write would destroy; give the path "
                           "of a regular file to write")
     return dest
 
 
+def check_links(path: Path, what: str) -> None:
+    """Refuse ``path`` when it, or a folder on its way, is a dangling symlink or a loop.
+
+    Raises
+    ------
+    OutputError
+        Naming the link and its target.
+    """
+    for link in (path, *path.parents):
+        if link.is_symlink() and not link.exists():
+            target = os.readlink(link)
+            raise OutputError(f"{what} {path}: {link} is a symlink to {target}, which does not "
+                              "exist (or loops); a write would create its folders; give an "
+                              "existing folder or repair the link")
+
+
 def _make_folder(folder: Path, what: str = "folder") -> None:
+    check_links(folder, what)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except (FileExistsError, NotADirectoryError):
         raise OutputError(f"{what} {folder}: a file is in the way (a folder is needed there); "
                           "give a folder path") from None
+    except FileNotFoundError:
+        raise OutputError(f"{what} {folder}: its folder {folder.parent} does not exist; "
+                          "create it first, or give an existing folder") from None
     except OSError as exc:
         raise OutputError(f"{what} {folder}: cannot be created ({exc.strerror}); give a "
                           "writable folder") from None
@@ -147,7 +177,25 @@ def _write_failure(exc: BaseException, dest: Path, need_bytes: int) -> OutputErr
     return None
 
 
-def write_atomic(path: Path | str, write, *, need_bytes: int = 0) -> Path:
+@contextmanager
+def _interrupt_held():
+    """Hold Ctrl-C (SIGINT) inside the block; yield a list that holds True once one came.
+
+    Only the main thread receives signals; elsewhere the block runs as it is.
+    """
+    came: list = []
+    if threading.current_thread() is not threading.main_thread():
+        yield came
+        return
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: came.append(True))
+    try:
+        yield came
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def write_atomic(path: Path | str, write, *, need_bytes: int = 0,
+                 make_folder: bool = True) -> Path:
     """Create ``path`` through ``write(tmp)`` on a temporary file, then a rename.
 
     The temporary file is unique (``tempfile.mkstemp`` in the same folder, named for this host
@@ -155,6 +203,20 @@ def write_atomic(path: Path | str, write, *, need_bytes: int = 0) -> Path:
     killed writers left are removed first (:func:`remove_stale_temporaries`). A symlink's target
     is written; a path that holds anything but a regular file is refused (:func:`_destination`).
     An existing file keeps its permission bits; a new one gets what ``open()`` would give it.
+    Ctrl-C during ``write`` is held until it returns, then raised as ``KeyboardInterrupt``
+    with the temporary file removed and ``path`` as it was.
+
+    Parameters
+    ----------
+    path : path-like
+        The file to write.
+    write : callable
+        ``write(tmp)`` writes the whole file at the temporary path ``tmp``.
+    need_bytes : int
+        About how many bytes it writes, for the full-disk message.
+    make_folder : bool
+        Create the file's folder (and its parents) when missing; False: a missing folder is
+        refused (a path the user typed names a file, not the folders to make).
 
     Raises
     ------
@@ -164,7 +226,11 @@ def write_atomic(path: Path | str, write, *, need_bytes: int = 0) -> Path:
     """
     path = Path(path)
     dest = _destination(path)
-    _make_folder(dest.parent)
+    if make_folder or dest.parent.exists():  # a file there: "in the way"
+        _make_folder(dest.parent)
+    else:
+        raise OutputError(f"{path}: its folder {dest.parent} does not exist; create it first, or "
+                          "give a path in an existing folder")
     remove_stale_temporaries(dest)
     try:
         mode = stat.S_IMODE(dest.stat().st_mode)
@@ -177,7 +243,10 @@ def write_atomic(path: Path | str, write, *, need_bytes: int = 0) -> Path:
         raise _write_failure(exc, dest, need_bytes) from None
     os.close(fd)
     try:
-        write(tmp)
+        with _interrupt_held() as interrupted:
+            write(tmp)
+        if interrupted:
+            raise KeyboardInterrupt
         os.chmod(tmp, mode)  # mkstemp makes 0600; a shared data/ folder needs readers
         _fsync(tmp)
         os.replace(tmp, dest)
@@ -191,10 +260,11 @@ def write_atomic(path: Path | str, write, *, need_bytes: int = 0) -> Path:
     return path
 
 
-def write_text_atomic(path: Path | str, text: str) -> Path:
+def write_text_atomic(path: Path | str, text: str, *, make_folder: bool = True) -> Path:
     """Write ``text`` to ``path`` atomically (:func:`write_atomic`; never half-written)."""
     data = text.encode("utf-8")
-    return write_atomic(path, lambda tmp: Path(tmp).write_bytes(data), need_bytes=len(data))
+    return write_atomic(path, lambda tmp: Path(tmp).write_bytes(data), need_bytes=len(data),
+                        make_folder=make_folder)
 
 
 def check_output_dir(folder: Path | str, what: str = "folder",
@@ -213,7 +283,8 @@ def check_output_dir(folder: Path | str, what: str = "folder",
     Raises
     ------
     OutputError
-        It is a file, cannot be created or written, or has less than ``need_bytes`` free.
+        It is a file, a dangling symlink or a loop (or one is on its way), it cannot be
+        created or written, or has less than ``need_bytes`` free.
     """
     folder = Path(folder)
     _make_folder(folder, what)

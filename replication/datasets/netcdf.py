@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..files import not_regular
 from .atomic import write_atomic
 from .identity import canonical_json
 from .provenance import provenance_attrs
@@ -249,10 +250,14 @@ def read_dataset(path: Path | str) -> xr.Dataset:
     Raises
     ------
     DatasetError
-        If the file is missing, unreadable (truncated, corrupt), its contents differ from the
+        If the file is missing, not a regular file (a named pipe), unreadable (truncated, corrupt), its contents differ from the
         checksum stored when it was written, or it lacks a required attribute.
     """
     path = Path(path)
+    kind = not_regular(path)
+    if kind is not None:  # opening a named pipe would wait for ever
+        reason = f"is {kind}, not a dataset file; remove it, or give the netCDF file"
+        raise DatasetError(f"{path}: {reason}", reason)
     if not path.is_file():
         reason = "no such dataset; run the pipeline that produces it"
         raise DatasetError(f"{path}: {reason}", reason)
