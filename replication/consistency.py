@@ -5,6 +5,9 @@ For every Table I row the big wheel should be the (q = 1, r, s) twin of the smal
 the width-implied s = (D_b/D_s) r^2 and the speed ratio r^-1/2. Each DEM pair should be the
 (4, 4/3, 16/9) twin with omega' = sqrt(3) omega, and reproduce the quoted rho~ and g~. The Fig. 5
 claim, a dimensional power ratio of 2.45 for Pair C, is q^3/2 r^1/2 s with Pair C's factors.
+
+:func:`check_scaling` refuses a table any of whose rows departs from its rule by more than
+``SCALING_RTOL``, the rounding of the paper's printed numbers.
 """
 
 from __future__ import annotations
@@ -13,7 +16,13 @@ from dataclasses import dataclass
 
 from .resources import ResourceMissing, tables_path
 from .scaling import Locomotor, check_pair, g_tilde, power_ratio, rho_tilde
-from .tables import PaperTables
+from .tables import PaperTables, TablesError
+
+#: [-] the largest relative departure of a row from its scaling rule: the paper prints its
+#: inputs to three significant figures, each then within half a unit of its third figure, at
+#: most 0.5 % of it (at 100), so a ratio of two is within 1 %.  The committed table departs by
+#: at most 0.67 % in Table I and 0.90 % in the DEM pairs (the big bar's rho~), from that rounding.
+SCALING_RTOL = 0.01
 
 
 @dataclass(frozen=True)
@@ -24,6 +33,7 @@ class Row:
     tabulated: float
     required: float
     note: str = ""
+    field: str = ""  # the YAML path of the value the row tests
 
     @property
     def rel_diff(self) -> float:
@@ -39,10 +49,10 @@ def table1_rows(tables: PaperTables) -> list[Row]:
         s_width = (pair.D_big / pair.D_small) * r**2
         for i, (m_b, m_s) in enumerate(pair.masses):
             rows.append(Row(f"Pair {key} M_b/M_s [{i + 1}]", m_b / m_s, s_width,
-                            f"s = (D_b/D_s) r^2, r = {r:.4f}"))
+                            f"s = (D_b/D_s) r^2, r = {r:.4f}", f"experiments.{key}.masses[{i}]"))
         for j, (w_b, w_s) in enumerate(pair.omegas):
             rows.append(Row(f"Pair {key} omega_b/omega_s [{j + 1}]", w_b / w_s, r**-0.5,
-                            "r^-1/2"))
+                            "r^-1/2", f"experiments.{key}.omegas[{j}]"))
     return rows
 
 
@@ -69,12 +79,15 @@ def dem_rows(tables: PaperTables) -> list[Row]:
         for name, expr, required in zip(("g", "L", "M", "omega"), f.expressions,
                                         (f.g, f.L, f.M, f.omega), strict=True):
             rows.append(Row(f"{mode} {name}_b/{name}_s", getattr(b, name) / getattr(s, name),
-                            required, expr))
+                            required, expr,
+                            f"dem.pairs.{mode}.big.{name} or dem.pair_factors.{name}"))
         for size, inputs in (("small", s), ("big", b)):
             rows.append(Row(f"{mode} rho~ ({size})", rho_tilde(rho, D, inputs.L, inputs.M),
-                            pair.rho_tilde_quoted, "rho D L^2 / M, quoted"))
+                            pair.rho_tilde_quoted, "rho D L^2 / M, quoted",
+                            f"dem.pairs.{mode}.{size}.M or dem.pairs.{mode}.rho_tilde"))
             rows.append(Row(f"{mode} g~ ({size})", g_tilde(inputs.g, inputs.L, inputs.omega),
-                            pair.g_tilde_quoted, "g / (L omega^2), quoted"))
+                            pair.g_tilde_quoted, "g / (L omega^2), quoted",
+                            f"dem.pairs.{mode}.{size}.omega or dem.pairs.{mode}.g_tilde"))
     return rows
 
 
@@ -85,12 +98,37 @@ def fig5_rows(tables: PaperTables) -> list[Row]:
     q, r = 1.0, pair.L_big / pair.L_small
     rows = [Row(f"Pair {key} <P_b>/<P_s>, s = (D_b/D_s) r^2",
                 power_ratio(q, r, (pair.D_big / pair.D_small) * r**2),
-                tables.claims.fig5_power_ratio, "q^3/2 r^1/2 s against the quoted 2.45")]
+                tables.claims.fig5_power_ratio, "q^3/2 r^1/2 s against the quoted 2.45",
+                "claims.fig5_power_ratio.value")]
     for i, (m_b, m_s) in enumerate(pair.masses):
         rows.append(Row(f"Pair {key} <P_b>/<P_s>, s = M_b/M_s [{i + 1}]",
                         power_ratio(q, r, m_b / m_s), tables.claims.fig5_power_ratio,
-                        "q^3/2 r^1/2 s against the quoted 2.45"))
+                        "q^3/2 r^1/2 s against the quoted 2.45", f"experiments.{key}.masses[{i}]"))
     return rows
+
+
+def scaling_rows(tables: PaperTables) -> list[Row]:
+    """Every row of the report: Table I, the DEM pairs and the Fig. 5 ratio."""
+    return table1_rows(tables) + dem_rows(tables) + fig5_rows(tables)
+
+
+def check_scaling(tables: PaperTables) -> PaperTables:
+    """``tables``, when every row departs from its rule by at most ``SCALING_RTOL``.
+
+    Raises
+    ------
+    TablesError
+        Naming the YAML path of the row that departs most, its value, the required one and
+        the departure.
+    """
+    worst = max(scaling_rows(tables), key=lambda row: abs(row.rel_diff))
+    if abs(worst.rel_diff) > SCALING_RTOL:
+        raise TablesError(
+            f"{worst.field}: {worst.item} is {worst.tabulated:.4g}, the scaling requires "
+            f"{worst.required:.4g} ({worst.note}): {100 * worst.rel_diff:+.3g} %, beyond the "
+            f"{100 * SCALING_RTOL:g} % of the paper's three-figure rounding; check the value "
+            "and its unit")
+    return tables
 
 
 def _table(rows: list[Row]) -> list[str]:

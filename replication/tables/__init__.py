@@ -77,11 +77,15 @@ def load_tables(path: Path | str | None = None) -> PaperTables:
     Raises
     ------
     TablesError
-        One line naming the YAML path, the value and what was expected.
+        One line naming the YAML path, the value and what was expected; also for a table
+        whose scaled pairs depart from the scaling beyond the paper's rounding
+        (:func:`replication.consistency.check_scaling`).
     """
+    from ..consistency import check_scaling
+
     if path is None:
         try:
             path = tables_path()
         except ResourceMissing as exc:
             raise TablesError(str(exc)) from None
-    return parse_tables(read_yaml(path), path)
+    return check_scaling(parse_tables(read_yaml(path), path))

@@ -10,6 +10,7 @@ from typing import Any
 import yaml
 
 from ..excerpt import excerpt
+from ..files import read_regular
 from .fields import TablesError
 
 #: Bounds checked before the YAML is built, so that a hostile file is refused in one line, fast:
@@ -52,6 +53,27 @@ _UniqueKeyLoader.add_implicit_resolver(
     re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
     list("-+0123456789."),
 )
+
+
+# YAML 1.1 (PyYAML) reads 1:30 as 90 (base 60), 010 as 8 (octal), 0b11 as 3 and 1_000 as 1000;
+# YAML 1.2 and every other reader take them as text. Either reading silently changes a number,
+# so such a value is refused; these resolvers are tried before PyYAML's int and float.
+_AMBIGUOUS_TAG = "tag:replication,2024:ambiguous-number"
+_AMBIGUOUS = re.compile(r"""^[-+]?(?:[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?
+                            |0[0-7_]+|0b[01_]+
+                            |\.?[0-9][0-9.]*_[0-9_.]*(?:[eE][-+]?[0-9]+)?)$""", re.X)
+for _first in "-+0123456789.":
+    _UniqueKeyLoader.yaml_implicit_resolvers.setdefault(_first, []).insert(
+        0, (_AMBIGUOUS_TAG, _AMBIGUOUS))
+
+
+def _refuse_ambiguous(loader, node):
+    raise TablesError(f"line {node.start_mark.line + 1}: {excerpt(node.value)} is a number in "
+                      "YAML 1.1 (base 60, octal, binary or with underscores) and text in YAML "
+                      "1.2; write it as a plain decimal (90, 8, 1000), or quote it as text")
+
+
+_UniqueKeyLoader.add_constructor(_AMBIGUOUS_TAG, _refuse_ambiguous)
 
 
 def _check_shape(text: str, path) -> None:
@@ -110,8 +132,7 @@ def read_yaml(path: Path | str) -> Any:
     """
     path = Path(path)
     try:
-        with open(path, "rb") as fh:
-            data = fh.read(MAX_YAML_BYTES + 1)
+        data = read_regular(path, MAX_YAML_BYTES)
     except OSError as exc:
         raise TablesError(f"{path}: cannot be read ({exc.strerror}); pass an existing YAML file") from None
     if len(data) > MAX_YAML_BYTES:
