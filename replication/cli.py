@@ -50,45 +50,70 @@ Exit status: 0 on success, 2 on bad input (one line on stderr naming the field a
 malformed table, spec, plan or executor option, a missing engine, an output path that cannot
 take the file), 3 when a requested figure is not implemented in this checkout or could not be
 produced, or when a report is written while a dataset in the data folder is unreadable or
-corrupted, 4 when a run failed (its error on stderr, no traceback).  Any other exception is a
-bug and shows its traceback.
+corrupted, 4 when a run failed (its error on stderr, no traceback), 130 on Ctrl-C, 141 (quietly)
+when stdout is a pipe closed early.  A full or read-only filesystem, a name too long or a
+symlink loop is bad input too.  Any other exception is a bug and shows its traceback.
+
+Every single-valued option may be given once, numbers are plain decimals (``9_81`` is refused),
+and an option that does not apply to the rest of the command line is refused, not ignored
+(``replication.options``).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import errno
 import importlib
+import os
 import sys
 from pathlib import Path
+
+from rft_model.inputs import number_from_text
 
 from . import __version__, logs
 from .context import RunContext
 from .datasets import (
     DatasetError,
     OutputError,
+    check_links,
     check_output_dir,
     unreadable_datasets,
     write_text_atomic,
 )
+from .dem.bounds import MIN_DT_FACTOR
 from .dem.runner import SceneFailed
-from .dem.specs import SpecError
+from .dem.specs import STABILITY_SAFETY, SpecError
 from .dem.yade_env import YadeMissing
 from .excerpt import excerpt
 from .executor import ExecutorError
+from .files import not_regular, read_regular
+from .options import Parser, real, refuse_unless, whole
 from .pipeline import STEPS, StepMissing, tables_section, write_report
 from .planner import PlanError
 from .resources import ResourceMissing, default_data_dir, default_fig_dir
 from .scaling import ScalingError
 from .tables import TablesError, load_tables
-from .vocabulary import MODES, SIZES, TIERS
+from .vocabulary import ENGINES, MODES, SIZES, TIERS
 
 EXIT_BAD_INPUT = 2
 EXIT_MISSING = 3
 EXIT_FAILED = 4
+#: 128 + the signal's number, as a shell reports a command that SIGINT or SIGPIPE ended.
+EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141
 #: Checkpoint periods a run accepts [wall s]: more often rewrites the state more than it runs;
 #: less often (a day) loses a day's work to a kill.
 MIN_CHECKPOINT_S, MAX_CHECKPOINT_S = 1.0, 86400.0
+
+
+#: The step factors ``collision-check --ladder`` takes: from the finest that resolves anything
+#: more (``replication.dem.bounds.MIN_DT_FACTOR``) to the stability rule of every run spec,
+#: dt <= STABILITY_SAFETY sqrt(2 m_min / k).
+MIN_LADDER_FACTOR, MAX_LADDER_FACTOR = MIN_DT_FACTOR, STABILITY_SAFETY * 2**0.5
+#: The most checks of 1000 steps ``rest-check`` makes (``--checks / --dt-scale``): 1e8 steps,
+#: five times the steps of the longest run any tier makes (paper_yade's big bar, 2e7).
+MAX_REST_CHECKS = 100_000
 
 
 class OptionError(ValueError):
@@ -101,12 +126,12 @@ INPUT_ERRORS = (TablesError, SpecError, PlanError, ScalingError, ExecutorError, 
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="replication",
         description="Replication of Slonaker et al., Phys. Rev. E 95, 052901 (2017).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
-    verbosity = argparse.ArgumentParser(add_help=False)
+    verbosity = Parser(add_help=False)
     loud = verbosity.add_mutually_exclusive_group()
     loud.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=1,
                       default=0, help="also log debug records")
@@ -131,7 +156,7 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--fig-dir", type=Path, default=default_fig_dir(),
                        help="figures and REPORT.md (default: $REPLICATION_FIG_DIR, else "
                             "./figures)")
-        p.add_argument("--workers", type=int, default=None,
+        p.add_argument("--workers", type=whole, default=None,
                        help="local worker processes for independent runs (default 2)")
         p.add_argument("--scheduler", default=None,
                        help="Dask scheduler address tcp://HOST:PORT: runs go to its workers, "
@@ -149,10 +174,10 @@ def _parser() -> argparse.ArgumentParser:
         target = p.add_argument_group("target locomotor (SI units)")
         for flag, unit in (("--g", "m/s^2"), ("--L", "m"), ("--M", "kg"), ("--D", "m"),
                            ("--omega", "rad/s")):
-            target.add_argument(flag, type=float, required=required, help=f"target {flag[2:]} [{unit}]")
-        target.add_argument("--F-d", dest="F_d", type=float, default=0.0,
+            target.add_argument(flag, type=real, required=required, help=f"target {flag[2:]} [{unit}]")
+        target.add_argument("--F-d", dest="F_d", type=real, default=0.0,
                             help="target backward drawbar force [N] (default 0)")
-        p.add_argument("--lab-g", type=float, required=required, help="lab gravity [m/s^2]")
+        p.add_argument("--lab-g", type=real, required=required, help="lab gravity [m/s^2]")
         p.add_argument("--fix", action="append", default=[], metavar="NAME=VALUE",
                        help="a lab quantity to hold: L, M, D, omega, F_d (SI) or r, s; give two")
 
@@ -163,8 +188,8 @@ def _parser() -> argparse.ArgumentParser:
     pred = command("predict", help="predict the target's <P>, <V> from lab measurements")
     pred.add_argument("--plan", type=Path, default=None, help="a plan JSON written by `plan --out`")
     add_plan_options(pred, required=False)
-    pred.add_argument("--P", dest="P_lab", type=float, default=None, help="lab <P> [W]")
-    pred.add_argument("--V", dest="V_lab", type=float, default=None, help="lab <V> [m/s]")
+    pred.add_argument("--P", dest="P_lab", type=real, default=None, help="lab <P> [W]")
+    pred.add_argument("--V", dest="V_lab", type=real, default=None, help="lab <V> [m/s]")
 
     def add_data_dir(p):
         p.add_argument("--data-dir", type=Path, default=default_data_dir(),
@@ -172,11 +197,11 @@ def _parser() -> argparse.ArgumentParser:
                             "./data)")
 
     def add_executor(p):
-        p.add_argument("--workers", type=int, default=None,
+        p.add_argument("--workers", type=whole, default=None,
                        help="local worker processes for independent runs (default 2)")
         p.add_argument("--scheduler", default=None,
                        help="Dask scheduler address tcp://HOST:PORT (workers share --data-dir)")
-        p.add_argument("--checkpoint", type=float, default=300.0,
+        p.add_argument("--checkpoint", type=real, default=300.0,
                        help=f"wall seconds between a run's checkpoints ({MIN_CHECKPOINT_S:g} to "
                             f"{MAX_CHECKPOINT_S:g}; default 300)")
         p.add_argument("--no-progress", action="store_true", help="no progress bars or lines")
@@ -194,8 +219,9 @@ def _parser() -> argparse.ArgumentParser:
     launch = command("launch", help="run every DEM pair of a tier and write their datasets")
     add_sweep(launch)
     add_executor(launch)
-    launch.add_argument("--ranks", type=int, default=1,
-                        help="MPI ranks of each LAMMPS scene (a tier with engine: lammps)")
+    launch.add_argument("--ranks", type=whole, default=None,
+                        help="MPI ranks of each LAMMPS scene, 1 to the cores of this machine "
+                             "(a tier with engine: lammps; default 1)")
     launch.add_argument("--assemble-only", action="store_true",
                         help="run nothing; write the datasets of the modes whose runs are done")
 
@@ -204,7 +230,7 @@ def _parser() -> argparse.ArgumentParser:
     status.add_argument("--xi-ladder", action="store_true",
                         help="the beds and plates of the xi ladder at --tier instead "
                              "(replication.runs.xi_ladder)")
-    status.add_argument("--checkpoint", type=float, default=300.0, help=argparse.SUPPRESS)
+    status.add_argument("--checkpoint", type=real, default=300.0, help=argparse.SUPPRESS)
 
     fid = command("fidelity", help="plan, run or assemble the DEM fidelity ladder")
     fid.add_argument("action", choices=["plan", "run", "assemble"],
@@ -216,9 +242,9 @@ def _parser() -> argparse.ArgumentParser:
 
     coll = command("collision-check", help="check the contact law's restitution at a tier's step")
     coll.add_argument("--tier", choices=TIERS, default="quick")
-    coll.add_argument("--engine", default=None, choices=("yade", "lammps"),
+    coll.add_argument("--engine", default=None, choices=ENGINES,
                       help="the engine to check (default: the tier's)")
-    coll.add_argument("--ladder", type=float, nargs="+", default=None, metavar="DT_FACTOR",
+    coll.add_argument("--ladder", type=real, nargs="+", default=None, metavar="DT_FACTOR",
                       help="check these dt_factors at three contact-start phases each and name "
                            "the largest that keeps every pair within 2 %%")
 
@@ -230,10 +256,11 @@ def _parser() -> argparse.ArgumentParser:
     rest.add_argument("--mode", choices=MODES, default="walking")
     rest.add_argument("--size", choices=SIZES, default="small")
     add_data_dir(rest)
-    rest.add_argument("--checks", type=int, default=40, help="checks of 1000 steps")
-    rest.add_argument("--damping", type=float, default=0.0,
+    rest.add_argument("--checks", type=whole, default=40,
+                      help=f"checks of 1000 steps (1 to {MAX_REST_CHECKS} over --dt-scale)")
+    rest.add_argument("--damping", type=real, default=0.0,
                       help="NewtonIntegrator damping (0: as the runs; 0.5: as the builders settle)")
-    rest.add_argument("--dt-scale", type=float, default=1.0,
+    rest.add_argument("--dt-scale", type=real, default=1.0,
                       help="the run's step times this factor in (0, 1]")
 
     command("bench", help="print speed benchmarks (ratios measured in one run)")
@@ -245,15 +272,25 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _folder(path: Path, what: str) -> Path:
+    """``path`` made absolute (engines run in their own folders), refused when it or a folder
+    on its way is a dangling symlink or a loop."""
+    check_links(path, what)
+    try:
+        return path.resolve()
+    except (RuntimeError, OSError) as exc:  # a loop that appeared meanwhile
+        raise OutputError(f"{what} {path}: cannot be resolved ({exc}); give a real folder") from None
+
+
 def _context(args, force: bool, executor=None, produce: bool = True) -> RunContext:
     # fail before computing anything: the folders written must take files (DEM runs take hours);
     # report only reads --data-dir, which may then be read-only
-    data_dir = args.data_dir.resolve()
+    data_dir = _folder(args.data_dir, "--data-dir")
     if produce:
         check_output_dir(data_dir, "--data-dir")
     elif data_dir.exists() and not data_dir.is_dir():  # absent: nothing produced yet
         raise OutputError(f"--data-dir {data_dir}: not a folder; give the folder of the datasets")
-    fig_dir = check_output_dir(args.fig_dir.resolve(), "--fig-dir")
+    fig_dir = check_output_dir(_folder(args.fig_dir, "--fig-dir"), "--fig-dir")
     return RunContext(
         tier=args.tier,
         force=force,
@@ -335,8 +372,7 @@ def _plan(args):
             raise PlanError(f"--plan {args.plan}: given with {', '.join(beside)}, which it would "
                             "ignore; give either --plan FILE or the target and --fix options")
         try:
-            with open(args.plan, "rb") as fh:
-                data = fh.read(MAX_PLAN_BYTES + 1)
+            data = read_regular(args.plan, MAX_PLAN_BYTES)
         except OSError as exc:
             raise PlanError(f"--plan {args.plan}: cannot be read ({exc.strerror}); give the file "
                             "`plan --out` wrote") from None
@@ -359,7 +395,7 @@ def _plan(args):
     for item in args.fix:
         name, sep, value = item.partition("=")
         try:
-            fixed.append((name.strip(), float(value)))
+            fixed.append((name.strip(), number_from_text(value)))
         except ValueError:
             sep = ""
         if not sep:
@@ -372,7 +408,7 @@ def _cmd_plan(args) -> int:
     plan = _plan(args)
     print(plan.describe())
     if args.out is not None:
-        print(f"wrote {write_text_atomic(args.out, plan.to_json())}")
+        print(f"wrote {write_text_atomic(args.out, plan.to_json(), make_folder=False)}")
     return 0
 
 
@@ -423,7 +459,13 @@ def _cmd_bench(args) -> int:
 def _cmd_provenance(args) -> int:
     from .datasets import provenance_rows
 
-    rows = provenance_rows(args.data_dir)
+    data_dir = _folder(args.data_dir, "--data-dir")
+    odd = [f"{p.name} ({kind})" for p in sorted(data_dir.glob("*.nc"))
+           if (kind := not_regular(p)) is not None]
+    if odd:  # opening a named pipe would wait for ever
+        raise OptionError(f"--data-dir {data_dir}: {', '.join(odd)} not a regular file; remove "
+                          "what is not a dataset")
+    rows = provenance_rows(data_dir)
     for row in rows:
         print(row.line())
     dirty = [r for r in rows if r.dirty]
@@ -459,16 +501,31 @@ def _log(msg: str) -> None:
     print(msg, flush=True)
 
 
+def _ranks(args, specs: dict) -> int:
+    """``--ranks``, when it applies to the sweep's engine and lies within its bound."""
+    from .dem.bounds import check_ranks
+
+    engines = {run.engine for runs in specs.values() for run in runs.values()}
+    refuse_unless(args, ("ranks",), engines == {"lammps"}, f"applies to LAMMPS runs only, and "
+                  f"--tier {args.tier} runs {sorted(engines)}; drop --ranks", OptionError)
+    try:
+        return check_ranks(1 if args.ranks is None else args.ranks,
+                           os.cpu_count() if args.scheduler is None else None)
+    except ValueError as exc:
+        raise OptionError(str(exc)) from None
+
+
 def _cmd_launch(args) -> int:
     from .executor import check_workers, make_executor
     from .runs import dem_launch
 
-    args.data_dir = args.data_dir.resolve()  # workers run in their own folders: absolute paths
+    args.data_dir = _folder(args.data_dir, "--data-dir")  # workers run in their own folders
     checkpoint = _checkpoint(args)
     if args.scheduler is None:
         check_workers(args.workers)
-    check_output_dir(args.data_dir, "--data-dir")
     variant, specs = _sweep(args)
+    ranks = _ranks(args, specs)
+    check_output_dir(args.data_dir, "--data-dir")
     for line in dem_launch.cost_lines(specs):
         _log(line)
     if args.assemble_only:
@@ -482,7 +539,7 @@ def _cmd_launch(args) -> int:
     try:
         dem_launch.launch(specs, args.tier, variant, args.data_dir, executor, log=_log,
                           progress=not args.no_progress, checkpoint_wall_s=checkpoint,
-                          ranks=args.ranks)
+                          ranks=ranks)
     finally:
         executor.shutdown()
     return 0
@@ -491,6 +548,8 @@ def _cmd_launch(args) -> int:
 def _cmd_status(args) -> int:
     from .runs import dem_launch, xi_ladder
 
+    refuse_unless(args, ("modes", "knobs"), not args.xi_ladder, "the xi ladder's beds and "
+                  "plates have no modes or knobs; drop it, or drop --xi-ladder", OptionError)
     if args.xi_ladder:
         for line in xi_ladder.status_lines(load_tables(), args.tier, args.data_dir):
             _log(line)
@@ -540,6 +599,9 @@ def _cmd_collision_check(args) -> int:
 
     from .dem import collision_check as cc
 
+    refuse_unless(args, ("ladder",), all(_ladder_factor_ok(f) for f in args.ladder or ()),
+                  f"each DT_FACTOR must be from {MIN_LADDER_FACTOR:g} to the stability limit "
+                  f"{MAX_LADDER_FACTOR:.3g}", OptionError)
     if args.ladder:
         rows = cc.ladder(args.tier, args.ladder, args.engine)
         print("| dt_factor | worst |error| over pairs and phases | worst pair |")
@@ -565,9 +627,19 @@ def _cmd_collision_check(args) -> int:
     return 0 if worst <= 0.02 and all(math.isfinite(r["e_measured"]) for r in res) else 1
 
 
+def _ladder_factor_ok(factor: float) -> bool:
+    return MIN_LADDER_FACTOR <= factor <= MAX_LADDER_FACTOR
+
+
 def _cmd_rest_check(args) -> int:
     from .dem import rest_check
 
+    refuse_unless(args, ("tier", "rung", "mode", "size"), args.bed_folder is None,
+                  "names a bed, and BED_FOLDER is given; give one of them", OptionError)
+    if not (args.checks >= 1 and 0 < args.dt_scale <= 1
+            and args.checks / args.dt_scale <= MAX_REST_CHECKS):
+        raise OptionError(f"--checks {args.checks} over --dt-scale {args.dt_scale:g}: must be "
+                          f"1 to {MAX_REST_CHECKS} checks of 1000 steps, with --dt-scale in (0, 1]")
     try:
         folder = args.bed_folder or rest_check.bed_folder_of(args.data_dir, args.mode,
                                                              args.size, args.tier, args.rung)
@@ -597,9 +669,43 @@ def one_line(exc: BaseException) -> str:
     return text if len(text) <= MAX_ERROR_CHARS else text[:MAX_ERROR_CHARS] + " [...]"
 
 
+#: Errors of the machine or the paths given rather than of this package: a name too long, a
+#: full or read-only filesystem, a symlink loop, a denied permission, an output device's error.
+ENVIRONMENT_ERRNOS = frozenset({errno.ENAMETOOLONG, errno.ENOSPC, errno.EDQUOT, errno.ELOOP,
+                                errno.EROFS, errno.EACCES, errno.EPERM, errno.EFBIG, errno.EIO,
+                                errno.ENOTDIR, errno.ENXIO})
+
+
+def _quiet_stdout() -> None:
+    """Send what is left of stdout to /dev/null, so that Python's flush at exit cannot fail
+    again (a closed pipe, a full device) with a traceback."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # stdout is not a file (captured)
+        pass
+
+
+def _environment_line(exc: OSError) -> str:
+    """One line for an ``OSError`` of the environment, naming the path when it has one."""
+    if exc.filename is None:
+        _quiet_stdout()
+        return (f"writing the output: {exc.strerror or exc}; send it to a file or terminal that "
+                "takes it")
+    return f"{exc.filename}: {exc.strerror or exc}; give a path that this machine can write"
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
-    args = _parser().parse_args(argv)
+    """Run the command line; returns the exit status.
+
+    Bad input exits 2 with one line on stderr (as do a full or read-only filesystem, a name too
+    long, a symlink loop, an output device that fails); Ctrl-C exits 130; a closed pipe on
+    stdout (``| head``) ends quietly with 141.
+    """
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a usage error already on stderr
+        return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
     logs.configure(args.verbosity)
     commands = {
         "check-tables": _cmd_check_tables,
@@ -611,13 +717,27 @@ def main(argv: list[str] | None = None) -> int:
         "rest-check": _cmd_rest_check,
     }
     try:
-        return commands[args.command](args)
+        status = commands[args.command](args)
+        sys.stdout.flush()
+        return status
     except INPUT_ERRORS as exc:
         print(f"error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SceneFailed as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("interrupted: nothing half-written was left; rerun the command to go on",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_BROKEN_PIPE
+    except OSError as exc:
+        if exc.errno not in ENVIRONMENT_ERRNOS:
+            raise
+        print(f"error: {one_line(_environment_line(exc))}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":  # pragma: no cover
