@@ -133,9 +133,11 @@ def test_a_smoke_report_leaves_the_quick_figures_alone(capsys, tmp_path):
         (figs / name).write_bytes(b"the quick tier's")
     status, _, err = run(capsys, "report", "--tier", "smoke", "--data-dir", data,
                          "--fig-dir", figs)
-    assert "Traceback" not in err and status == 3, err
+    assert "Traceback" not in err and status == 3, err  # 3: the RFT figures are not there
     for name in ("dem_overview.png", "dem_phase.png"):
         assert (figs / name).read_bytes() == b"the quick tier's"
     assert (figs / "dem_overview_smoke.png").is_file()
     report = (figs / "REPORT.md").read_text()
-    assert "claims table at tier smoke: not built" in report
+    # one half turn of one seed a mode: the slopes across the modes are unbounded, not an error
+    assert "claims table at tier smoke: not built" not in report
+    assert "slopes across the three modes" in report and "unbounded" in report

@@ -134,8 +134,17 @@ def slope_interval(pairs: dict, level: float = LEVEL) -> Interval:
     Parameters
     ----------
     pairs : dict
-        ``{mode: (small samples, big samples)}``.
+        ``{mode: (small samples, big samples)}``.  A mode with fewer than two finite samples
+        on either side gives the slope of the means with an unbounded interval.
     """
+    finite = {m: tuple(x[np.isfinite(x)] for x in (np.asarray(s, float), np.asarray(b, float)))
+              for m, (s, b) in pairs.items()}
+    if any(min(x.size for x in sb) < 2 for sb in finite.values()):
+        # a mode of one sample has no variance: the slope of the means, unbounded
+        n = tuple(x.size for sb in finite.values() for x in sb)
+        s, b = (np.array([np.mean(sb[k]) if sb[k].size else np.nan for sb in finite.values()])
+                for k in (0, 1))
+        return Interval(slope_through_origin(s, b), -math.inf, math.inf, 0.0, n)
     means = {m: (_mean_and_var(s), _mean_and_var(b)) for m, (s, b) in pairs.items()}
     s = np.array([v[0][0] for v in means.values()])
     b = np.array([v[1][0] for v in means.values()])
