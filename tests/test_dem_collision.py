@@ -54,7 +54,7 @@ def run(tmp_path, tier, undamped=False):
         pytest.skip("yade not installed (apt-get install yade)")
     run_spec = tiers.run_specs(load_tables(), "walking", tier)["small"]
     c = run_spec.bed.contact
-    spec = {"material": c.material_json(), "stiffness_factor": c.stiffness_factor, "dt": c.dt,
+    spec = {"material": c.material_json(), "law": c.law, "dt": c.dt,
             "n_size_classes": run_spec.bed.engine.n_size_classes,
             "fixer_period": run_spec.bed.engine.fixer_period, "pairs": PAIRS,
             "undamped": undamped}

@@ -14,8 +14,12 @@ from replication import cli
 from replication.dem import rest_check, runner, tiers
 from replication.tables import load_tables
 
-MATERIAL = {"density": 2500.0, "k_n": 16411.0, "k_t": 4689.0, "gamma_n": 184835.0, "mu": 0.4,
-            "r_min": 0.000254, "r_max": 0.000381}
+MATERIAL = {"density": 2500.0, "r_min": 0.000254, "r_max": 0.000381}
+
+
+def law(f):
+    """The paper's law at stiffness factor ``f``, as the host sends it (ContactSpec.law)."""
+    return {"k_n": 16411.0 * f, "k_t": 4689.0 * f, "gamma_n": 184835.0 * f**0.5, "mu": 0.4}
 
 
 def _folder(tmp_path, built):
@@ -28,19 +32,20 @@ def _folder(tmp_path, built):
 
 def test_a_stiffened_bed_is_checked_at_its_last_stage(tmp_path):
     built = {"material": MATERIAL, "g": 39.2, "settle_speed_factor": 0.01,
-             "stages": [{"stiffness_factor": 0.2, "dt": 2e-7, "settle_dt": 1e-6},
-                        {"stiffness_factor": 0.4, "dt": 1.4e-7, "settle_dt": 7e-7}]}
+             "stages": [{"stiffness_factor": 0.2, "law": law(0.2), "dt": 2e-7, "settle_dt": 1e-6},
+                        {"stiffness_factor": 0.4, "law": law(0.4), "dt": 1.4e-7,
+                         "settle_dt": 7e-7}]}
     spec = rest_check.rest_input(_folder(tmp_path, built), checks=5)
-    assert (spec["stiffness_factor"], spec["dt"]) == (0.4, 1.4e-7)
+    assert (spec["law"], spec["dt"]) == (law(0.4), 1.4e-7)
     assert (spec["g"], spec["settle_speed_factor"], spec["checks"]) == (39.2, 0.01, 5)
     assert spec["check_every"] == rest_check.CHECK_EVERY
 
 
 def test_a_soft_bed_is_checked_at_its_own_contacts(tmp_path):
     built = {"material": MATERIAL, "g": 9.8, "settle_speed_factor": 0.01,
-             "stiffness_factor": 0.1, "dt": 2.6e-7, "settle_dt": 1.5e-6}
+             "law": law(0.1), "dt": 2.6e-7, "settle_dt": 1.5e-6}
     spec = rest_check.rest_input(_folder(tmp_path, built), checks=1)
-    assert (spec["stiffness_factor"], spec["dt"]) == (0.1, 2.6e-7)
+    assert (spec["law"], spec["dt"]) == (law(0.1), 2.6e-7)
 
 
 @pytest.mark.parametrize("damping", [-0.1, 1.0, float("nan")])
@@ -51,7 +56,7 @@ def test_bad_damping_names_the_field(tmp_path, damping):
 
 def test_a_smaller_step_scales_the_run_step_only(tmp_path):
     built = {"material": MATERIAL, "g": 9.8, "settle_speed_factor": 0.01,
-             "stiffness_factor": 0.1, "dt": 2.6e-7, "settle_dt": 1.5e-6}
+             "law": law(0.1), "dt": 2.6e-7, "settle_dt": 1.5e-6}
     spec = rest_check.rest_input(_folder(tmp_path, built), checks=2, dt_scale=0.5)
     assert spec["dt"] == pytest.approx(1.3e-7, rel=1e-12)
     for bad in (0.0, 1.5, float("nan")):
