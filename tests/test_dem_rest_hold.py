@@ -60,8 +60,8 @@ def test_a_bed_without_a_hold_keeps_its_hash_and_a_held_bed_starts_from_it(table
     assert held.bed.parent == run.bed and held.bed.hash != run.bed.hash
     assert (held.bed.builder, held.bed.scene_kind, held.scene_kind) == (
         "rest_bed.py", "rest_beds", "rest_runs")
-    assert "rest_bed.py" in runner.SCENE_CODE[held.scene_kind]
-    assert "rest_bed.py" not in runner.SCENE_CODE[run.scene_kind]
+    assert "yade_scripts/rest_bed.py" in runner.SCENE_CODE[held.scene_kind]
+    assert "yade_scripts/rest_bed.py" not in runner.SCENE_CODE[run.scene_kind]
     inp = held.bed.yade_input(parent_file="soft.yade.gz")
     assert (inp["bed_file"], inp["hold"], inp["dt"]) == ("soft.yade.gz", HOLD, run.bed.contact.dt)
     assert inp["fixer_period"] == run.bed.engine.fixer_period  # the runs' dynamics
@@ -74,7 +74,7 @@ def test_a_held_stiffened_bed_holds_the_stiffened_bed(tables):
     held = _held(bed)
     assert held.parent == bed and held.parent.parent == bed.parent
     assert held.scene_kind == "rest_stiff_beds"
-    assert {"stiffen_bed.py", "rest_bed.py"} <= set(runner.SCENE_CODE["rest_stiff_runs"])
+    assert {"yade_scripts/stiffen_bed.py", "yade_scripts/rest_bed.py"} <= set(runner.SCENE_CODE["rest_stiff_runs"])
 
 
 @pytest.mark.parametrize("hold", [0.0, -1.0, float("nan")])

@@ -57,7 +57,7 @@ def test_soft_bed_keeps_its_hash_and_a_run_on_a_stiffened_bed_fingerprints_the_s
         run.bed, contact=dataclasses.replace(run.bed.contact, stiffness_factor=F0))
     assert (stiff.bed.builder, stiff.bed.scene_kind, stiff.scene_kind) == (
         "stiffen_bed.py", "stiff_beds", "stiff_runs")
-    assert "stiffen_bed.py" in runner.SCENE_CODE[stiff.scene_kind]
+    assert "yade_scripts/stiffen_bed.py" in runner.SCENE_CODE[stiff.scene_kind]
 
 
 def test_a_smaller_settling_step_changes_only_the_stiffened_bed(tables):
