@@ -78,6 +78,8 @@ class Engine:
         """The engine's own error lines a failed scene left in ``folder`` (none by default)."""
         return []
 
-    def source(self, script: str, release: str) -> str:
-        """A dataset's ``source``: ``"<label> <release> via <folder>/<script>"``."""
+    def source(self, script: str, release: str | None = None) -> str:
+        """A dataset's ``source``: ``"<label> <release> via <folder>/<script>"``; ``release``
+        ``None``: the installed one's."""
+        release = self.find()[1] if release is None else release
         return f"{self.label} {release} via {self.folder}/{script}"

@@ -53,10 +53,6 @@ class Yade(Engine):
     def command(self, exe, script, input_path, folder, ranks=1):
         return [exe, "-n", "-j1", "-x", str(self.script(script)), str(input_path), str(folder)]
 
-    def source(self, script: str, release: str | None = None) -> str:
-        """Its installed release (YADE's output does not depend on a release the spec names)."""
-        return super().source(script, self.find()[1] if release is None else release)
-
 
 YADE = Yade(name="yade", label="YADE", folder="yade_scripts", kinds=_kinds(),
             default_release="2023.02a", throughput=1.2e6, mpi=False)
