@@ -55,6 +55,9 @@ class Knob:
     read : callable or None
         A run spec -> the knob's value in it (the tier's own value, for the pair a study sets
         its variants beside); None for a knob no study compares.
+    on_pair : callable or None
+        (value, {size: WheelRunSpec} with every per-size change made) -> the pair, for a knob
+        that sets one test from the other (the twins); None for a knob of each test alone.
     """
 
     name: str
@@ -66,6 +69,7 @@ class Knob:
     words: Callable[[Any], str]
     apply: Callable[[Any, WheelRunSpec, dict], dict]
     read: Callable[[WheelRunSpec], Any] | None = None
+    on_pair: Callable[[Any, dict], dict] | None = None
 
     def check(self, value) -> None:
         """Raise ``ValueError`` naming the knob when ``value`` is not one it accepts."""
@@ -117,6 +121,44 @@ def _gravity(v, base, got) -> dict:
     return {"bed.g": twin.g, "run.M": twin.M, "run.omega": twin.omega}
 
 
+def _grains(v, base, got) -> dict:
+    """Grains ``v`` times the tier's size in both tests (same density and law)."""
+    c = base.bed.contact
+    return {"contact.r_min": v * c.r_min, "contact.r_max": v * c.r_max}
+
+
+#: The big tests a pair may be given in place of the paper's (``twin`` knob).
+TWINS = ("exact", "law-similar")
+
+
+def _twin(v, pair) -> dict:
+    """The pair with its big test replaced by a twin of its small one (q = g_b / g_s,
+    r = L_b / L_s, the big test's g, L and a pull of the same F_d / (M g)).
+
+    - ``"exact"``: the small test with every input rescaled: its own settled bed with positions
+      x r (``BedSpec.scaled_to``: radii x r, k_n and k_t x q r^2, gamma_n x (q/r)^1/2, so dt x
+      (r/q)^1/2), the bar's spheres x r, M x r^3 and omega x (q/r)^1/2.  The same dynamical
+      system in other units: its dimensionless outputs are the small test's up to round-off.
+    - ``"law-similar"``: the paper's big test (its grains, bar and M, its own bed) with the
+      small test's law scaled by the gravity, k_n and k_t x q and gamma_n x q^1/2, which keeps
+      k_n / (rho_s g d^2), gamma_n (d / g)^1/2 and the restitution of the small test.
+    """
+    small, big = pair["small"], pair["big"]
+    q, r = big.bed.g / small.bed.g, big.bed.L / small.bed.L
+    if v == "exact":
+        M = small.M * r**3
+        twin = dataclasses.replace(
+            big, bed=small.bed.scaled_to(big.bed.g, big.bed.L), M=M,
+            sphere_diameter=small.sphere_diameter * r, omega=small.omega * math.sqrt(q / r),
+            drawbar_force=small.drawbar_ratio * M * big.bed.g)
+    else:
+        sc = small.bed.contact
+        contact = dataclasses.replace(big.bed.contact, k_n=sc.k_n * q, k_t=sc.k_t * q,
+                                      gamma_n=sc.gamma_n * math.sqrt(q))
+        twin = dataclasses.replace(big, bed=dataclasses.replace(big.bed, contact=contact))
+    return {"small": small, "big": twin}
+
+
 KNOBS: tuple[Knob, ...] = (
     Knob("drawbar_ratio", "pull", _real, _finite(0.0, False),
          "give F_d / (M g) as a finite number >= 0",
@@ -148,6 +190,15 @@ KNOBS: tuple[Knob, ...] = (
          "give the run length in t_tilde as a finite number > 0, or None for the tier's",
          lambda v: f"_t{v:g}", lambda v: f"{v:g} t_tilde long", _duration,
          lambda s: s.duration_t_tilde),
+    Knob("grain_scale", "grains", _real, _finite(0.0, True),
+         "give the grains' size over the tier's as a finite number > 0",
+         lambda v: f"_grains{v:g}", lambda v: f"grains {v:g} times the size", _grains),
+    Knob("twin", "twin", str, lambda v: v in TWINS,
+         f"give the big test as one of {list(TWINS)}",
+         lambda v: "_twin" if v == "exact" else "_lawsim",
+         lambda v: ("the big test the exact twin of the small one" if v == "exact" else
+                    "the big test's law similar to the small one's"),
+         lambda v, b, _: {}, None, _twin),
     # the fidelity ladder's numerical choices
     Knob("dt_factor", "dt", _real, _finite(0.0, True),
          "give dt / sqrt(m_min / k) as a finite number > 0",
@@ -224,6 +275,9 @@ def apply(pair: dict, values: dict) -> dict:
         contact = dataclasses.replace(base.bed.contact, **part["contact"])
         bed = dataclasses.replace(base.bed, contact=contact, **part["bed"])
         out[size] = dataclasses.replace(base, bed=bed, **part["run"])
+    for knob, v in chosen:
+        if knob.on_pair is not None:
+            out = knob.on_pair(v, out)
     return out
 
 

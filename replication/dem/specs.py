@@ -135,6 +135,15 @@ class ContactSpec:
         """Largest accepted step [s]: STABILITY_SAFETY * sqrt(2 m_min / k_n_used)."""
         return STABILITY_SAFETY * math.sqrt(2.0 * self.m_min / self.k_n_used)
 
+    def scaled(self, q: float, r: float) -> ContactSpec:
+        """The same grains and law in the units of a twin with q times the gravity and r times
+        the lengths: radii x r, k_n and k_t x q r^2, gamma_n x (q / r)^1/2 (lengths x r, times x
+        (r/q)^1/2, masses x r^3 at the same density), the rest as they are.  Its step follows
+        as dt x (r/q)^1/2 from the same ``dt_factor``."""
+        return replace(self, r_min=self.r_min * r, r_max=self.r_max * r,
+                       k_n=self.k_n * q * r * r, k_t=self.k_t * q * r * r,
+                       gamma_n=self.gamma_n * math.sqrt(q / r))
+
     def material_json(self) -> dict:
         """The grains an engine builds: density [kg/m^3] and radii [m] (the law: :attr:`law`)."""
         return {"density": self.density, "r_min": self.r_min, "r_max": self.r_max}
@@ -230,6 +239,10 @@ class BedSpec:
         (``yade_scripts/import_bed.py``): the same grains, walls and velocities, so runs in
         both engines start from one state.  Its ``parent`` is that engine's bed of the same
         fields.  Left out of the hashed spec when ``None``.
+    scaled_from : BedSpec or None
+        A LAMMPS bed that is another test's settled bed in this one's units (``scaled_to``,
+        ``lammps_scripts/scale_bed.py``): the bed of an exact scaled twin, not a new fill.  Its
+        ``parent`` is that bed.  Left out of the hashed spec when ``None``.
     """
 
     contact: ContactSpec
@@ -244,6 +257,7 @@ class BedSpec:
     rest_hold: float | None = None
     settle_step_factor: float | None = None
     imported_from: EngineOptions | None = None
+    scaled_from: BedSpec | None = None
 
     def __post_init__(self):
         for name in ("g", "L", "length_L", "depth_L", "settle_speed_factor"):
@@ -257,6 +271,8 @@ class BedSpec:
                 and self.stiffened_from is None):
             raise SpecError(f"bed.imported_from: {self.imported_from.name!r}; a YADE bed can be "
                             "imported from a LAMMPS bed of the same fields only")
+        if self.scaled_from is not None:
+            self._check_scaled()
         f0 = self.stiffened_from
         if f0 is not None and self.engine.name == "lammps":
             raise SpecError(f"bed.stiffened_from: {f0!r}; a LAMMPS bed settles at its own "
@@ -265,6 +281,33 @@ class BedSpec:
             raise SpecError(f"bed.stiffened_from: {f0!r}; give the softer stiffness factor the "
                             f"bed settled at, 0 < f_0 < {self.contact.stiffness_factor}")
 
+    def _check_scaled(self) -> None:
+        """A scaled bed is its parent's in other units: a LAMMPS bed of the same shape and seed,
+        its contacts exactly :meth:`ContactSpec.scaled`, built by nothing else."""
+        p = self.scaled_from
+        q, r = self.g / p.g, self.L / p.L
+        if self.engine.name != "lammps" or p.engine != self.engine:
+            raise SpecError(f"bed.scaled_from: an engine-neutral LAMMPS bed is rescaled; got "
+                            f"{self.engine.name!r} from {p.engine.name!r}")
+        if self.contact != p.contact.scaled(q, r):
+            raise SpecError("bed.scaled_from: its contacts must be the other bed's scaled by "
+                            f"q = {q:g}, r = {r:g}; build it with BedSpec.scaled_to")
+        same = ("length_L", "depth_L", "seed", "settle_speed_factor")
+        if any(getattr(self, k) != getattr(p, k) for k in same) or any(
+                getattr(self, k) is not None for k in ("stiffened_from", "rest_hold",
+                                                       "settle_step_factor", "imported_from")):
+            raise SpecError(f"bed.scaled_from: it keeps the other bed's {', '.join(same)} and "
+                            "is not stiffened, held or imported itself; build it with "
+                            "BedSpec.scaled_to")
+
+    def scaled_to(self, g: float, L: float) -> BedSpec:
+        """This bed in the units of a test at gravity ``g`` [m/s^2] and length ``L`` [m]: its
+        grains' positions, radii and velocities rescaled, not a new fill."""
+        contact = self.contact.scaled(g / self.g, L / self.L)
+        return BedSpec(contact=contact, g=g, L=L, length_L=self.length_L, depth_L=self.depth_L,
+                       seed=self.seed, settle_speed_factor=self.settle_speed_factor,
+                       engine=self.engine, scaled_from=self)
+
     def fields_json(self) -> dict:
         """Its hashed fields (``stiffened_from``, ``rest_hold`` and ``settle_step_factor`` only
         when set, so other beds keep their hash)."""
@@ -272,7 +315,10 @@ class BedSpec:
         d["engine"] = self.engine.to_json()
         if self.imported_from is not None:
             d["imported_from"] = self.imported_from.to_json()
-        for name in ("stiffened_from", "rest_hold", "settle_step_factor", "imported_from"):
+        if self.scaled_from is not None:
+            d["scaled_from"] = self.scaled_from.fields_json()
+        for name in ("stiffened_from", "rest_hold", "settle_step_factor", "imported_from",
+                     "scaled_from"):
             if d[name] is None:
                 del d[name]
         return d
@@ -293,6 +339,8 @@ class BedSpec:
         bed (its builder holds it at rest itself); for an imported bed, the bed it was read from."""
         if self.imported_from is not None:
             return replace(self, engine=self.imported_from, imported_from=None)
+        if self.scaled_from is not None:
+            return self.scaled_from
         if self.engine.name == "lammps":
             return None
         if self.rest_hold is not None:
@@ -302,6 +350,8 @@ class BedSpec:
     @property
     def builder(self) -> str:
         """The script in its engine's scripts folder that makes it."""
+        if self.scaled_from is not None:
+            return "scale_bed.py"
         if self.engine.name == "lammps":
             return "build_bed.py"
         if self.imported_from is not None:
@@ -320,6 +370,8 @@ class BedSpec:
         """Its kind in ``replication.dem.runner.SCENE_CODE``: ``beds`` or ``stiff_beds``, with
         ``rest_`` before it for a bed held at rest; ``lammps_beds`` for a LAMMPS bed,
         ``imported_beds`` for a YADE bed read from one."""
+        if self.scaled_from is not None:
+            return "lammps_scaled_beds"
         if self.engine.name == "lammps":
             return "lammps_beds"
         if self.imported_from is not None:
@@ -347,6 +399,12 @@ class BedSpec:
         the bed before its rest hold or a stiffened bed's soft bed).  A LAMMPS builder reads
         the settling spec with its ``hold`` (``lammps_scripts/build_bed.py``)."""
         c = self.contact
+        if self.scaled_from is not None:
+            if parent_file is None:
+                raise SpecError("bed.scaled_from: a scaled bed needs the other bed's bed.npz")
+            return {"bed_file": parent_file, "length_scale": self.L / self.scaled_from.L,
+                    "gravity_scale": self.g / self.scaled_from.g,
+                    "material": c.material_json(), "law": c.law, "g": self.g, "L": self.L}
         if self.imported_from is not None:
             if parent_file is None:
                 raise SpecError("bed.imported_from: an imported bed needs its bed.npz")
@@ -522,7 +580,7 @@ class WheelRunSpec:
         """Its kind in ``replication.dem.runner.SCENE_CODE`` (what its cache key fingerprints:
         its scene script and the scripts that made its bed)."""
         if self.engine == "lammps":
-            return "lammps_runs"
+            return "lammps_scaled_runs" if self.bed.scaled_from is not None else "lammps_runs"
         if self.bed.imported_from is not None:
             return "imported_runs"
         kind = "drawbar_runs" if self.drawbar_force else "runs"

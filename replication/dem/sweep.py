@@ -157,6 +157,8 @@ def bed_scene(bed, data_dir, ranks: int = 1) -> Scene:
     parent = bed_scene(bed.parent, data_dir, ranks)
     if bed.imported_from is not None:
         step = f"read into YADE from {bed.imported_from.name}"
+    elif bed.scaled_from is not None:
+        step = f"scaled from g={bed.scaled_from.g:g} L={bed.scaled_from.L:g}"
     elif bed.rest_hold is not None:
         step = f"held at rest for {bed.rest_hold:g} sqrt(2 r_min/g)"
     else:

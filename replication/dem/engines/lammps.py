@@ -38,5 +38,8 @@ class Lammps(Engine):
 LAMMPS = Lammps(name="lammps", label="LAMMPS", folder="lammps_scripts",
                 kinds={"lammps_beds": _BED,
                        "lammps_runs": _BED + (_L + "bar_wheel.py",),
-                       "lammps_xi": _BED + (_L + "xi_plate.py",)},
+                       "lammps_xi": _BED + (_L + "xi_plate.py",),
+                       # another test's bed rescaled into a twin's units, and a run on it
+                       "lammps_scaled_beds": _BED + (_L + "scale_bed.py",),
+                       "lammps_scaled_runs": _BED + (_L + "scale_bed.py", _L + "bar_wheel.py")},
                 default_release=None, throughput=5.0e6, mpi=True)
