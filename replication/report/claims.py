@@ -39,6 +39,8 @@ VERDICTS = {
                 "simultaneous 95 % interval lies inside one seed's s.d. either side of 0",
     "parts": "some phase block's simultaneous 95 % interval of big - small excludes 0: the "
              "sizes differ by more than the seeds do",
+    "collapses": "a twin pair: no phase block's big - small exceeds what two independent seeds "
+                 "differ by (Bonferroni over the blocks, 95 %)",
     "not measured": "the dataset the claim reads is not in the data folder",
 }
 
@@ -543,6 +545,38 @@ claim("The same at the paper's contact stiffness, in the paper's engine (slopes)
       "Figs. 6-8 together (the paper's LAMMPS runs)",
       "replication launch --tier paper (then figure dem_overview --tier paper)"
       )(_at_tier("paper", _dem_slopes))
+
+
+def _dem_twin(src):
+    """Each mode's exact twin pair against its small test, in units of the seeds' spread."""
+    from replication.dem.knobs import dataset_path
+    from replication.dem.twin_check import twin_parting
+    from replication.vocabulary import MODES
+
+    parts, verdicts, seeds = [], [], 0
+    for mode in MODES:
+        name = dataset_path(src.data_dir, mode, src.tier, twin="exact").name
+        if not (Path(src.data_dir) / name).is_file():
+            continue
+        twin, pairs = src.read(name), seed_pairs(src, mode)
+        seeds = len(pairs)
+        for q, label in (("P_tilde", "P~"), ("V_tilde", "V~")):
+            r = twin_parting(twin, pairs, q)
+            verdicts.append(f"{mode} {label} {r.verdict}")
+            parts.append(f"{mode} {label}: largest block {np.max(np.abs(r.effect)):.2g} seed "
+                         f"s.d. (adjusted p {r.family_p:.2g}), steady mean {r.mean_effect:+.2g} "
+                         f"seed s.d. ({r.mean_over_rms:+.2g} of the small RMS)")
+    if not parts:
+        raise Missing(f"datasets `dem_<mode>_twin_{src.tier}.nc` missing")
+    return (f"LAMMPS, the twin's big test against its small test, in units of one seed's s.d. "
+            f"over {seeds} seeds (pooled t, 95 %, docs/statistics.md): " + "; ".join(parts),
+            ", ".join(verdicts))
+
+
+claim("A big test that is its small test with every DEM input rescaled reproduces it",
+      "Figs. 6-8; beyond the paper: the exact twin, the harness's check",
+      "replication launch --tier paper --set twin=exact (then report)"
+      )(_at_tier("paper", _dem_twin))
 
 
 @claim("With a drawbar pull F_d' = s q F_d the twin's outputs scale as without it (proposed)",

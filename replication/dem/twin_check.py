@@ -1,0 +1,141 @@
+"""Whether a twin pair collapses: its big test against its small one, in units of the seeds.
+
+A twin pair (``twin=exact``, ``twin=law-similar``; ``replication.dem.knobs``) has one bed seed:
+its small test and a big test that is, or is meant to be, a draw of the small test's process.
+Its parting is judged against the seed-to-seed spread of the paper pair's seeds of the same mode
+(``seeds``: one pair per bed seed), folded onto the half turn in ``BLOCKS`` phase blocks as in
+:mod:`.seed_overlap`.
+
+The statistic, per block j: the twin pair's difference D_j = y_big,j - y_small,j over
+s_j sqrt(2), with s_j the pooled within-size s.d. of one seed's block mean over the seeds.
+Under the null (the big test a draw of the small test's process, independent of it), D_j has
+variance 2 sigma_j^2 and the ratio is Student's t with the pooled s.d.'s 2 (n - 1) degrees of
+freedom.  Sharing the small test's bed, as the exact twin does, only makes D_j smaller, so
+the test is conservative for it.  The blocks are combined by Bonferroni, as in
+:mod:`.seed_overlap`: the pair *parts* when some block's two-sided p is below
+``(1 - level) / BLOCKS``, and otherwise *collapses*: it parts no more than two seeds do.
+
+The steady means get the same test, with the s.d. of one seed's steady mean.  Differences are
+given in units of one seed's s.d. (``effect``) and of the small test's RMS.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+from .seed_overlap import BLOCKS, seed_curves
+from .statistics import LEVEL
+
+#: the outcomes
+COLLAPSES, PARTS = "collapses", "parts"
+
+
+@dataclass(frozen=True)
+class TwinParting:
+    """The twin pair's parting of one quantity.
+
+    Attributes
+    ----------
+    effect : ndarray
+        D_j / s_j per phase block [seed s.d.].
+    p : ndarray
+        Two-sided p of each block (not adjusted).
+    mean_effect, mean_p : float
+        The same for the steady means.
+    mean_over_rms : float
+        Big minus small of the steady mean over the small test's RMS [-].
+    dof : float
+        2 (n - 1), n the seeds.
+    verdict : str
+        ``COLLAPSES`` or ``PARTS``.
+    """
+
+    effect: np.ndarray
+    p: np.ndarray
+    mean_effect: float
+    mean_p: float
+    mean_over_rms: float
+    dof: float
+    verdict: str
+
+    @property
+    def family_p(self) -> float:
+        """The Bonferroni-adjusted p over the blocks."""
+        return float(min(1.0, len(self.p) * np.min(self.p)))
+
+    @property
+    def parting(self) -> np.ndarray:
+        """Indices of the blocks whose p is below the family's per-block level."""
+        return np.flatnonzero(self.p < (1 - LEVEL) / len(self.p))
+
+
+def _pooled_sd(small: np.ndarray, big: np.ndarray) -> tuple[np.ndarray, float]:
+    """Pooled within-size s.d. over the seeds (axis 0), and its degrees of freedom."""
+    n = small.shape[0]
+    ss = ((small - small.mean(0)) ** 2).sum(0) + ((big - big.mean(0)) ** 2).sum(0)
+    dof = 2.0 * (n - 1)
+    return np.sqrt(ss / dof), dof
+
+
+def _p(ratio, dof: float):
+    return 2.0 * stats.t.sf(np.abs(ratio), dof)
+
+
+def twin_test(d, d_mean: float, small, big, small_mean, big_mean,
+              level: float = LEVEL) -> tuple[np.ndarray, np.ndarray, float, float, float]:
+    """The test of the module docstring on arrays.
+
+    Parameters
+    ----------
+    d : array_like, shape (blocks,)
+        The twin pair's big minus small folded curve.
+    d_mean : float
+        The same of the steady means.
+    small, big : array_like, shape (seeds, blocks)
+        The seeds' folded curves of each size.
+    small_mean, big_mean : array_like, shape (seeds,)
+        The seeds' steady means.
+
+    Returns
+    -------
+    (effect, p, mean_effect, mean_p, dof)
+    """
+    sd, dof = _pooled_sd(np.asarray(small, float), np.asarray(big, float))
+    sd_mean, _ = _pooled_sd(np.asarray(small_mean, float)[:, None],
+                            np.asarray(big_mean, float)[:, None])
+    effect = np.asarray(d, float) / sd
+    mean_effect = float(d_mean / sd_mean[0])
+    return (effect, _p(effect / math.sqrt(2.0), dof), mean_effect,
+            float(_p(mean_effect / math.sqrt(2.0), dof)), dof)
+
+
+def twin_parting(twin, seeds, quantity: str, blocks: int = BLOCKS,
+                 level: float = LEVEL) -> TwinParting:
+    """The twin pair ``twin`` of ``quantity`` against the seeds' pairs ``seeds`` of its mode.
+
+    Parameters
+    ----------
+    twin : xarray.Dataset
+        The twin pair (one seed).
+    seeds : list of xarray.Dataset
+        The paper pair of the same mode and tier, one per bed seed (two or more).
+    quantity : {"P_tilde", "V_tilde"}
+
+    Raises
+    ------
+    ValueError
+        With fewer than two seeds (no seed-to-seed spread).
+    """
+    if len(seeds) < 2:
+        raise ValueError(f"seeds: {len(seeds)}; the twin's parting needs two or more pairs")
+    spread = seed_curves(seeds, quantity, blocks)
+    own = seed_curves([twin], quantity, blocks)
+    d_mean = float(own["big_mean"][0] - own["small_mean"][0])
+    effect, p, mean_effect, mean_p, dof = twin_test(
+        own["big"][0] - own["small"][0], d_mean, spread["small"], spread["big"],
+        spread["small_mean"], spread["big_mean"], level)
+    verdict = PARTS if np.any(p < (1 - level) / blocks) else COLLAPSES
+    return TwinParting(effect, p, mean_effect, mean_p, d_mean / own["rms"], dof, verdict)
