@@ -537,9 +537,10 @@ def _ranks(args, specs: dict) -> int:
     """``--ranks``, when it applies to the sweep's engine and lies within its bound."""
     from .dem.bounds import check_ranks
 
-    engines = {run.engine for runs in specs.values() for run in runs.values()}
-    refuse_unless(args, ("ranks",), engines == {"lammps"}, f"applies to LAMMPS runs only, and "
-                  f"--tier {args.tier} runs {sorted(engines)}; drop --ranks", OptionError)
+    names = {run.engine for runs in specs.values() for run in runs.values()}
+    mpi = all(run.bed.engine.engine.mpi for runs in specs.values() for run in runs.values())
+    refuse_unless(args, ("ranks",), mpi, f"applies to LAMMPS runs only, and --tier {args.tier} "
+                  f"runs {sorted(names)}; drop --ranks", OptionError)
     try:
         return check_ranks(1 if args.ranks is None else args.ranks,
                            os.cpu_count() if args.scheduler is None else None)

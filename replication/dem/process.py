@@ -83,7 +83,7 @@ class Scene:
     needs: tuple[Path, ...] = ()
     force: bool = False
     unsettled_ok: bool = False
-    engine: str = "yade"
+    engine: str = engines.DEFAULT.name
     ranks: int = 1
 
     @property

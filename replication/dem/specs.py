@@ -26,7 +26,10 @@ from dataclasses import asdict, dataclass, field, replace
 
 from replication.datasets import spec_hash
 
+from . import engines
 from .engines.schema import WHEEL_SERIES
+from .engines.yade import kind_on  # noqa: F401 - named here by the xi calibration
+from .errors import SpecError
 
 #: Fraction of the two-grain leapfrog stability limit a step may use [-].
 STABILITY_SAFETY = 0.1
@@ -39,17 +42,6 @@ SETTLE_BUDGET_T = 40.0
 STIFFEN_STAGE_FACTOR = 2.0
 #: Step of the damped settling phases, in units of sqrt(m_min / k) [-] (``BedSpec.settle_dt``).
 SETTLE_STEP_FACTOR = 0.15
-
-
-def kind_on(bed_kind: str, scene: str) -> str:
-    """Cache kind of a ``scene`` ("runs", "drawbar_runs", "xi") on a bed of kind ``bed_kind``:
-    the bed kind's prefix before it ("" on "beds", "stiff_" on "stiff_beds", "rest_" on
-    "rest_beds", ...), so its key fingerprints the scripts that made the bed."""
-    return bed_kind[: -len("beds")] + scene
-
-
-class SpecError(ValueError):
-    """A DEM spec field with a bad value; the message names the field, value and fix."""
 
 
 def _positive(name, value):
@@ -149,11 +141,9 @@ class ContactSpec:
         return {"density": self.density, "r_min": self.r_min, "r_max": self.r_max}
 
 
-#: The DEM engines a scene can run on, and the folder of each one's scene scripts.
-ENGINES = {"yade": "yade_scripts", "lammps": "lammps_scripts"}
 #: The YADE release the YADE scenes are run with (Debian's ``yade``) unless a spec names
 #: another; part of every YADE spec's identity.
-YADE_RELEASE = "2023.02a"
+YADE_RELEASE = engines.YADE.default_release
 
 
 @dataclass(frozen=True)
@@ -178,29 +168,34 @@ class EngineOptions:
         every step).
     """
 
-    name: str = "yade"
+    name: str = engines.DEFAULT.name
     version: str | None = None
     n_size_classes: int = 8
     fixer_period: int = 5
 
     def __post_init__(self):
-        if self.name not in ENGINES:
-            raise SpecError(f"engine.name: {self.name!r} is not one of {sorted(ENGINES)}")
-        if self.name == "lammps" and not self.version:
-            raise SpecError("engine.version: a LAMMPS scene needs the release it runs with, "
-                            "e.g. '20210929' (engine_version of its tier)")
+        try:
+            engine = self.engine
+        except ValueError as exc:
+            raise SpecError(str(exc)) from None
+        if engine.needs_release and not self.version:
+            raise SpecError(f"engine.version: a {engine.label} scene needs the release it runs "
+                            "with, e.g. '20210929' (engine_version of its tier)")
+
+    @property
+    def engine(self) -> engines.Engine:
+        """The engine object (``replication.dem.engines``)."""
+        return engines.engine(self.name)
 
     @property
     def release(self) -> str:
         """The engine release the scene runs with."""
-        return self.version or YADE_RELEASE
+        return self.version or self.engine.default_release
 
     def to_json(self) -> dict:
-        """Its hashed fields: the engine's name and release, and YADE's options."""
-        if self.name == "yade":
-            return {"name": "yade", "version": self.release,
-                    "n_size_classes": self.n_size_classes, "fixer_period": self.fixer_period}
-        return {"name": self.name, "version": self.version}
+        """Its hashed fields: the engine's name and release, and the options of its own that
+        change results (``Engine.options_json``)."""
+        return self.engine.options_json(self)
 
 
 @dataclass(frozen=True)
@@ -266,39 +261,11 @@ class BedSpec:
             _positive("bed.rest_hold", self.rest_hold)
         if self.settle_step_factor is not None:
             _positive("bed.settle_step_factor", self.settle_step_factor)
-        if self.imported_from is not None and not (
-                self.engine.name == "yade" and self.imported_from.name == "lammps"
-                and self.stiffened_from is None):
-            raise SpecError(f"bed.imported_from: {self.imported_from.name!r}; a YADE bed can be "
-                            "imported from a LAMMPS bed of the same fields only")
-        if self.scaled_from is not None:
-            self._check_scaled()
+        self.engine.engine.check_bed(self)
         f0 = self.stiffened_from
-        if f0 is not None and self.engine.name == "lammps":
-            raise SpecError(f"bed.stiffened_from: {f0!r}; a LAMMPS bed settles at its own "
-                            "contacts, drop stiffened_from (settle_stiffness_factor of its tier)")
         if f0 is not None and not (math.isfinite(f0) and 0 < f0 < self.contact.stiffness_factor):
             raise SpecError(f"bed.stiffened_from: {f0!r}; give the softer stiffness factor the "
                             f"bed settled at, 0 < f_0 < {self.contact.stiffness_factor}")
-
-    def _check_scaled(self) -> None:
-        """A scaled bed is its parent's in other units: a LAMMPS bed of the same shape and seed,
-        its contacts exactly :meth:`ContactSpec.scaled`, built by nothing else."""
-        p = self.scaled_from
-        q, r = self.g / p.g, self.L / p.L
-        if self.engine.name != "lammps" or p.engine != self.engine:
-            raise SpecError(f"bed.scaled_from: an engine-neutral LAMMPS bed is rescaled; got "
-                            f"{self.engine.name!r} from {p.engine.name!r}")
-        if self.contact != p.contact.scaled(q, r):
-            raise SpecError("bed.scaled_from: its contacts must be the other bed's scaled by "
-                            f"q = {q:g}, r = {r:g}; build it with BedSpec.scaled_to")
-        same = ("length_L", "depth_L", "seed", "settle_speed_factor")
-        if any(getattr(self, k) != getattr(p, k) for k in same) or any(
-                getattr(self, k) is not None for k in ("stiffened_from", "rest_hold",
-                                                       "settle_step_factor", "imported_from")):
-            raise SpecError(f"bed.scaled_from: it keeps the other bed's {', '.join(same)} and "
-                            "is not stiffened, held or imported itself; build it with "
-                            "BedSpec.scaled_to")
 
     def scaled_to(self, g: float, L: float) -> BedSpec:
         """This bed in the units of a test at gravity ``g`` [m/s^2] and length ``L`` [m]: its
@@ -334,50 +301,26 @@ class BedSpec:
 
     @property
     def parent(self) -> BedSpec | None:
-        """The bed its builder starts from: the same bed before its rest hold, or the soft bed
-        a stiffened bed starts from; ``None`` for a bed settled from its fill, and for a LAMMPS
-        bed (its builder holds it at rest itself); for an imported bed, the bed it was read from."""
-        if self.imported_from is not None:
-            return replace(self, engine=self.imported_from, imported_from=None)
-        if self.scaled_from is not None:
-            return self.scaled_from
-        if self.engine.name == "lammps":
-            return None
-        if self.rest_hold is not None:
-            return replace(self, rest_hold=None)
-        return None if self.stiffened_from is None else self.settled_at(self.stiffened_from)
+        """The bed its builder starts from (``Engine.bed_parent``): the same bed before its
+        rest hold, the soft bed a stiffened bed starts from, the bed an imported or a scaled
+        bed is of; ``None`` for a bed settled from its fill (a LAMMPS builder holds its bed at
+        rest itself)."""
+        return self.engine.engine.bed_parent(self)
 
     @property
     def builder(self) -> str:
         """The script in its engine's scripts folder that makes it."""
-        if self.scaled_from is not None:
-            return "scale_bed.py"
-        if self.engine.name == "lammps":
-            return "build_bed.py"
-        if self.imported_from is not None:
-            return "import_bed.py"
-        if self.rest_hold is not None:
-            return "rest_bed.py"
-        return "build_bed.py" if self.stiffened_from is None else "stiffen_bed.py"
+        return self.engine.engine.bed_builder(self)
 
     @property
     def result_file(self) -> str:
         """The file its builder writes: YADE's saved scene, or LAMMPS's engine-neutral bed."""
-        return "bed.npz" if self.engine.name == "lammps" else "bed.yade.gz"
+        return self.engine.engine.bed_result(self)
 
     @property
     def scene_kind(self) -> str:
-        """Its kind in ``replication.dem.runner.SCENE_CODE``: ``beds`` or ``stiff_beds``, with
-        ``rest_`` before it for a bed held at rest; ``lammps_beds`` for a LAMMPS bed,
-        ``imported_beds`` for a YADE bed read from one."""
-        if self.scaled_from is not None:
-            return "lammps_scaled_beds"
-        if self.engine.name == "lammps":
-            return "lammps_beds"
-        if self.imported_from is not None:
-            return "imported_beds"
-        kind = "beds" if self.stiffened_from is None else "stiff_beds"
-        return kind if self.rest_hold is None else "rest_" + kind
+        """Its kind in ``replication.dem.runner.SCENE_CODE`` (``Engine.bed_kind``)."""
+        return self.engine.engine.bed_kind(self)
 
     def stages(self) -> list[dict]:
         """Stiffening stages: f_0 times ``STIFFEN_STAGE_FACTOR``^k up to the target f, each
@@ -395,52 +338,9 @@ class BedSpec:
         return spec_hash(self.to_json())
 
     def yade_input(self, parent_file: str | None = None) -> dict:
-        """The JSON its builder reads (``parent_file``: the ``bed.yade.gz`` of its ``parent``,
-        the bed before its rest hold or a stiffened bed's soft bed).  A LAMMPS builder reads
-        the settling spec with its ``hold`` (``lammps_scripts/build_bed.py``)."""
-        c = self.contact
-        if self.scaled_from is not None:
-            if parent_file is None:
-                raise SpecError("bed.scaled_from: a scaled bed needs the other bed's bed.npz")
-            return {"bed_file": parent_file, "length_scale": self.L / self.scaled_from.L,
-                    "gravity_scale": self.g / self.scaled_from.g,
-                    "material": c.material_json(), "law": c.law, "g": self.g, "L": self.L}
-        if self.imported_from is not None:
-            if parent_file is None:
-                raise SpecError("bed.imported_from: an imported bed needs its bed.npz")
-            return {"bed_file": parent_file, "material": c.material_json(),
-                    "law": c.law, "dt": c.dt, "g": self.g,
-                    "n_size_classes": self.engine.n_size_classes}
-        if self.engine.name == "lammps":
-            return {"material": c.material_json(), "law": c.law,
-                    "dt": c.dt, "settle_dt": self.settle_dt, "g": self.g, "L": self.L,
-                    "length_L": self.length_L, "depth_L": self.depth_L, "seed": self.seed,
-                    "settle_speed_factor": self.settle_speed_factor, "hold": self.rest_hold,
-                    "max_settle_steps": self.max_settle_steps}
-        if self.rest_hold is not None:
-            if parent_file is None:
-                raise SpecError("bed.rest_hold: a bed held at rest needs its settled bed's file")
-            return {"bed_file": parent_file, "material": c.material_json(),
-                    "law": c.law, "dt": c.dt,
-                    "settle_dt": self.settle_dt, "g": self.g, "L": self.L,
-                    "length_L": self.length_L, "settle_speed_factor": self.settle_speed_factor,
-                    "hold": self.rest_hold, "max_settle_steps": self.max_settle_steps,
-                    "fixer_period": self.engine.fixer_period}
-        if self.stiffened_from is not None:
-            if parent_file is None:
-                raise SpecError("bed.stiffened_from: a stiffened bed needs its soft bed's file")
-            return {"bed_file": parent_file, "material": c.material_json(),
-                    "stages": self.stages(), "g": self.g, "L": self.L,
-                    "length_L": self.length_L, "depth_L": self.depth_L,
-                    "settle_speed_factor": self.settle_speed_factor,
-                    "n_size_classes": self.engine.n_size_classes,
-                    "max_settle_steps": self.max_settle_steps}
-        return {"material": c.material_json(), "law": c.law,
-                "dt": c.dt, "settle_dt": self.settle_dt,
-                "g": self.g, "L": self.L, "length_L": self.length_L, "depth_L": self.depth_L,
-                "seed": self.seed, "settle_speed_factor": self.settle_speed_factor,
-                "n_size_classes": self.engine.n_size_classes,
-                "max_settle_steps": self.max_settle_steps}
+        """The JSON its builder reads (``Engine.bed_input``; ``parent_file``: the result of its
+        ``parent``)."""
+        return self.engine.engine.bed_input(self, parent_file)
 
     @property
     def settle_dt(self) -> float:
@@ -543,7 +443,7 @@ class WheelRunSpec:
                             "pull's magnitude, a finite number >= 0")
         if self.frame_interval_t_tilde is not None:
             _positive("run.frame_interval_t_tilde", self.frame_interval_t_tilde)
-            if self.bed.engine.name != "lammps":
+            if not self.bed.engine.engine.records_frames:
                 raise SpecError("run.frame_interval_t_tilde: movie frames are recorded by the "
                                 "LAMMPS scene only; drop it for a YADE run")
         if self.hub_height_L * self.bed.L <= 0.5 * self.sphere_diameter:
@@ -571,20 +471,13 @@ class WheelRunSpec:
     @property
     def script(self) -> str:
         """The scene script in its engine's folder (a YADE pull needs ``drawbar_wheel.py``)."""
-        if self.drawbar_force and self.engine == "yade":
-            return "drawbar_wheel.py"
-        return "bar_wheel.py"
+        return self.bed.engine.engine.run_script(self)
 
     @property
     def scene_kind(self) -> str:
         """Its kind in ``replication.dem.runner.SCENE_CODE`` (what its cache key fingerprints:
-        its scene script and the scripts that made its bed)."""
-        if self.engine == "lammps":
-            return "lammps_scaled_runs" if self.bed.scaled_from is not None else "lammps_runs"
-        if self.bed.imported_from is not None:
-            return "imported_runs"
-        kind = "drawbar_runs" if self.drawbar_force else "runs"
-        return kind_on(self.bed.scene_kind, kind)
+        its scene script and the scripts that made its bed; ``Engine.run_kind``)."""
+        return self.bed.engine.engine.run_kind(self)
 
     @property
     def drawbar_ratio(self) -> float:

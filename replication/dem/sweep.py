@@ -18,6 +18,7 @@ from concurrent.futures import FIRST_COMPLETED, Executor, wait
 from dataclasses import replace
 from pathlib import Path
 
+from . import engines
 from .cache import _is_done, _saved_spec_matches, adopt_legacy_folder, cache_dir, keyed_spec
 from .lock import _is_locked
 from .process import Scene, SceneFailed, execute, scene_task
@@ -149,10 +150,10 @@ def bed_scene(bed, data_dir, ranks: int = 1) -> Scene:
     spec = bed.to_json()
     folder = cache_dir(data_dir, bed.scene_kind, spec)
     name = f"bed g={bed.g:g} L={bed.L:g} seed={bed.seed}"
-    engine = {"engine": bed.engine.name, "ranks": ranks if bed.engine.name == "lammps" else 1}
+    engine = {"engine": bed.engine.name, "ranks": bed.engine.engine.ranks(ranks)}
     if bed.parent is None:
         return Scene(bed.builder, keyed_spec(bed.scene_kind, spec), bed.yade_input(), folder,
-                     bed.result_file, name=name if bed.engine.name == "yade" else f"{name} (lammps)",
+                     bed.result_file, name=name if bed.engine.engine is engines.DEFAULT else f"{name} ({bed.engine.name})",
                      **engine)
     parent = bed_scene(bed.parent, data_dir, ranks)
     if bed.imported_from is not None:
@@ -199,7 +200,7 @@ def wheel_scene(run, data_dir, checkpoint_wall_s: float = 300.0, force: bool = F
                  run.yade_input(str(bed.result_path), checkpoint_wall_s), folder, "result.npz",
                  name=f"{run.mode} {run.size}" + (f" pull {run.drawbar_ratio:g}" if run.drawbar_force else ""),
                  needs=(bed.folder,), force=force, engine=run.engine,
-                 ranks=ranks if run.engine == "lammps" else 1)
+                 ranks=run.bed.engine.engine.ranks(ranks))
 
 
 def build_bed(bed, data_dir, **kw) -> Path:

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 
 from ..vocabulary import MODES, SIZES
+from . import engines
 from .knobs import apply as apply_knobs
 from .knobs import set_knobs
 from .runner import code_of
@@ -108,7 +109,7 @@ def pair_spec(runs: dict) -> dict:
 #: [particle-steps/s] the throughput of one run with two runs side by side on two otherwise
 #: idle cores, per engine: YADE with the package's Python dashpot fix, LAMMPS's bar wheel at
 #: the paper tier (docs/costs.md)
-THROUGHPUT = {"yade": 1.2e6, "lammps": 5.0e6}
+THROUGHPUT = {name: e.throughput for name, e in engines.ENGINES.items()}
 
 
 def cost_estimate(run: WheelRunSpec, particle_steps_per_s: float | None = None) -> dict:

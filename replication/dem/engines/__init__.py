@@ -14,6 +14,8 @@ from .yade import YADE
 
 #: Every engine, by name.
 ENGINES: dict[str, Engine] = {e.name: e for e in (YADE, LAMMPS)}
+#: The engine a spec runs on when it names none (logs name the others).
+DEFAULT = YADE
 
 
 def engine(name: str) -> Engine:
@@ -44,4 +46,4 @@ def scene_kinds() -> dict[str, tuple[str, ...]]:
     return {k: files for e in ENGINES.values() for k, files in e.kinds.items()}
 
 
-__all__ = ["ENGINES", "LAMMPS", "YADE", "Engine", "engine", "owner", "scene_kinds", "source"]
+__all__ = ["DEFAULT", "ENGINES", "LAMMPS", "YADE", "Engine", "engine", "owner", "scene_kinds", "source"]

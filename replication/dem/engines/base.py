@@ -78,6 +78,50 @@ class Engine:
         """The engine's own error lines a failed scene left in ``folder`` (none by default)."""
         return []
 
+    # ------------------------------------------------ what a spec asks of its engine
+    #: Whether a spec must name the release it runs with (no ``default_release``).
+    @property
+    def needs_release(self) -> bool:
+        return self.default_release is None
+
+    #: Whether its bar-wheel scene records movie frames (``frame_interval_t_tilde``).
+    records_frames: bool = False
+
+    def options_json(self, options) -> dict:
+        """The hashed fields of an ``EngineOptions`` of this engine: its name and release."""
+        return {"name": self.name, "version": options.version}
+
+    def check_bed(self, bed) -> None:
+        """Raise ``SpecError`` for a ``BedSpec`` this engine cannot build (none by default)."""
+
+    def bed_parent(self, bed):
+        """The ``BedSpec`` its builder starts from, or ``None`` for one settled from a fill."""
+        raise NotImplementedError
+
+    def bed_builder(self, bed) -> str:
+        """The script in its folder that makes ``bed``."""
+        raise NotImplementedError
+
+    def bed_result(self, bed) -> str:
+        """The file that script writes."""
+        raise NotImplementedError
+
+    def bed_kind(self, bed) -> str:
+        """The scene kind of ``bed`` (one of :attr:`kinds`)."""
+        raise NotImplementedError
+
+    def bed_input(self, bed, parent_file: str | None) -> dict:
+        """The JSON its builder reads (``parent_file``: its parent's result)."""
+        raise NotImplementedError
+
+    def run_kind(self, run) -> str:
+        """The scene kind of a ``WheelRunSpec`` on a bed of this engine."""
+        raise NotImplementedError
+
+    def run_script(self, run) -> str:
+        """The bar-wheel script in its folder that runs ``run``."""
+        return "bar_wheel.py"
+
     def source(self, script: str, release: str | None = None) -> str:
         """A dataset's ``source``: ``"<label> <release> via <folder>/<script>"``; ``release``
         ``None``: the installed one's."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import lammps_env
+from ..errors import SpecError
 from .base import Engine
 
 _L = "lammps_scripts/"
@@ -25,6 +26,47 @@ class Lammps(Engine):
         prefix = [*lammps_env.mpirun(), "-np", str(ranks)] if ranks > 1 else []
         return [*prefix, exe, str(self.script(script)), str(input_path), str(folder)]
 
+    def check_bed(self, bed) -> None:
+        if bed.stiffened_from is not None:
+            raise SpecError(f"bed.stiffened_from: {bed.stiffened_from!r}; a LAMMPS bed settles at "
+                            "its own contacts, drop stiffened_from (settle_stiffness_factor of "
+                            "its tier)")
+        if bed.imported_from is not None:
+            raise SpecError(f"bed.imported_from: {bed.imported_from.name!r}; a YADE bed can be "
+                            "imported from a LAMMPS bed of the same fields only")
+        if bed.scaled_from is not None:
+            _check_scaled(bed)
+
+    def bed_parent(self, bed):
+        """The bed a scaled bed is of; ``None`` otherwise (the builder holds it at rest)."""
+        return bed.scaled_from
+
+    def bed_builder(self, bed) -> str:
+        return "build_bed.py" if bed.scaled_from is None else "scale_bed.py"
+
+    def bed_result(self, bed) -> str:
+        return "bed.npz"
+
+    def bed_kind(self, bed) -> str:
+        return "lammps_beds" if bed.scaled_from is None else "lammps_scaled_beds"
+
+    def bed_input(self, bed, parent_file):
+        c = bed.contact
+        if bed.scaled_from is not None:
+            if parent_file is None:
+                raise SpecError("bed.scaled_from: a scaled bed needs the other bed's bed.npz")
+            return {"bed_file": parent_file, "length_scale": bed.L / bed.scaled_from.L,
+                    "gravity_scale": bed.g / bed.scaled_from.g,
+                    "material": c.material_json(), "law": c.law, "g": bed.g, "L": bed.L}
+        return {"material": c.material_json(), "law": c.law, "dt": c.dt,
+                "settle_dt": bed.settle_dt, "g": bed.g, "L": bed.L, "length_L": bed.length_L,
+                "depth_L": bed.depth_L, "seed": bed.seed,
+                "settle_speed_factor": bed.settle_speed_factor, "hold": bed.rest_hold,
+                "max_settle_steps": bed.max_settle_steps}
+
+    def run_kind(self, run) -> str:
+        return "lammps_runs" if run.bed.scaled_from is None else "lammps_scaled_runs"
+
     def errors(self, folder: Path) -> list[str]:
         """The last ERROR lines of the scene's ``lammps.log`` (this build stops the process on
         an error instead of raising, so the reason is only there)."""
@@ -35,6 +77,25 @@ class Lammps(Engine):
         return [line for line in lines if line.startswith("ERROR")][-3:]
 
 
+def _check_scaled(bed) -> None:
+    """A scaled bed is its parent's in other units: a LAMMPS bed of the same shape and seed,
+    its contacts exactly ``ContactSpec.scaled``, built by nothing else."""
+    p = bed.scaled_from
+    q, r = bed.g / p.g, bed.L / p.L
+    if p.engine != bed.engine:
+        raise SpecError(f"bed.scaled_from: an engine-neutral LAMMPS bed is rescaled; got "
+                        f"{bed.engine.name!r} from {p.engine.name!r}")
+    if bed.contact != p.contact.scaled(q, r):
+        raise SpecError("bed.scaled_from: its contacts must be the other bed's scaled by "
+                        f"q = {q:g}, r = {r:g}; build it with BedSpec.scaled_to")
+    same = ("length_L", "depth_L", "seed", "settle_speed_factor")
+    if any(getattr(bed, k) != getattr(p, k) for k in same) or any(
+            getattr(bed, k) is not None for k in ("rest_hold", "settle_step_factor")):
+        raise SpecError(f"bed.scaled_from: it keeps the other bed's {', '.join(same)} and is "
+                        "not stiffened, held or imported itself; build it with "
+                        "BedSpec.scaled_to")
+
+
 LAMMPS = Lammps(name="lammps", label="LAMMPS", folder="lammps_scripts",
                 kinds={"lammps_beds": _BED,
                        "lammps_runs": _BED + (_L + "bar_wheel.py",),
@@ -42,4 +103,4 @@ LAMMPS = Lammps(name="lammps", label="LAMMPS", folder="lammps_scripts",
                        # another test's bed rescaled into a twin's units, and a run on it
                        "lammps_scaled_beds": _BED + (_L + "scale_bed.py",),
                        "lammps_scaled_runs": _BED + (_L + "scale_bed.py", _L + "bar_wheel.py")},
-                default_release=None, throughput=5.0e6, mpi=True)
+                default_release=None, throughput=5.0e6, mpi=True, records_frames=True)
