@@ -27,8 +27,8 @@ from dataclasses import asdict, dataclass, field, replace
 from replication.datasets import spec_hash
 
 from . import engines
+from .engines.base import kind_on  # noqa: F401 - named here by the xi calibration
 from .engines.schema import WHEEL_SERIES
-from .engines.yade import kind_on  # noqa: F401 - named here by the xi calibration
 from .errors import SpecError
 
 #: Fraction of the two-grain leapfrog stability limit a step may use [-].

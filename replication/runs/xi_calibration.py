@@ -57,10 +57,9 @@ import numpy as np
 import xarray as xr
 
 from replication.datasets import code_fingerprint, ensure_dataset, spec_hash
-from replication.dem import lammps_env, runner, tiers
+from replication.dem import engines, runner, tiers
 from replication.dem.engines.schema import PLATE_SERIES
-from replication.dem.specs import ContactSpec, EngineOptions, kind_on
-from replication.dem.yade_env import find_yade, yade_version
+from replication.dem.specs import ContactSpec, EngineOptions
 
 # Parameters
 #: Gravities [m/s^2]: the DEM pairs' two (Figs. 6-8) and the Moon's, where Eq. 7 predicts
@@ -120,9 +119,6 @@ N_BINS = 5
 #: Smallest number of samples a fit accepts.
 MIN_FIT_SAMPLES = 10
 
-#: The plate's scene script in each engine's scripts folder (``runner.SCRIPT_DIRS``).
-SCRIPTS = {"yade": "xi_calibration.py", "lammps": "xi_plate.py"}
-SCRIPT = SCRIPTS["yade"]
 #: Case keys that set fields of its bed beyond the tier's (``BedSpec``): ``engine``
 #: (``EngineOptions``: the engine that builds the bed and runs the plate), ``imported_from``
 #: (a YADE bed read from that engine's bed of the same fields) and ``rest_hold``.
@@ -214,8 +210,8 @@ def plate_kind(bed) -> str:
     """Cache kind of a plate run on ``bed`` (``runner.SCENE_CODE``): ``xi`` on a bed settled
     from its fill, ``stiff_xi`` on a stiffened bed, ``rest_`` before either on a bed held at
     rest (its key then fingerprints the scripts that made the bed); ``lammps_xi`` on a LAMMPS
-    bed, ``imported_xi`` on a YADE bed read from one."""
-    return kind_on(bed.scene_kind, "xi")
+    bed, ``imported_xi`` on a YADE bed read from one (``Engine.plate_kind``)."""
+    return bed.engine.engine.plate_kind(bed)
 
 
 def run_spec(tables, tier: str, case: dict, max_depth_L=MAX_DEPTH_L) -> dict:
@@ -243,7 +239,7 @@ def plate_input(spec: dict, bed_file: Path, dt: float) -> dict:
     b, p = spec["bed"], spec["plate"]
     contact, engine = ContactSpec(**b["contact"]), b["engine"]
     every = max(1, int(round(spec["sample_depth_L"] * p["L"] / (p["speed"] * dt))))
-    own = {k: engine[k] for k in ("n_size_classes", "fixer_period") if engine["name"] == "yade"}
+    own = {k: v for k, v in engine.items() if k not in ("name", "version")}
     return {"bed_file": str(bed_file),
             "material": contact.material_json(), "law": contact.law,
             "series": list(PLATE_SERIES), "dt": dt, **own, "g": b["g"], "L": p["L"],
@@ -259,7 +255,7 @@ def case_scenes(tables, tier: str, case: dict, data_dir: Path, *, force=False,
 
     The scenes go through ``replication.dem.runner`` (``execute`` here, ``run_scenes`` on an
     executor), cached by spec and by the fingerprint of ``runner.SCENE_CODE[plate_kind(bed)]``,
-    each in the engine of the case's bed (``SCRIPTS``); ``force`` recomputes the plate, never
+    each in the engine of the case's bed (its ``plate_script``); ``force`` recomputes the plate, never
     the shared bed.
     """
     data_dir = Path(data_dir).resolve()  # YADE runs inside the cache folder
@@ -268,13 +264,14 @@ def case_scenes(tables, tier: str, case: dict, data_dir: Path, *, force=False,
     beds = runner.bed_scenes(bed, data_dir)
     kind = plate_kind(bed)
     f = f" f={bed.contact.stiffness_factor:g}" if case["case"] == "stiff" else ""
-    engine = bed.engine.name
-    on = {"lammps": " (lammps)"}.get(engine, " (on a lammps bed)" if bed.imported_from else "")
-    plate = runner.Scene(SCRIPTS[engine], runner.keyed_spec(kind, spec),
+    engine = bed.engine.engine
+    on = (f" ({engine.name})" if engine is not engines.DEFAULT
+          else f" (on a {bed.imported_from.name} bed)" if bed.imported_from else "")
+    plate = runner.Scene(engine.plate_script, runner.keyed_spec(kind, spec),
                          plate_input(spec, beds[-1].result_path, bed.contact.dt),
                          runner.cache_dir(data_dir, kind, spec), "result.npz",
                          name=f"xi {case['case']} g={case['g']:g} seed={case['seed']}{f}{on}",
-                         needs=(beds[-1].folder,), force=force, engine=engine)
+                         needs=(beds[-1].folder,), force=force, engine=engine.name)
     return spec, beds, plate
 
 
@@ -631,14 +628,10 @@ def dataset_spec(ctx, case_list) -> dict:
             "code": code_fingerprint(Path(__file__).resolve())}
 
 
-def engine_source(engines, log=print) -> str:
-    """The dataset's ``source``: each engine's release and the plate script it ran."""
-    out = []
-    if "yade" in engines:
-        out.append(yade_version(find_yade(log=log)) + f" via yade_scripts/{SCRIPTS['yade']}")
-    if "lammps" in engines:
-        out.append(f"LAMMPS {lammps_env.find_lammps()[1]} via lammps_scripts/{SCRIPTS['lammps']}")
-    return "; ".join(out)
+def engine_source(names, log=print) -> str:
+    """The dataset's ``source``: each engine's installed release and the plate script it ran,
+    in the engines' order (``log``: kept for the callers' signature)."""
+    return "; ".join(e.source(e.plate_script) for e in engines.ENGINES.values() if e.name in names)
 
 
 def produce(ctx, workers: int | None = None) -> list[Path]:

@@ -14,6 +14,13 @@ from pathlib import Path
 from replication.resources import scripts_dir
 
 
+def kind_on(bed_kind: str, scene: str) -> str:
+    """Cache kind of a ``scene`` ("runs", "drawbar_runs", "xi") on a bed of kind ``bed_kind``:
+    the bed kind's prefix before it ("" on "beds", "stiff_" on "stiff_beds", "lammps_" on
+    "lammps_beds", ...), so its key fingerprints the scripts that made the bed."""
+    return bed_kind[: -len("beds")] + scene
+
+
 @dataclass(frozen=True)
 class Engine:
     """One DEM engine.
@@ -37,6 +44,10 @@ class Engine:
         idle cores (``replication.dem.tiers.cost_estimate``; docs/costs.md).
     mpi : bool
         Whether a scene may be split over MPI ranks.
+    records_frames : bool
+        Whether its bar-wheel scene records movie frames (``frame_interval_t_tilde``).
+    plate_script : str or None
+        Its xi plate's scene script (``replication.runs.xi_calibration``).
     """
 
     name: str
@@ -46,6 +57,8 @@ class Engine:
     default_release: str | None = None
     throughput: float = 1.0e6
     mpi: bool = False
+    records_frames: bool = False
+    plate_script: str | None = None
 
     @property
     def scripts(self) -> Path:
@@ -84,9 +97,6 @@ class Engine:
     def needs_release(self) -> bool:
         return self.default_release is None
 
-    #: Whether its bar-wheel scene records movie frames (``frame_interval_t_tilde``).
-    records_frames: bool = False
-
     def options_json(self, options) -> dict:
         """The hashed fields of an ``EngineOptions`` of this engine: its name and release."""
         return {"name": self.name, "version": options.version}
@@ -117,6 +127,10 @@ class Engine:
     def run_kind(self, run) -> str:
         """The scene kind of a ``WheelRunSpec`` on a bed of this engine."""
         raise NotImplementedError
+
+    def plate_kind(self, bed) -> str:
+        """The scene kind of an xi plate on ``bed``: ``xi`` after the bed kind's prefix."""
+        return kind_on(self.bed_kind(bed), "xi")
 
     def run_script(self, run) -> str:
         """The bar-wheel script in its folder that runs ``run``."""

@@ -10,7 +10,7 @@ from dataclasses import replace
 
 from ..errors import SpecError
 from ..yade_env import find_yade, yade_version
-from .base import Engine
+from .base import Engine, kind_on
 
 _Y = "yade_scripts/"
 #: What made each kind of YADE bed: settled from a fill, or stiffened from a soft bed.
@@ -27,13 +27,6 @@ _RUNS = {"runs": (_Y + "bar_wheel.py",),
 #: A LAMMPS bed that a YADE bed is read from (``BedSpec.imported_from``).
 _LAMMPS_BED = ("lammps_scripts/lmp_common.py", "lammps_scripts/build_bed.py")
 _IMPORTED = (_Y + "contact_law.py", _Y + "scene_io.py", _Y + "import_bed.py")
-
-
-def kind_on(bed_kind: str, scene: str) -> str:
-    """Cache kind of a ``scene`` ("runs", "drawbar_runs", "xi") on a bed of kind ``bed_kind``:
-    the bed kind's prefix before it ("" on "beds", "stiff_" on "stiff_beds", "rest_" on
-    "rest_beds", ...), so its key fingerprints the scripts that made the bed."""
-    return bed_kind[: -len("beds")] + scene
 
 
 def _kinds() -> dict[str, tuple[str, ...]]:
@@ -146,4 +139,5 @@ class Yade(Engine):
 
 
 YADE = Yade(name="yade", label="YADE", folder="yade_scripts", kinds=_kinds(),
-            default_release="2023.02a", throughput=1.2e6, mpi=False)
+            default_release="2023.02a", throughput=1.2e6, mpi=False,
+            plate_script="xi_calibration.py")
