@@ -55,8 +55,8 @@ Exit status: 0 on success, 2 on bad input (one line on stderr naming the field a
 malformed table, spec, plan or executor option, a missing engine, an output path that cannot
 take the file, a dataset of the data folder that is damaged or not current when a report is to
 be written, a missing ``--data-dir`` for ``provenance``; a full or read-only filesystem, a name
-too long or a symlink loop), 3 when a requested figure is not implemented in this checkout or
-could not be produced, or the claims table could not be built, 4 when a run failed (its error on
+too long or a symlink loop), 3 when a requested figure could not be
+produced, or the claims table could not be built, 4 when a run failed (its error on
 stderr, no traceback), 130 on Ctrl-C, 141 (quietly) when stdout is a pipe closed early.  Any
 other exception is a bug and shows its traceback.
 
@@ -95,7 +95,7 @@ from .excerpt import excerpt
 from .executor import ExecutorError
 from .files import not_regular, read_regular
 from .options import Parser, real, refuse_unless, whole
-from .pipeline import STEPS, StepMissing, claims_table, tables_section, write_report
+from .pipeline import STEPS, claims_table, tables_section, write_report
 from .planner import PlanError
 from .resources import ResourceMissing, default_data_dir, default_fig_dir
 from .scaling import ScalingError
@@ -336,9 +336,6 @@ def _cmd_figures(args, *, produce: bool) -> int:
         def attempt(key, action):
             try:
                 return action(STEPS[key])
-            except StepMissing as exc:
-                missing.append(str(exc))
-                ctx.log(str(exc))
             except DatasetError as exc:
                 missing.append(f"figure {key}: {exc}")
                 ctx.log(f"figure {key}: {exc}")
@@ -463,20 +460,12 @@ def _cmd_bench(args) -> int:
         ("DEM (YADE)", "replication.dem.benchmark", dict),
         ("DEM engines: LAMMPS against YADE on one bed", "replication.dem.engine_bench", dict),
     )
-    status = 0
     for title, module_name, kwargs in benches:
         print(f"== {title} ==", flush=True)
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name != module_name:
-                raise
-            print(f"{module_name}: not implemented yet")
-            status = EXIT_MISSING
-            continue
+        module = importlib.import_module(module_name)
         for line in module.run(**kwargs()):
             print(line, flush=True)
-    return status
+    return 0
 
 
 def _cmd_provenance(args) -> int:

@@ -2,8 +2,8 @@
 
 A step's ``produce`` runs engines (or reuses their finished datasets by spec hash) and returns
 dataset paths; its ``plot`` reads datasets only and returns a report :class:`~.context.Section`.
-Both are named as ``"module:function"`` and imported when used, so a figure whose code is not
-there yet is reported plainly instead of breaking the others.
+Both are named as ``"module:function"`` and imported when the step runs, so that a command
+imports only the figures it draws (a figure module pulls in matplotlib and its study's code).
 """
 
 from __future__ import annotations
@@ -20,10 +20,6 @@ from .datasets import write_text_atomic
 from .vocabulary import MODES
 
 
-class StepMissing(RuntimeError):
-    """A figure whose producing or plotting code is not in this checkout."""
-
-
 @dataclass(frozen=True)
 class Step:
     """One paper figure: what produces its datasets and what draws it."""
@@ -33,22 +29,13 @@ class Step:
     produce: str
     plot: str
     produce_kwargs: dict = field(default_factory=dict)
-    issue: int = 0
     plot_kwargs: dict = field(default_factory=dict)
     #: drawn by ``figure all`` (and so in REPORT.md); False for what is asked for by name
     in_all: bool = True
 
     def _resolve(self, target: str) -> Callable:
         module_name, func_name = target.split(":")
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name and (module_name == exc.name or module_name.startswith(exc.name + ".")):
-                raise StepMissing(
-                    f"figure {self.figure}: {module_name} is not implemented yet (issue #{self.issue})"
-                ) from None
-            raise
-        return getattr(module, func_name)
+        return getattr(importlib.import_module(module_name), func_name)
 
     def run_produce(self, ctx: RunContext) -> list[Path]:
         """Produce (or reuse) the datasets this figure reads."""
@@ -62,69 +49,60 @@ class Step:
 
 STEPS: dict[str, Step] = {
     "4": Step("4", "Fig. 4: Table I pairs, big against small (RFT)",
-              "replication.runs.table1_rft:produce", "replication.figures.fig4:plot", issue=3),
+              "replication.runs.table1_rft:produce", "replication.figures.fig4:plot"),
     "5": Step("5", "Fig. 5: Pair C power over one cycle (RFT)",
-              "replication.runs.pairc_cycles:produce", "replication.figures.fig5:plot", issue=3),
+              "replication.runs.pairc_cycles:produce", "replication.figures.fig5:plot"),
     **{n: Step(n, f"Fig. {n}: {mode} (DEM)", "replication.runs.dem_pairs:produce",
-               "replication.figures.dem_pair_figure:plot", {"mode": mode}, issue=4,
+               "replication.figures.dem_pair_figure:plot", {"mode": mode},
                plot_kwargs={"mode": mode, "figure": n})
        for n, mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping"))},
     "dem_phase": Step("dem_phase", "Figs. 6-8 over the seeds: the phase-averaged curves",
-                      "replication.figures.dem_phase:datasets", "replication.figures.dem_phase:plot",
-                      issue=22),
+                      "replication.figures.dem_phase:datasets", "replication.figures.dem_phase:plot"),
     "dem_overview": Step("dem_overview", "DEM pairs at a glance: every big/small ratio",
                          "replication.figures.dem_overview:datasets",
-                         "replication.figures.dem_overview:plot", issue=4),
+                         "replication.figures.dem_overview:plot"),
     "dem_seeds": Step("dem_seeds", "DEM pairs: run-to-run noise (a second bed seed)",
                       "replication.runs.dem_pairs:produce_study", "replication.figures.dem_seeds:plot",
-                      {"study": "seeds"}, issue=4),
+                      {"study": "seeds"}),
     "dem_stiffness": Step("dem_stiffness", "DEM pairs against contact stiffness",
                           "replication.runs.dem_pairs:produce_study",
-                          "replication.figures.dem_stiffness:plot", {"study": "stiffness"},
-                          issue=4),
+                          "replication.figures.dem_stiffness:plot", {"study": "stiffness"}),
     "dem_duration": Step("dem_duration", "DEM pairs run longer: the scatter of a half turn's mean",
                          "replication.runs.dem_pairs:produce_study",
-                         "replication.figures.dem_duration:plot", {"study": "duration"},
-                         issue=4),
+                         "replication.figures.dem_duration:plot", {"study": "duration"}),
     "dem_depth": Step("dem_depth", "DEM pairs on two bed depths: does the floor carry the bar?",
                       "replication.runs.dem_pairs:produce_study",
-                      "replication.figures.dem_depth:plot", {"study": "depth"}, issue=22),
+                      "replication.figures.dem_depth:plot", {"study": "depth"}),
     "engines": Step("engines", "The paper's engine: LAMMPS against YADE from one bed",
                     "replication.runs.dem_cross_engine:produce",
-                    "replication.figures.cross_engine:plot", issue=21),
+                    "replication.figures.cross_engine:plot"),
     "xi": Step("xi", "RFT constant xi calibrated in the DEM, against Eq. 7 (xi proportional to g)",
-               "replication.runs.xi_measurement:produce", "replication.figures.rft_dem:plot_xi",
-               issue=6),
+               "replication.runs.xi_measurement:produce", "replication.figures.rft_dem:plot_xi"),
     "xi_ladder": Step("xi_ladder", "Eq. 7 at the paper's stiffness: the xi plate in LAMMPS",
-                      "replication.runs.xi_ladder:produce", "replication.figures.xi_ladder:plot",
-                      issue=26, in_all=False),
+                      "replication.runs.xi_ladder:produce", "replication.figures.xi_ladder:plot", in_all=False),
     "rft_dem": Step("rft_dem", "RFT cross-check of the three DEM pairs",
                     "replication.runs.rft_dem_pairs:produce",
-                    "replication.figures.rft_dem:plot_pairs", issue=6),
+                    "replication.figures.rft_dem:plot_pairs"),
     "rft_numerics": Step("rft_numerics", "RFT numerics: convergence and stability",
                          "replication.figures.rft_numerics:datasets",
-                         "replication.figures.rft_numerics:plot", issue=3),
+                         "replication.figures.rft_numerics:plot"),
     "fidelity": Step("fidelity", "DEM error against run time (fidelity ladder)",
-                     "replication.runs.dem_fidelity:produce", "replication.figures.fidelity:plot",
-                     issue=5),
+                     "replication.runs.dem_fidelity:produce", "replication.figures.fidelity:plot"),
     "extremes": Step("extremes", "DEM stiff and extreme cases",
-                     "replication.runs.dem_extremes:produce", "replication.figures.dem_extremes:plot",
-                     issue=5),
+                     "replication.runs.dem_extremes:produce", "replication.figures.dem_extremes:plot"),
     "drawbar": Step("drawbar", "Drawbar-pull scaling, Eq. 9 (RFT)",
-                    "replication.runs.drawbar_rft:produce", "replication.figures.drawbar:plot",
-                    issue=8),
+                    "replication.runs.drawbar_rft:produce", "replication.figures.drawbar:plot"),
     "drawbar_dem": Step("drawbar_dem", "Drawbar-pull scaling, Eq. 9 (DEM, trudging pair)",
                         "replication.runs.dem_pairs:produce_study",
-                        "replication.figures.dem_drawbar:plot", {"study": "drawbar"},
-                        issue=8),
+                        "replication.figures.dem_drawbar:plot", {"study": "drawbar"}),
     **{f"movie_{mode}": Step(f"movie_{mode}", f"Movie: the {mode} pair side by side (DEM)",
                              "replication.runs.dem_pairs:produce_first_seed",
-                             "replication.figures.movie:plot", {"mode": mode}, issue=22,
+                             "replication.figures.movie:plot", {"mode": mode},
                              plot_kwargs={"mode": mode}, in_all=False)
        for mode in MODES},
     "gravity": Step("gravity", "Earth tests of low-gravity wheels (RFT)",
                     "replication.runs.gravity_transfer:produce",
-                    "replication.figures.gravity_transfer:plot", issue=8),
+                    "replication.figures.gravity_transfer:plot"),
 }
 
 

@@ -1,4 +1,4 @@
-"""Beyond the paper (issue 8) in the RFT model: drawbar scaling, plan/predict, reduced weight.
+"""Beyond the paper in the RFT model: drawbar scaling, plan/predict, reduced weight.
 
 Expected values: the paper's predicted ratios (Eq. 9 and Sec. Potential Extraplanetary
 Applications), and for the reduced-weight control the sign that follows from Eq. 7 (weaker grains

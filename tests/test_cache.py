@@ -1,4 +1,4 @@
-"""The DEM cache by content (issue 7, item 2), with a stand-in for YADE.
+"""The DEM cache by content, with a stand-in for YADE.
 
 A small executable plays ``yade -n -j1 -x SCRIPT INPUT.json OUT_DIR``: it prints JSON progress
 lines, writes ``result.npz`` (holding a value of its input, so a result can be traced to its

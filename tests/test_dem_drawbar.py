@@ -1,4 +1,4 @@
-"""The DEM drawbar pull (issue 8, Eq. 9): its spec, and the force YADE puts on the wheel.
+"""The DEM drawbar pull (Eq. 9): its spec, and the force YADE puts on the wheel.
 
 The pull is checked where its effect is known exactly: a wheel released high above the bed is
 in free flight, so its hub moves under gravity and the pull alone, V_x(t) = -(F_d / M) t and

@@ -1,4 +1,4 @@
-"""A DEM pair run longer than its tier (issue 4: how much does a half turn's mean scatter?).
+"""A DEM pair run longer than its tier (how much does a half turn's mean scatter?).
 
 What the spec rules fix: only the run length changes, and with it the snapshots (at the quarters
 of the run) and the step count; beds, contacts, step, masses and speeds stay those of the tier.

@@ -1,4 +1,4 @@
-"""Stiff and extreme DEM cases (issue 5): they finish, stay finite, create no energy.
+"""Stiff and extreme DEM cases: they finish, stay finite, create no energy.
 
 The cheap cases (``replication.dem.extremes.CHEAP``) run here at the smoke tier's numerics
 over 0.5 units of sqrt(L/g) on a 4 x 0.3 L fixed bed (about a minute in all);

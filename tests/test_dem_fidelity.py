@@ -1,4 +1,4 @@
-"""The fidelity ladder of issue 5: its specs, error measures, overlap estimates and its dataset's assembly (no YADE run)."""
+"""The fidelity ladder: its specs, error measures, overlap estimates and its dataset's assembly (no YADE run)."""
 import dataclasses
 import math
 

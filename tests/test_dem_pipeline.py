@@ -1,4 +1,4 @@
-"""Smoke tier end to end in YADE: settled bed, bar wheel, dataset (issue 4's tests).
+"""Smoke tier end to end in YADE: settled bed, bar wheel, dataset.
 
 One session fixture (``conftest.smoke_walking``) runs the walking smoke pair (two beds, two
 runs, about a minute on two cores) into a temporary data folder; the tests read what it

@@ -1,4 +1,4 @@
-"""The rest check of a settled bed (issue 5): the bed run undamped for many checks.
+"""The rest check of a settled bed: the bed run undamped for many checks.
 
 What the definition fixes: the check runs the bed at its final stiffness and step (the soft
 builder's, or the last stiffening stage's), with the bed's own threshold; a bed stays 2D

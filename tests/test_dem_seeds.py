@@ -1,4 +1,4 @@
-"""Issue 4: the run-to-run noise of the DEM pairs, from replicates on beds of another seed.
+"""The run-to-run noise of the DEM pairs, from replicates on beds of another seed.
 
 Expected values: the sample statistics of a known set (analysis), and the replicate's spec
 being the tier's pair spec with the bed seed alone changed (the replicate's definition).

@@ -1,4 +1,4 @@
-"""Stiffened beds (issue 5): a bed settled at soft contacts, brought to stiffer ones at rest.
+"""Stiffened beds: a bed settled at soft contacts, brought to stiffer ones at rest.
 
 What physics fixes: at rest the contacts carry the bed's weight whatever their stiffness, so
 raising k_n by a factor c shrinks the mean overlap by 1/c (Hooke's law at the same forces); every

@@ -1,4 +1,4 @@
-"""A DEM pair at a stiffness other than its tier's (issue 4: do softer contacts cause the miss?).
+"""A DEM pair at a stiffness other than its tier's (do softer contacts cause the miss?).
 
 What physics and the spec rules fix: only the contacts change (k_n, k_t by the factor, the
 damping by its square root, so every restitution is kept), the time step follows the tier's

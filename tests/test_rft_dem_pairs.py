@@ -1,6 +1,6 @@
 """The RFT cross-check of the DEM pairs takes its xi from the tier's own measurement: the YADE
 calibration at the quick tier, the LAMMPS ladder's rung at the paper's stiffness (f = 1) at
-the paper tier (issue 26).
+the paper tier.
 
 Expected values come from the synthetic ladder of ``test_xi_ladder`` (xi = 1e4 g times a seed
 factor, times 1 + 0.1 log10 f), not from the code under test."""

@@ -1,4 +1,4 @@
-"""Scale-out (issue 7): a real Dask cluster, kill-and-resume, a truncated DEM result.
+"""Scale-out: a real Dask cluster, kill-and-resume, a truncated DEM result.
 
 A ``dask.distributed.LocalCluster`` (scheduler and two worker processes on 127.0.0.1) runs two
 smoke DEM runs on one bed and an RFT batch through the executor seam; the results must equal

@@ -1,4 +1,4 @@
-"""Issue 6: the YADE calibration of the RFT constant xi, and its scaling with gravity.
+"""The YADE calibration of the RFT constant xi, and its scaling with gravity.
 
 Expected values come from the physics, not from the code under test:
 
@@ -102,7 +102,7 @@ def _committed():
     "measured at the main runs' stiffness (f = 0.001, 1.2 L beds, 3 seeds): xi(39.2)/xi(9.8) = "
     "3.26 +- 0.12 against Eq. 7's 4, and xi(1.62)/xi(9.8) = 0.203 +- 0.008 (2 seeds) against "
     "0.165: the soft contacts' overlap (~ g / f) weakens the 4 g bed; the stiffness ladder "
-    "(test below) brings the ratio to 4.47 +- 0.42 at f = 0.004 (figures/REPORT.md, issue 6). "
+    "(test below) brings the ratio to 4.47 +- 0.42 at f = 0.004 (figures/REPORT.md). "
     "Strict: remove this marker when the main runs are stiff enough to agree."))
 def test_committed_xi_scales_with_gravity_within_its_uncertainty():
     """Eq. 7: xi(g) / xi(9.8) = g / 9.8 within SIGMAS standard errors of the seed means plus

@@ -1,4 +1,4 @@
-"""Issue 26: Eq. 7 at the paper's stiffness, the xi plate in LAMMPS on a stiffness ladder.
+"""Eq. 7 at the paper's stiffness, the xi plate in LAMMPS on a stiffness ladder.
 
 Expected values come from the paper and the contract, not from the code under test:
 
@@ -282,7 +282,7 @@ def test_committed_ratio_at_the_paper_stiffness_is_eq7s(g, request):
 @pytest.mark.parametrize("check", [name for name, _ in xl.SIZE_CHECKS])
 @pytest.mark.parametrize("g", xl.SIZE_CHECK_GRAVITIES)
 def test_committed_size_check_moves_xi_less_than_the_seeds_do(check, g, request):
-    """Issue 26: the deeper and the wider bed at f = 1 move xi (against seed 1's main run)
+    """the deeper and the wider bed at f = 1 move xi (against seed 1's main run)
     by less than the seeds scatter at that g; a strict xfail stating what was measured
     otherwise, or while the check is not run."""
     path = xl.dataset_path(DATA, "paper")

@@ -29,7 +29,7 @@ import numpy as np
 
 TRANSIENT_T_TILDE = {"walking": 5.0, "trudging": 5.0, "skipping": 15.0}
 
-#: [-] the pairs' claim: big/small ratios of the steady means within 3 % of 1 (issue 4's target
+#: [-] the pairs' claim: big/small ratios of the steady means within 3 % of 1 (the target
 #: for walking and trudging, after the paper's Table I slopes, ``claims.slope_tolerance``)
 CLAIM_TOLERANCE = 0.03
 

@@ -6,7 +6,7 @@ Everything is measured in this invocation, side by side, on the smoke tier's sma
 - step rates with the exact-damping fix every step (the baseline: nothing skipped), every 5
   steps (the runs' default) and off;
 - one two-thread YADE run against two single-thread runs side by side (throughput on 2 cores);
-- the naive baseline of issue 5 (a fixed bed long enough for the whole run, every grain
+- the naive baseline (a fixed bed long enough for the whole run, every grain
   dynamic, the paper's stiffness, the conservative step) projected for each of the six paper
   runs: grains x steps / the measured baseline rate.  The travel that sizes the naive bed is
   the committed quick-tier DEM's mean speed (``x/L`` at the end over ``t~`` at the end);

@@ -1,4 +1,4 @@
-"""Stiff and extreme DEM cases (issue 5): each must finish, stay finite and create no energy.
+"""Stiff and extreme DEM cases: each must finish, stay finite and create no energy.
 
 A case is one row of ``CASES``: a name, a mode and knob values (``replication.dem.knobs``),
 run as the small test of that mode at the numerics of a tier, on a fixed bed (``FIXED_BED``: no

@@ -1,4 +1,4 @@
-"""Error against run time of the DEM bar-wheel runs (issue 5): a ladder of fidelities.
+"""Error against run time of the DEM bar-wheel runs: a ladder of fidelities.
 
 Every rung is the same physical scene as the ``quick`` tier (the same pair inputs, the same
 initial state in units of L) run with one numerical choice changed: the stiffness factor f
@@ -32,7 +32,7 @@ from .tiers import WINDOW, run_specs
 STUDY_DURATION_T_TILDE = 3.0
 #: Sample interval of the study [units of sqrt(L/g)] (the quick tier's).
 STUDY_SAMPLE_T_TILDE = 0.05
-#: Modes the study covers (issue 5: walking and trudging at least).
+#: Modes the study covers (walking and trudging at least).
 STUDY_MODES = ("walking", "trudging")
 #: The tier whose geometry every rung starts from.
 BASE_TIER = "quick"
@@ -102,7 +102,7 @@ REFERENCE = "f=0.1"
 PAPER = "f=1 (paper)"
 PAPER_DURATION_T_TILDE = 1.0
 #: The same two on beds held at rest before the run (``rest_bed.py``), as the quick tier's
-#: walking beds are: the paper-parameter reference of the quick tier's target (issue 5).
+#: walking beds are: the paper-parameter reference of the quick tier's target.
 REFERENCE_HELD = "f=0.1 held"
 PAPER_HELD = "f=1 (paper) held"
 

@@ -1,4 +1,4 @@
-"""Errors of the fidelity ladder's rungs against the reference rung (issue 5).
+"""Errors of the fidelity ladder's rungs against the reference rung.
 
 For one mode and size, a rung's curve X(t_tilde) (X = P_tilde or V_tilde) is compared with the
 reference rung's over the study window (every sample, t_tilde in (0, duration]), sample by

@@ -1,4 +1,4 @@
-"""Contact overlaps the stiffness knob allows, estimated from the scene's inputs (issue 5).
+"""Contact overlaps the stiffness knob allows, estimated from the scene's inputs.
 
 Softer contacts let grains overlap more; the granular physics of the paper is the rigid-grain
 limit, so a softened run is faithful only while overlaps stay a small fraction of the grain

@@ -363,7 +363,7 @@ class BedSpec:
 
 @dataclass(frozen=True)
 class BedWindow:
-    """A moving window of bed around the wheel (issue 5: leave out what the run does not need).
+    """A moving window of bed around the wheel (leave out what the run does not need).
 
     Attributes
     ----------

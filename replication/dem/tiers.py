@@ -11,7 +11,7 @@ common to every tier, each with its reason:
 - ``WINDOW``: the bed is a moving window around the wheel, 1 L behind and at least 1.5 L
   ahead of the hub (the bar's tips reach L/2 either side), fed with fresh settled segments of 0.5 L;
   the skipping wheel travels tens of L, so a fixed bed long enough for it would cost ten
-  times more.  The window's size is not yet justified by a sweep (issue 5).
+  times more.  The window's size is not yet justified by a sweep.
 - snapshots at 1/4, 1/2, 3/4 and the end of the run, in t_tilde, for panel (a).
 
 Measured cost on this machine (one YADE thread per run, damping fix every 5 steps, see

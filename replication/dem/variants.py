@@ -114,7 +114,7 @@ class Study:
 
 #: The studies, in the overview's order.  Why each value:
 #:
-#: - seeds: issue 4's 3 % target names walking and trudging; a replicate on beds of another
+#: - seeds: the 3 % target names walking and trudging; a replicate on beds of another
 #:   seed gives the run-to-run noise that target is judged against.
 #: - stiffness (quick): walking at its former f = 0.002, at 0.1 and at 0.05 on 0.7 L beds;
 #:   trudging at 0.1 (the fidelity ladder's stiffest full rung) and at 0.05 on beds held at

@@ -23,7 +23,7 @@ from replication.dem.agreement import (
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
 from replication.figures.dem_study import StudyFigure
 
-TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean (issue 4)"
+TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean"
 
 #: [-] the tolerance of the pairs' claim
 TOLERANCE = CLAIM_TOLERANCE

@@ -1,4 +1,4 @@
-"""The stiff and extreme DEM cases (issue 5) as a report table, from ``data/dem_extremes.nc``.
+"""The stiff and extreme DEM cases as a report table, from ``data/dem_extremes.nc``.
 
 Reads the dataset made by :mod:`replication.runs.dem_extremes`; runs nothing.  One row per case
 of ``replication.dem.extremes.CASES``: its inputs, how the run ended, whether it stayed finite,
@@ -13,7 +13,7 @@ from replication.datasets import DatasetError, read_dataset
 from replication.dem import extremes
 from replication.runs.dem_extremes import FILENAME
 
-TITLE = "DEM stiff and extreme cases (issue 5)"
+TITLE = "DEM stiff and extreme cases"
 
 
 def plot(ctx) -> Section:

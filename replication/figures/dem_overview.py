@@ -20,7 +20,7 @@ from replication.figures import subplots, tier_figure
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
 from replication.vocabulary import MODES, PAPER_TIER
 
-TITLE = "DEM pairs at a glance: every big/small ratio of the tier (issue 4)"
+TITLE = "DEM pairs at a glance: every big/small ratio of the tier"
 
 #: [-] the claim's band about 1
 BAND = CLAIM_TOLERANCE

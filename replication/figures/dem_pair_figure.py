@@ -3,7 +3,7 @@
 Panels: (a) both systems at a common t_tilde, grains and bar drawn in units of L about the
 hub, so their geometric similarity can be judged; (b) P_tilde and (c) V_tilde against t_tilde,
 with the RFT prediction of both tests as a third pair of (dashed) curves when the tier's
-``data/rft_dem_pairs[_<tier>].nc`` is there (issue 6: xi calibrated at each test's gravity).  At the
+``data/rft_dem_pairs[_<tier>].nc`` is there (xi calibrated at each test's gravity).  At the
 paper tier the quick tier's pair (YADE, softened contacts) is drawn beside it in pale lines, and
 the quick report shows the paper tier's figure first wherever its dataset is committed.
 Reads datasets only (made by :mod:`replication.runs.dem_pairs` and

@@ -14,7 +14,7 @@ import numpy as np
 from replication.context import Section
 from replication.figures.dem_study import StudyFigure
 
-TITLE = "DEM pairs: run-to-run noise (a second bed seed, issue 4)"
+TITLE = "DEM pairs: run-to-run noise (a second bed seed)"
 QUANTITIES = ("P_tilde", "V_tilde")
 
 

@@ -14,7 +14,7 @@ from replication.dem.agreement import phase_means
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
 from replication.figures.dem_study import StudyFigure
 
-TITLE = "DEM pairs against contact stiffness (the tier's f and another, issue 4)"
+TITLE = "DEM pairs against contact stiffness (the tier's f and another)"
 
 
 #: Short words of the bed fields a stiffness variant may change, for legends and the table.

@@ -1,4 +1,4 @@
-"""Error against run time of the DEM (issue 5), with the RFT scheme's table beside it.
+"""Error against run time of the DEM, with the RFT scheme's table beside it.
 
 Reads ``dem_fidelity.nc`` (:mod:`replication.runs.dem_fidelity`) and, for the RFT table,
 ``rft_convergence.nc``; draws ``figures/dem_fidelity.png``: per mode, the error of each rung's
@@ -28,7 +28,7 @@ from replication.figures import subplots
 from replication.vocabulary import SIZES
 
 COMMAND = "python -m replication figure fidelity"
-TITLE = "DEM error against run time (issue 5)"
+TITLE = "DEM error against run time"
 #: The issue's target for the quick tier against the paper-parameter reference [-].
 TARGET = 0.05
 MARKERS = {"stiffness": "o", "seed": "x", "bed": "^", "window": "s"}

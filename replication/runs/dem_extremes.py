@@ -1,4 +1,4 @@
-"""Stiff and extreme DEM cases (issue 5) into ``data/dem_extremes.nc``.
+"""Stiff and extreme DEM cases into ``data/dem_extremes.nc``.
 
 Runs every case of ``replication.dem.extremes.DATASET_CASES`` for ``DURATION_T_TILDE`` units of sqrt(L/g)
 (two at a time, reusing finished runs) and records, per case, how the run ended, whether every

@@ -1,4 +1,4 @@
-"""The DEM fidelity ladder (issue 5) as one dataset, ``data/dem_fidelity.nc``.
+"""The DEM fidelity ladder as one dataset, ``data/dem_fidelity.nc``.
 
 ``produce(ctx)`` runs (or reuses) every rung of ``replication.dem.fidelity.LADDER`` for walking
 and trudging, both sizes, and writes their series along dimensions ``rung``, ``mode``, ``size``
