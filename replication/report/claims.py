@@ -15,147 +15,30 @@ there).
 """
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from replication.datasets import DatasetError, engine_of, read_dataset, spec_of
-from replication.report.markdown import table
 from replication.runs import xi_ladder
 from replication.vocabulary import PAPER_STIFFNESS
 
-#: what a verdict word means (printed under the table)
-VERDICTS = {
-    "holds": "the measured value's interval (its 95 % interval where one is given, else two "
-             "standard errors either side) lies inside the claim's band",
-    "misses": "that interval lies wholly outside the band",
-    "not resolved": "the interval straddles the band's edge, is unbounded, or there is none",
-    "consistent": "a claim without a band (Eq. 7): the prediction lies in the 95 % interval",
-    "overlaps": "a pair's folded curves over the seeds: in every phase block the size effect's "
-                "simultaneous 95 % interval lies inside one seed's s.d. either side of 0",
-    "parts": "some phase block's simultaneous 95 % interval of big - small excludes 0: the "
-             "sizes differ by more than the seeds do",
-    "collapses": "a twin pair: no phase block's big - small exceeds what two independent seeds "
-                 "differ by (Bonferroni over the blocks, 95 %)",
-    "not measured": "the dataset the claim reads is not in the data folder",
-}
-
-#: [-] the band of the paper's Fig. 4 claim, used for every big/small ratio
-BAND = 0.03
-
-
-@dataclass(frozen=True)
-class Claim:
-    """One row of the claims table."""
-
-    claim: str
-    where: str
-    measured: str
-    verdict: str
-    command: str
-
-
-class Missing(Exception):
-    """A dataset a claim reads is not there (or does not read back)."""
-
-
-@dataclass(frozen=True)
-class Sources:
-    """What a claim builder may read: the data folder, the paper tables and the tier."""
-
-    data_dir: Path
-    tables: object
-    tier: str
-
-    def read(self, name: str):
-        """The dataset ``name`` of the data folder; :class:`Missing` if absent or unreadable."""
-        path = Path(self.data_dir) / name
-        if not path.is_file():
-            raise Missing(f"dataset `{name}` missing")
-        try:
-            return read_dataset(path)
-        except DatasetError as exc:
-            raise Missing(f"dataset `{name}` unreadable ({exc})") from None
-
-
-@dataclass(frozen=True)
-class _Builder:
-    claim: str
-    where: str
-    command: str
-    measure: Callable[[Sources], tuple[str, str]]
-
-    def row(self, src: Sources) -> Claim:
-        command = self.command.format(tier=src.tier)
-        try:
-            measured, verdict = self.measure(src)
-        except Missing as exc:
-            measured, verdict = f"{exc}; produce it with `{command}`", "not measured"
-        return Claim(self.claim, self.where, measured, verdict, f"`{command}`")
-
-
-#: every claim builder, in the paper's order
-CLAIMS: list[_Builder] = []
-
-
-def claim(text: str, where: str, command: str):
-    """Register ``measure(src) -> (measured, verdict)`` as the builder of one claim row.
-
-    ``command`` may name ``{tier}``; it is the command that reproduces the measurement.
-    """
-    def register(measure):
-        CLAIMS.append(_Builder(text, where, command, measure))
-        return measure
-    return register
-
-
-def rows(src: Sources) -> list[Claim]:
-    """Every claim's row, in the paper's order."""
-    return [b.row(src) for b in CLAIMS]
-
-
-def markdown(src: Sources) -> list[str]:
-    """The claims table and its legend, as Markdown lines."""
-    lines = table(("claim", "where in the paper", "measured here", "verdict", "reproduce"),
-                  [(c.claim, c.where, c.measured, c.verdict, c.command) for c in rows(src)])
-    lines += ["", "Verdicts: " + "; ".join(f"*{k}*: {v}" for k, v in VERDICTS.items())
-              + f". The band of every big/small ratio is the paper's Fig. 4 claim, "
-              f"{100 * BAND:g} % about 1. The DEM rows at the paper tier take the bed seed as "
-              "the unit (with one seed of a mode, the half turns); the others treat half "
-              "turns as independent samples, so they may be too narrow (docs/statistics.md)."]
-    return lines
-
-
-def interval_verdict(iv, tol: float = BAND, centre: float = 1.0) -> str:
-    """*holds* when the interval lies inside the band ``centre +- tol``, *misses* when it lies
-    wholly outside, *not resolved* otherwise (or when it is unbounded)."""
-    if not iv.bounded:
-        return "not resolved"
-    if centre - tol <= iv.low and iv.high <= centre + tol:
-        return "holds"
-    if iv.high < centre - tol or iv.low > centre + tol:
-        return "misses"
-    return "not resolved"
-
-
-def verdict(m: float, se: float | None, tol: float = BAND, centre: float = 1.0) -> str:
-    """*holds*, *misses* or *not resolved* for value ``m`` with standard error ``se``: the
-    :func:`interval_verdict` of ``m +- 2 se``."""
-    from replication.dem.statistics import Interval
-
-    if se is None:
-        return "not resolved"
-    return interval_verdict(Interval(m, m - 2 * se, m + 2 * se, math.inf, ()), tol, centre)
-
-
-def _at_tier(tier: str, measure):
-    """``measure`` reading the datasets of ``tier`` instead of the report's."""
-    return lambda src: measure(dataclasses.replace(src, tier=tier))
-
+from . import dem_rows
+from .claim_base import (  # noqa: F401 - the face of the claims table
+    BAND,
+    CLAIMS,
+    VERDICTS,
+    Claim,
+    Missing,
+    Sources,
+    _at_tier,
+    claim,
+    contains_verdict,
+    interval_verdict,
+    markdown,
+    rows,
+    verdict,
+)
+from .dem_rows import mode_slopes, seed_pairs  # noqa: F401 - named by the report and tests
 
 # ---------------------------------------------------------------- the paper's claims, in order
 
@@ -261,14 +144,6 @@ def eq7_ladder(src: Sources) -> tuple[dict, object, dict]:
     return found, ds, short
 
 
-def contains_verdict(iv, prediction: float) -> str:
-    """*consistent* when ``prediction`` lies in the interval, *misses* when it lies outside a
-    bounded one, *not resolved* when the interval is unbounded or not there."""
-    if not iv.bounded:
-        return "not resolved"
-    return "consistent" if iv.contains(prediction) else "misses"
-
-
 def _eq7_ladder(src):
     found, ds, short = eq7_ladder(src)
     f = float(ds["stiffness"].values.max())
@@ -351,232 +226,29 @@ def _eq8(src):
             "holds" if worst <= BAND else "misses")
 
 
-def seed_pairs(src: Sources, mode: str) -> list:
-    """One pair per bed seed of ``mode`` at the tier (``replication.dem.replicates``);
-    :class:`Missing` without the tier's own pair."""
-    from replication.dem.replicates import seed_pairs as pairs
-
-    try:
-        return pairs(src.data_dir, mode, src.tier)
-    except DatasetError:
-        raise Missing(f"dataset `dem_{mode}_{src.tier}.nc` missing") from None
-
-
-def _describe(iv, seeds: int, unit: str = "half turns") -> str:
-    """``"<interval> over n_s/n_b <unit> of <seeds> seed(s)"``; ``unit="seeds"`` drops the
-    repetition."""
-    n_s, n_b = iv.n[0], iv.n[1]
-    if unit == "seeds":
-        return f"{iv.text()} over {n_s}/{n_b} seeds"
-    return f"{iv.text()} over {n_s}/{n_b} {unit} of {seeds} seed(s)"
-
-
-def _dem_pair(mode: str):
-    def measure(src):
-        from replication.dem.statistics import pair_intervals
-
-        sets = seed_pairs(src, mode)
-        bed = spec_of(sets[0])["runs"]["small"]["bed"]
-        engine = engine_of(sets[0], "DEM")
-        parts, verdicts = [], []
-        try:
-            intervals = pair_intervals(sets)
-        except ValueError:  # one half turn of one seed: no interval
-            from replication.dem.agreement import agreement
-
-            own = agreement(sets[0])
-            return (f"{engine}, tier {src.tier} (f = {bed['contact']['stiffness_factor']:g}), "
-                    f"big/small: P~ {own['P_tilde']['ratio']:.2f}, V~ "
-                    f"{own['V_tilde']['ratio']:.2f} (one half turn of one seed, no interval)",
-                    "not resolved")
-        for name, label in (("P_tilde", "P~"), ("V_tilde", "V~")):
-            parts.append(f"{label} {_describe(intervals[name], len(sets))}")
-            verdicts.append(f"{label} {interval_verdict(intervals[name])}")
-        return (f"{engine}, tier {src.tier} (f = {bed['contact']['stiffness_factor']:g}), "
-                "big/small, 95 % interval: " + "; ".join(parts) + _floor_note(sets),
-                ", ".join(verdicts))
-    return measure
-
-
-_LABELS = (("P_tilde", "P~"), ("V_tilde", "V~"))
-
-
-def _phase(j: int, blocks: int) -> str:
-    """Block ``j`` of ``blocks`` as the phase it spans, ``"0.50-0.75"``."""
-    return f"{j / blocks:.2f}-{(j + 1) / blocks:.2f}"
-
-
-def _block_iv(test, j: int, scale: float):
-    """Block ``j``'s simultaneous interval of big - small, over ``scale``, as an Interval."""
-    from replication.dem.statistics import Interval
-
-    return Interval(*(float(x[j]) / scale for x in (test.difference, test.low, test.high)),
-                    test.dof, test.n)
-
-
-def overlap_words(found) -> str:
-    """The verdict of one quantity's overlap test (``seed_overlap.Overlap``) in words: where
-    and by how much the curves part, that they overlap, or the interval that leaves it open."""
-    from replication.dem import seed_overlap as so
-
-    test, k = found.test, found.test.blocks
-    if found.verdict == so.PARTS:
-        where = [int(j) for j in test.parting]
-        j = max(where, key=lambda i: abs(test.t[i]))
-        return (f"parts: by {_block_iv(test, j, found.rms).text()} of the small RMS at phase "
-                f"{_phase(j, k)} (blocks parting: "
-                f"{', '.join(_phase(i, k) for i in where)}), beyond the seeds")
-    bounds = test.effect_bounds
-    if found.verdict == so.OVERLAPS:
-        return (f"overlaps: big and small part no more than the seeds do (size effect inside "
-                f"+-{so.MARGIN:g} seed s.d. in every block, widest "
-                f"[{bounds[:, 0].min():.3g}, {bounds[:, 1].max():.3g}])")
-    j = int(np.nanargmax(np.abs(test.t)))
-    return (f"not resolved: at phase {_phase(j, k)}, nearest to parting (adjusted p "
-            f"{test.family_p:.2g}), the size effect is {test.effect[j]:.3g} "
-            f"[{bounds[j, 0]:.3g}, {bounds[j, 1]:.3g}] seed s.d., neither clear of 0 nor "
-            f"inside +-{so.MARGIN:g}")
-
-
-def _means_words(found, label: str) -> str:
-    """The steady means of one quantity over the seeds: big - small over the small RMS and,
-    where the small mean is resolved from 0, big/small."""
-    diff = found.mean_difference
-    word = contains_verdict(diff, 0.0)
-    text = (f"<{label}> big - small over the small RMS {_describe(diff, 0, 'seeds')} "
-            f"({'consistent with' if word == 'consistent' else word} 0)")
-    if found.ratio is None:
-        return text + (f", no ratio (the small mean {found.small_mean.text()} is not resolved "
-                       "from 0)")
-    return text + (f", big/small {found.ratio.text()} "
-                   f"({interval_verdict(found.ratio)} within {100 * BAND:g} % of 1)")
-
-
-def _mean_parts(found, label: str) -> str:
-    """``"; <label> parts by ..."`` when the steady means' difference over the seeds excludes
-    0, else nothing."""
-    diff = found.mean_difference
-    if not diff.bounded or diff.contains(0.0):
-        return ""
-    return f"; its steady mean <{label}> parts by {diff.text()} of the small RMS"
-
-
-def _dem_overlap(mode: str):
-    """The pair claim of ``mode`` decided over the seeds (``replication.dem.seed_overlap``);
-    with one seed, the half-turn measure of :func:`_dem_pair`."""
-    def measure(src):
-        from replication.dem import seed_overlap as so
-
-        sets = seed_pairs(src, mode)
-        if len(sets) < 2:
-            text, word = _dem_pair(mode)(src)
-            return text + "; one seed: no seed-to-seed spread", word
-        bed = spec_of(sets[0])["runs"]["small"]["bed"]
-        found = {q: so.overlap(sets, q) for q, _ in _LABELS}
-        k = found["P_tilde"].test.blocks
-        curves = [f"{label} " + " / ".join(_block_iv(found[q].test, j, found[q].rms).text()
-                                           for j in range(k)) for q, label in _LABELS]
-        means = [_means_words(found[q], label) for q, label in _LABELS]
-        text = (f"{engine_of(sets[0], 'DEM')}, tier {src.tier} "
-                f"(f = {bed['contact']['stiffness_factor']:g}), {len(sets)} seeds per size, the "
-                "seed the unit (pooled t, 95 %, docs/statistics.md): folded curves in "
-                f"{k} blocks of the half turn, big - small over the small RMS (simultaneous): "
-                + "; ".join(curves) + "; steady means: " + "; ".join(means) + _floor_note(sets))
-        return text, "; ".join(f"{label} {overlap_words(found[q])}" + _mean_parts(found[q], label)
-                               for q, label in _LABELS)
-    return measure
-
-
-def _floor_note(sets) -> str:
-    """A caveat when a pair's bar comes within a grain of its bed's floor, else nothing."""
-    from replication.dem import clearance
-
-    gaps = [c.gap_grains for ds in sets for c in clearance.floor_clearance(ds).values()]
-    if min(gaps) >= clearance.NEAR_FLOOR_GRAINS:
-        return ""
-    depth = spec_of(sets[0])["runs"]["small"]["bed"]["depth_L"]
-    return (f"; the bar reaches the floor of its {depth:g} L bed (smallest gap "
-            f"{max(min(gaps), 0.0):.2f} mean grain diameters), so the floor bears it, not the "
-            "half-space the scaling assumes")
-
-
-def slope_samples(by_mode: dict) -> str:
-    """How the slopes' intervals sample each mode's steady means: ``"seeds"`` when every
-    mode has two seeds or more (the seeds are independent), else ``"half turns"``."""
-    return "seeds" if min(len(d) for d in by_mode.values()) >= 2 else "half turns"
-
-
-def mode_slopes(src: Sources) -> dict:
-    """``{quantity: Interval}``: the slopes of big against small through the origin across
-    the three modes, over every seed's pair at the tier (``statistics.mode_slopes``), their
-    intervals over the seeds where every mode has two or more (:func:`slope_samples`)."""
-    from replication.dem.statistics import mode_slopes as slopes
-    from replication.vocabulary import MODES
-
-    by_mode = {m: seed_pairs(src, m) for m in MODES}
-    return slopes(by_mode, slope_samples(by_mode))
-
-
-def _dem_slopes(src):
-    from replication.vocabulary import MODES
-
-    found = mode_slopes(src)
-    unit = slope_samples({m: seed_pairs(src, m) for m in MODES})
-    parts = [f"{label} {found[q].text()}" for q, label in (("P_tilde", "P~"), ("V_tilde", "V~"))]
-    return (f"tier {src.tier}, slopes across the three modes, 95 % interval over the {unit}: "
-            + "; ".join(parts),
-            ", ".join(f"{label} {interval_verdict(found[q])}"
-                      for q, label in (("P_tilde", "P~"), ("V_tilde", "V~"))))
-
-
 for _fig, _mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping")):
     claim(f"The {_mode} pair (4x the gravity) collapses: the same P~(t~) and V~(t~), so "
           "big/small = 1", f"Fig. {_fig}; Sec. Potential Extraplanetary Applications",
-          f"python -m replication figure {_fig} --tier {{tier}}")(_dem_pair(_mode))
+          f"python -m replication figure {_fig} --tier {{tier}}")(dem_rows.dem_pair(_mode))
     claim(f"The same at the paper's contact stiffness, in the paper's engine ({_mode})",
           f"Fig. {_fig}; Sec. Potential Extraplanetary Applications (the paper's LAMMPS runs)",
           f"replication launch --tier paper --modes {_mode} (then figure {_fig} --tier paper)"
-          )(_at_tier("paper", _dem_overlap(_mode)))
+          )(_at_tier("paper", dem_rows.dem_overlap(_mode)))
 
 claim("Across the three modes, the best-fit slopes of <P~_b> against <P~_s> and of <V~_b> "
       "against <V~_s> are 1", "Figs. 6-8 together; the slopes of Fig. 4 for the DEM",
-      "python -m replication figure dem_overview --tier {tier}")(_dem_slopes)
+      "python -m replication figure dem_overview --tier {tier}")(dem_rows.dem_slopes)
 claim("The same at the paper's contact stiffness, in the paper's engine (slopes)",
       "Figs. 6-8 together (the paper's LAMMPS runs)",
       "replication launch --tier paper (then figure dem_overview --tier paper)"
-      )(_at_tier("paper", _dem_slopes))
+      )(_at_tier("paper", dem_rows.dem_slopes))
 
 
-def _dem_twin(src):
-    """Each mode's exact twin pair against its small test, in units of the seeds' spread."""
-    from replication.dem.knobs import dataset_path
-    from replication.dem.twin_check import twin_parting
-    from replication.vocabulary import MODES
-
-    parts, verdicts, seeds = [], [], 0
-    for mode in MODES:
-        name = dataset_path(src.data_dir, mode, src.tier, twin="exact").name
-        if not (Path(src.data_dir) / name).is_file():
-            continue
-        twin, pairs = src.read(name), seed_pairs(src, mode)
-        seeds = len(pairs)
-        for q, label in (("P_tilde", "P~"), ("V_tilde", "V~")):
-            r = twin_parting(twin, pairs, q)
-            verdicts.append(f"{mode} {label} {r.verdict}")
-            parts.append(f"{mode} {label}: largest block {np.max(np.abs(r.effect)):.2g} seed "
-                         f"s.d. (adjusted p {r.family_p:.2g}), steady mean {r.mean_effect:+.2g} "
-                         f"seed s.d. ({r.mean_over_rms:+.2g} of the small RMS)")
-    if not parts:
-        raise Missing(f"datasets `dem_<mode>_twin_{src.tier}.nc` missing")
-    return (f"LAMMPS, the twin's big test against its small test, in units of one seed's s.d. "
-            f"over {seeds} seeds (pooled t, 95 %, docs/statistics.md): " + "; ".join(parts),
-            ", ".join(verdicts))
-
-
-claim("A big test that is its small test with every DEM input rescaled reproduces it",
+claim("A big test that is its small test with every DEM input rescaled reproduces it, "
+      "at the paper's contact stiffness",
       "Figs. 6-8; beyond the paper: the exact twin, the harness's check",
       "replication launch --tier paper --set twin=exact (then report)"
-      )(_at_tier("paper", _dem_twin))
+      )(_at_tier("paper", dem_rows.dem_twin))
 
 
 @claim("With a drawbar pull F_d' = s q F_d the twin's outputs scale as without it (proposed)",
@@ -588,18 +260,6 @@ def _eq9_rft(src):
             f"within {worst:.1e}", "holds" if worst <= BAND else "misses")
 
 
-@claim("The same, in DEM: the trudging pair pulled back by F_d = F~ M g",
-       "Eq. 9 (DEM); Discussion, beyond the paper", "python -m replication figure drawbar_dem --tier {tier}")
-def _eq9_dem(src):
-    from replication.dem.agreement import agreement
-
-    paths = sorted(Path(src.data_dir).glob(f"dem_trudging_pull*_{src.tier}.nc"))
-    if not paths:
-        raise Missing(f"datasets `dem_trudging_pull<F~>_{src.tier}.nc` missing")
-    parts = []
-    for path in paths:
-        ds = src.read(path.name)
-        a = agreement(ds)
-        parts.append(f"F~ = {float(ds.attrs.get('drawbar_ratio', float('nan'))):g}: "
-                     f"P~ {a['P_tilde']['ratio']:.2f}, V~ {a['V_tilde']['ratio']:.2f}")
-    return "big/small over one half turn, one seed: " + "; ".join(parts), "not resolved"
+claim("The same, in DEM: the trudging pair pulled back by F_d = F~ M g",
+      "Eq. 9 (DEM); Discussion, beyond the paper",
+      "python -m replication figure drawbar_dem --tier {tier}")(dem_rows.eq9_dem)
