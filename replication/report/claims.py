@@ -247,7 +247,7 @@ claim("The same at the paper's contact stiffness, in the paper's engine (slopes)
 claim("A big test that is its small test with every DEM input rescaled reproduces it, "
       "at the paper's contact stiffness",
       "Figs. 6-8; beyond the paper: the exact twin, the harness's check",
-      "replication launch --tier paper --set twin=exact (then report)"
+      "replication launch --tier paper --set twin=exact"
       )(_at_tier("paper", dem_rows.dem_twin))
 
 
