@@ -16,11 +16,13 @@ from .cli_parser import (
     OptionError,
     _folder,
 )
+from .context import RunContext
 from .datasets import (
     check_output_dir,
 )
 from .dem.specs import SpecError
 from .options import refuse_unless
+from .resources import default_fig_dir
 from .tables import load_tables
 
 
@@ -67,8 +69,9 @@ def _ranks(args, specs: dict) -> int:
 
 
 def cmd_launch(args) -> int:
+    from .dem.variants import Variant
     from .executor import check_workers, make_executor
-    from .runs import dem_launch
+    from .runs import dem_launch, dem_pairs
 
     args.data_dir = _folder(args.data_dir, "--data-dir")  # workers run in their own folders
     checkpoint = _checkpoint(args)
@@ -87,10 +90,12 @@ def cmd_launch(args) -> int:
             return EXIT_MISSING
         return 0
     executor = make_executor(args.workers, args.scheduler)
+    ctx = RunContext(tier=args.tier, force=False, data_dir=args.data_dir,
+                     fig_dir=default_fig_dir(), tables=load_tables(), executor=executor,
+                     log=_log, progress=not args.no_progress)
     try:
-        dem_launch.launch(specs, args.tier, variant, args.data_dir, executor, log=_log,
-                          progress=not args.no_progress, checkpoint_wall_s=checkpoint,
-                          ranks=ranks)
+        dem_pairs.produce_variants(ctx, [Variant.of(m, **variant) for m in specs],
+                                   checkpoint_wall_s=checkpoint, ranks=ranks)
     finally:
         executor.shutdown()
     return 0

@@ -1,8 +1,8 @@
 """Every DEM pair of a tier in one sweep, for a long run in the background.
 
 ``replication launch --tier T [--modes M ...] [--set NAME=VALUE ...]`` runs both tests of each
-mode with the knobs of ``--set`` (``replication.dem.knobs``) and writes their datasets as
-``replication.runs.dem_pairs`` does; ``--assemble-only`` writes the datasets of the modes whose
+mode with the knobs of ``--set`` (``replication.dem.knobs``) and writes their datasets through
+the pairs' one producer, ``replication.runs.dem_pairs.produce_variants``; ``--assemble-only`` writes the datasets of the modes whose
 runs have finished, running nothing; ``replication status`` says how far each bed and run has
 got.  Relaunching the same command reuses finished beds and runs and resumes interrupted runs
 from their checkpoints.  The cost of each run is printed first (``tiers.cost_estimate``).
@@ -11,9 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from replication.datasets import is_current
 from replication.dem import runner, tiers
-from replication.runs.dem_pairs import dataset_path, write_pair
+from replication.runs.dem_pairs import write_pair
 from replication.vocabulary import SIZES
 
 
@@ -63,21 +62,6 @@ def assemble_only(specs: dict, tier: str, variant: dict, data_dir: Path, log=pri
         raise NothingDone(f"--assemble-only: no mode of {list(specs)} has both runs finished, so "
                           "nothing was written; run them first (without --assemble-only)")
     return assembled
-
-
-def launch(specs: dict, tier: str, variant: dict, data_dir: Path, executor, log=print,
-           progress=True, checkpoint_wall_s=300.0, ranks=1) -> None:
-    """Run (or reuse) every run of the sweep and write each mode's dataset."""
-    order = [runs[s] for runs in specs.values() for s in SIZES]
-    paths = runner.run_all(order, data_dir, executor=executor, log=log, progress=progress,
-                           checkpoint_wall_s=checkpoint_wall_s, ranks=ranks)
-    for i, (m, runs) in enumerate(specs.items()):
-        path = dataset_path(data_dir, m, tier, **variant)
-        if is_current(path, tiers.pair_spec(runs)):
-            log(f"reused {path}")
-            continue
-        write_pair(data_dir, m, tier, runs, {"small": paths[2 * i], "big": paths[2 * i + 1]},
-                   log=log, **_named(variant))
 
 
 def _named(variant: dict) -> dict:

@@ -47,10 +47,15 @@ def write_pair(data_dir, mode, tier, runs, results, log=print, **variant) -> Pat
     return path
 
 
-def produce_variants(ctx, variants) -> list[Path]:
+def produce_variants(ctx, variants, *, checkpoint_wall_s: float = 300.0,
+                     ranks: int = 1) -> list[Path]:
     """Run (or reuse) every pair of ``variants`` at ``ctx.tier``; return their dataset paths,
-    in order.  The runs of every pair not yet current go in one sweep, so the workers stay
-    busy."""
+    in order: the one producer of the DEM pairs' datasets (``figure`` and ``launch``).
+
+    A pair whose dataset is current is reused (``reuse_costly``: a damaged one is refused, not
+    rebuilt unasked); the runs of every other pair go in one sweep, so the workers stay busy,
+    each checkpointed every ``checkpoint_wall_s`` wall seconds, a LAMMPS scene on ``ranks``
+    MPI ranks (neither is part of a spec)."""
     pairs = [v.specs(ctx.tables, ctx.tier) for v in variants]
     paths = [v.path(ctx.data_dir, ctx.tier) for v in variants]
     todo = [i for i, (p, runs) in enumerate(zip(paths, pairs, strict=True))
@@ -58,7 +63,8 @@ def produce_variants(ctx, variants) -> list[Path]:
     if todo:
         runs = [pairs[i][s] for i in todo for s in SIZES]
         results = runner.run_all(runs, ctx.data_dir, executor=ctx.executor, force=ctx.force,
-                                 log=ctx.log, progress=ctx.progress)
+                                 log=ctx.log, progress=ctx.progress,
+                                 checkpoint_wall_s=checkpoint_wall_s, ranks=ranks)
         for j, i in enumerate(todo):
             kw = variants[i].kw
             kw.pop("drawbar_ratio", None)
