@@ -136,7 +136,7 @@ def _context(args, force: bool, executor=None, produce: bool = True) -> RunConte
 
 
 def _cmd_check_tables(args) -> int:
-    from .consistency import report_markdown
+    from .tables.consistency import report_markdown
 
     tables = load_tables(args.file)
     print(report_markdown(tables))

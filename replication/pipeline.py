@@ -14,9 +14,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .consistency import report_markdown
 from .context import RunContext, Section
 from .datasets import write_text_atomic
+from .tables.consistency import report_markdown
 from .vocabulary import MODES
 
 

@@ -136,8 +136,8 @@ def test_check_tables_refuses_broken_scaling(capsys, tmp_path, old, new, field):
 
 
 def test_rounding_tolerance_holds_the_committed_table():
-    from replication.consistency import SCALING_RTOL, scaling_rows
     from replication.tables import load_tables
+    from replication.tables.consistency import SCALING_RTOL, scaling_rows
 
     worst = max(abs(r.rel_diff) for r in scaling_rows(load_tables()))
     assert 0.0089 < worst < SCALING_RTOL                   # 0.90 %, the big walking bar's rho~

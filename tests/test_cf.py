@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from replication.datasets import provenance, read_dataset, spec_hash, write_dataset
+from replication.datasets import inventory, provenance, read_dataset, spec_hash, write_dataset
 
 REPO = Path(__file__).resolve().parents[1]
 SPEC = {"engine": "test", "L": 0.1}
@@ -105,7 +105,7 @@ def test_a_dirty_tree_is_stamped_listed_and_warned(tmp_path, monkeypatch, caplog
     assert ds.attrs["git_commit"] == "abc123-dirty"
     assert json.loads(ds.attrs["git_dirty_files"]) == ["replication/cli.py"]
     assert "written from a dirty tree" in caplog.text
-    rows = provenance.provenance_rows(tmp_path)
+    rows = inventory.provenance_rows(tmp_path)
     assert [(r.name, r.dirty) for r in rows] == [("pair.nc", True)]
     monkeypatch.setattr(provenance, "git_state", lambda: ("abc124", []))
     again = _written(tmp_path, ds)  # rewritten clean: the stamp goes

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from replication import scaling
-from replication.consistency import dem_rows, fig5_rows, table1_rows
 from replication.scaling import Locomotor, check_pair, scaled_twin
 from replication.tables import load_tables
+from replication.tables.consistency import dem_rows, fig5_rows, table1_rows
 
 RNG = np.random.default_rng(20170501)
 RANDOM_FACTORS = [tuple(10 ** RNG.uniform(-1.5, 1.5, size=3)) for _ in range(25)]

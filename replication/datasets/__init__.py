@@ -28,6 +28,7 @@ from .identity import (
     legacy_spec,
     spec_hash,
 )
+from .inventory import ProvenanceRow, provenance_rows
 from .netcdf import (
     CHECKSUM_ATTR,
     REQUIRED_ATTRS,
@@ -43,11 +44,9 @@ from .provenance import (
     CONVENTIONS,
     PAPER_DOI,
     REFERENCES,
-    ProvenanceRow,
     git_commit,
     git_state,
     provenance_attrs,
-    provenance_rows,
     software_versions,
 )
 from .reuse import (

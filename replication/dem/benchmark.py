@@ -34,6 +34,8 @@ from replication.dem.yade_env import find_yade
 from replication.resources import default_data_dir
 from replication.tables import load_tables
 
+from .knobs import dataset_path
+
 #: The naive bed's depth [units of L]: the paper tier's.
 NAIVE_DEPTH_L = 2.0
 #: Bed kept ahead of the hub at the end of a naive run [units of L].
@@ -58,7 +60,7 @@ def _result(proc: subprocess.Popen, tmp: Path) -> dict:
 def _mean_speed(data_dir: Path, mode: str) -> float | None:
     """Mean x-speed in L per unit t~ of the committed quick-tier pair (both sizes), or None."""
     try:
-        ds = read_dataset(Path(data_dir) / f"dem_{mode}_quick.nc")
+        ds = read_dataset(dataset_path(data_dir, mode, "quick"))
     except DatasetError:
         return None
     out = []

@@ -29,6 +29,7 @@ import math
 
 from rft_model.inputs import RHO_TILDE_MIN
 
+from .cost import cost_estimate
 from .specs import SpecError, WheelRunSpec
 
 #: [s] the longest wall time one run (or one bed build) may take: a month, resumable from its
@@ -141,10 +142,8 @@ def _check_bed(run: WheelRunSpec) -> None:
 
 
 def _grains(run: WheelRunSpec) -> float:
-    """The grains the run holds at most: its bed's (``tiers.cost_estimate``), or its moving
+    """The grains the run holds at most: its bed's (``cost.cost_estimate``), or its moving
     window's, which keeps ``behind_L + ahead_L`` of bed and adds ``segment_L`` at a time."""
-    from .tiers import cost_estimate
-
     grains = cost_estimate(run)["grains"]
     w = run.window
     if w is not None:

@@ -12,6 +12,8 @@ from pathlib import Path
 from replication.datasets import DatasetError, read_dataset, spec_of
 from replication.dem.agreement import half_turn_means
 
+from .knobs import dataset_path
+
 
 def _runs_key(spec: dict) -> dict:
     """A pair's runs without what replicates vary: the bed seed and the run length."""
@@ -32,7 +34,7 @@ def replicates(data_dir: Path | str, mode: str, tier: str) -> list:
     DatasetError
         If the tier's own pair is missing or unreadable.
     """
-    base = read_dataset(Path(data_dir) / f"dem_{mode}_{tier}.nc")
+    base = read_dataset(dataset_path(data_dir, mode, tier))
     key = _runs_key(spec_of(base))
     found = [base]
     for path in sorted(Path(data_dir).glob(f"dem_{mode}_*_{tier}.nc")):

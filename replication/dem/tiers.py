@@ -23,10 +23,8 @@ run (small / big): walking 23.1 / 26.8 min, trudging 65.7 / 78.9, skipping 33.9 
 """
 from __future__ import annotations
 
-import math
-
 from ..vocabulary import MODES, SIZES
-from . import engines
+from .cost import THROUGHPUT, cost_estimate  # noqa: F401 - named as tiers.* by the studies
 from .knobs import apply as apply_knobs
 from .knobs import set_knobs
 from .runner import code_of
@@ -106,19 +104,3 @@ def pair_spec(runs: dict) -> dict:
             "code": code_of(runs.values())}
 
 
-#: [particle-steps/s] the throughput of one run with two runs side by side on two otherwise
-#: idle cores, per engine: YADE with the package's Python dashpot fix, LAMMPS's bar wheel at
-#: the paper tier (docs/costs.md)
-THROUGHPUT = {name: e.throughput for name, e in engines.ENGINES.items()}
-
-
-def cost_estimate(run: WheelRunSpec, particle_steps_per_s: float | None = None) -> dict:
-    """Expected grains, steps and wall time [s] of a run at a measured throughput (default:
-    its engine's, ``THROUGHPUT``); ``rate`` is the throughput used."""
-    c = run.bed.contact
-    mean_area = math.pi * (c.r_min**2 + c.r_min * c.r_max + c.r_max**2) / 3.0  # [m^2]
-    grains = 0.80 * run.bed.length_L * run.bed.depth_L * run.bed.L**2 / mean_area
-    steps = run.n_steps
-    rate = THROUGHPUT[run.engine] if particle_steps_per_s is None else particle_steps_per_s
-    return {"grains": grains, "steps": steps, "dt_s": c.dt, "rate": rate,
-            "wall_s": grains * steps / rate}

@@ -21,6 +21,7 @@ from matplotlib.figure import Figure
 from replication.context import Section
 from replication.datasets import DatasetError, engine_of, read_dataset, spec_of
 from replication.dem.agreement import agreement, phase_means
+from replication.dem.knobs import dataset_path
 from replication.runs import rft_dem_pairs
 from replication.vocabulary import MODES, PAPER_TIER
 
@@ -139,7 +140,7 @@ def _beside(ctx, mode: str):
     if ctx.tier == BESIDE_TIER:
         return None
     try:
-        return read_dataset(ctx.data_dir / f"dem_{mode}_{BESIDE_TIER}.nc")
+        return read_dataset(dataset_path(ctx.data_dir, mode, BESIDE_TIER))
     except DatasetError:
         return None
 
@@ -148,7 +149,7 @@ def section(ctx, mode: str, fig_label: str) -> Section:
     """Draw ``fig<label>.png`` (``fig<label>_<tier>.png`` beyond the quick tier) from
     ``dem_<mode>_<tier>.nc`` and return its report section."""
     title = f"Fig. {fig_label}: {mode} (DEM)"
-    path_ds = ctx.data_dir / f"dem_{mode}_{ctx.tier}.nc"
+    path_ds = dataset_path(ctx.data_dir, mode, ctx.tier)
     command = f"python -m replication figure {fig_label} --tier {ctx.tier}"
     try:
         ds = read_dataset(path_ds)
@@ -200,7 +201,7 @@ def plot(ctx, mode: str, figure: str) -> Section:
     At the quick tier, a committed paper-tier pair of ``mode`` comes first (drawn with the
     quick pair beside it), and the quick tier's own section follows it."""
     sec = _with_slopes(ctx, mode, section(ctx, mode, figure))
-    if ctx.tier != BESIDE_TIER or not (ctx.data_dir / f"dem_{mode}_{PAPER_TIER}.nc").is_file():
+    if ctx.tier != BESIDE_TIER or not dataset_path(ctx.data_dir, mode, PAPER_TIER).is_file():
         return sec
     paper = dataclasses.replace(ctx, tier=PAPER_TIER)
     first = _with_slopes(paper, mode, section(paper, mode, figure))

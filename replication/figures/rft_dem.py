@@ -27,6 +27,7 @@ import numpy as np
 
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
+from replication.dem.knobs import dataset_path
 from replication.figures import subplots
 from replication.vocabulary import MODES, PAPER_TIER, SIZES
 
@@ -249,7 +250,7 @@ def _pairs_part(ctx):
     for mode in MODES:
         sets, dem = _dem_pairs(ctx.data_dir, mode, ctx.tier)
         if dem is None:
-            absent.append(str(Path(ctx.data_dir) / f"dem_{mode}_{ctx.tier}.nc"))
+            absent.append(str(dataset_path(ctx.data_dir, mode, ctx.tier)))
         path = ctx.fig_dir / (f"rft_dem_{mode}.png" if ctx.tier == "quick"
                               else f"rft_dem_{mode}_{ctx.tier}.png")
         _draw_pair(rft, sets[0] if sets else None, mode, path)

@@ -46,7 +46,7 @@ from .dem_rows import mode_slopes, seed_pairs  # noqa: F401 - named by the repor
 @claim("Table I's big and small wheels are scaled twins (the same dimensionless inputs)",
        "Table I; Sec. Experiments", "python -m replication check-tables")
 def _table1(src):
-    from replication.consistency import table1_rows, table1_worst_group_diff
+    from replication.tables.consistency import table1_rows, table1_worst_group_diff
 
     worst_ratio = max(abs(r.rel_diff) for r in table1_rows(src.tables))
     worst_group = max(table1_worst_group_diff(src.tables).values())

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from replication.datasets import engine_of
+from replication.dem.knobs import dataset_path
 from replication.report import claims
 from replication.report.markdown import table
 
@@ -22,7 +23,7 @@ def _costs(src: claims.Sources) -> list[str]:
     rows, total = [], 0.0
     for mode in MODES:
         try:
-            ds = src.read(f"dem_{mode}_{src.tier}.nc")
+            ds = src.read(dataset_path(src.data_dir, mode, src.tier).name)
         except claims.Missing as exc:
             rows.append((mode, f"{exc}", ""))
             continue

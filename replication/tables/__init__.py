@@ -32,6 +32,7 @@ from .blocks import (
     SHAPES,
     parse_tables,
 )
+from .consistency import check_scaling
 from .fields import MAX_MAGNITUDE, MIN_MAGNITUDE, TOP, TablesError
 from .reader import MAX_YAML_BYTES, MAX_YAML_DEPTH, MAX_YAML_NODES, MAX_YAML_SCALAR, read_yaml
 from .records import (
@@ -79,10 +80,8 @@ def load_tables(path: Path | str | None = None) -> PaperTables:
     TablesError
         One line naming the YAML path, the value and what was expected; also for a table
         whose scaled pairs depart from the scaling beyond the paper's rounding
-        (:func:`replication.consistency.check_scaling`).
+        (:func:`replication.tables.consistency.check_scaling`).
     """
-    from ..consistency import check_scaling
-
     if path is None:
         try:
             path = tables_path()

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .resources import ResourceMissing, tables_path
-from .scaling import Locomotor, check_pair, g_tilde, power_ratio, rho_tilde
-from .tables import PaperTables, TablesError
+from ..resources import ResourceMissing, tables_path
+from ..scaling import Locomotor, check_pair, g_tilde, power_ratio, rho_tilde
+from .fields import TablesError
+from .records import PaperTables
 
 #: [-] the largest relative departure of a row from its scaling rule: the paper prints its
 #: inputs to three significant figures, each then within half a unit of its third figure, at
