@@ -48,8 +48,6 @@ def code_of(specs) -> str:
 
 def keyed_spec(kind: str, spec: dict) -> dict:
     """The spec as stored and hashed: the scene's spec plus its scripts' fingerprint."""
-    if kind not in SCENE_CODE:
-        raise ValueError(f"kind: {kind!r} is not one of {sorted(SCENE_CODE)}")
     return {"scene": spec, "code": code_fingerprint(*scene_code(kind))}
 
 

@@ -19,6 +19,7 @@ def cost_estimate(run: WheelRunSpec, particle_steps_per_s: float | None = None) 
     mean_area = math.pi * (c.r_min**2 + c.r_min * c.r_max + c.r_max**2) / 3.0  # [m^2]
     grains = 0.80 * run.bed.length_L * run.bed.depth_L * run.bed.L**2 / mean_area
     steps = run.n_steps
-    rate = THROUGHPUT[run.engine] if particle_steps_per_s is None else particle_steps_per_s
+    rate = (engines.engine(run.engine).throughput if particle_steps_per_s is None
+            else particle_steps_per_s)
     return {"grains": grains, "steps": steps, "dt_s": c.dt, "rate": rate,
             "wall_s": grains * steps / rate}

@@ -49,8 +49,10 @@ DATASETS = {
                                       STUDY_DURATION_T_TILDE),),
     "dem_cross_engine_paper.nc": (("paper walking", "paper", "walking", PAPER_WINDOW_T_TILDE),),
 }
-#: The runs of a case: LAMMPS, YADE on LAMMPS's bed, LAMMPS on a bed of the next seed.
-RUNS = ("lammps", "yade", "lammps_seed2")
+#: The runs of a case, by name: (the bed seed's offset from the tier's, whether the run is
+#: YADE's on LAMMPS's bed read into YADE): LAMMPS, YADE on LAMMPS's bed, LAMMPS on a bed of
+#: the next seed.
+RUNS = {"lammps": (0, False), "yade": (0, True), "lammps_seed2": (1, False)}
 QUANTITIES = ("P_tilde", "V_tilde")
 
 
@@ -62,11 +64,11 @@ def case_runs(tables, tier: str, mode: str, window: float) -> dict:
     t = tiers.tier_of(tables, tier, mode)
     hold = None if t.rest_hold else HELD
     out = {name: {} for name in RUNS}
-    for name, s in (("lammps", t.seeds[0]), ("yade", t.seeds[0]), ("lammps_seed2", t.seeds[0] + 1)):
-        for size, r in tiers.run_specs(tables, mode, tier, seed=s, duration_t_tilde=window,
-                                       rest_hold=hold).items():
+    for name, (offset, imported) in RUNS.items():
+        for size, r in tiers.run_specs(tables, mode, tier, seed=t.seeds[0] + offset,
+                                       duration_t_tilde=window, rest_hold=hold).items():
             bed = dataclasses.replace(r.bed, engine=lammps)
-            if name == "yade":
+            if imported:
                 bed = dataclasses.replace(r.bed, engine=EngineOptions(), imported_from=lammps)
             out[name][size] = dataclasses.replace(r, bed=bed, frame_interval_t_tilde=None)
     return out
@@ -133,7 +135,7 @@ def assemble(runs: dict, results: dict, filename: str) -> xr.Dataset:
     scal = {k: np.full(shape, np.nan) for k in ("run_wall_time", "n_grains", "n_steps",
                                                   "dt", "stiffness_factor")}
     for (c, nm, s), v in series.items():
-        i, j, k = cases.index(c), RUNS.index(nm), tiers.SIZES.index(s)
+        i, j, k = cases.index(c), list(RUNS).index(nm), tiers.SIZES.index(s)
         for q, arr in v.items():
             data[q][i, j, k, :len(arr)] = arr
         meta = results[(c, nm, s)]["meta"]

@@ -17,6 +17,12 @@ from __future__ import annotations
 WHEEL_SERIES = {"t": "s", "x": "m", "z": "m", "angle": "rad", "V": "m s-1", "V_mean": "m s-1",
                 "T_y": "N m", "P": "W", "omega_y": "rad s-1", "torque_check": "1"}
 
+#: What every bar wheel's ``result.npz`` says of its run in ``meta_json`` (the assembler reads
+#: them): why it stopped, the grains it removed and holds at the end, its steps and their
+#: size [s], its wall time [s], the hub's height at t = 0 [m] and whether it was resumed.
+WHEEL_META = ("stop_reason", "removed_grains", "n_grains_end", "iterations", "dt",
+              "wall_time_s", "z0", "resumed")
+
 #: The xi plate's samples (``xi_calibration.py`` in YADE, ``xi_plate.py`` in LAMMPS), name ->
 #: units: time since the plate started, its height, its depth below the free surface, and the
 #: grains' vertical and horizontal force on it (averaged over the sample interval).
