@@ -9,9 +9,7 @@ import dataclasses
 
 import pytest
 
-from replication import cli
 from replication.dem import tiers
-from replication.runs import dem_pairs
 from replication.tables import load_tables
 
 
@@ -54,33 +52,3 @@ def test_beds_as_built_are_the_builders_beds_of_the_tier(tables):
         assert held[size].bed.rest_hold is not None  # the quick tier holds walking's beds
         assert "rest_hold" not in built[size].bed.to_json()
         assert built[size].bed.to_json() == held[size].bed.parent.to_json()
-
-
-@pytest.mark.parametrize("field, bad", [("bed_depth_L", 0.0), ("bed_depth_L", float("nan")),
-                                        ("bed_depth_L", -0.7), ("rest_hold", -1.0),
-                                        ("rest_hold", float("inf"))])
-def test_bad_bed_field_names_the_field(tables, field, bad):
-    with pytest.raises(ValueError, match=field):
-        tiers.run_specs(tables, "walking", "quick", **{field: bad})
-
-
-def test_dataset_name_carries_the_beds_in_order():
-    name = dem_pairs.dataset_path("d", "walking", "quick", 0.1, duration_t_tilde=30.0,
-                                  rest_hold=0.0, bed_depth_L=1.0, stiffness_factor=0.02,
-                                  seed=2).name
-    assert name == "dem_walking_pull0.1_seed2_f0.02_d1_asbuilt_t30_quick.nc"
-    assert dem_pairs.dataset_path("d", "trudging", "quick", rest_hold=5.0).name == \
-        "dem_trudging_hold5_quick.nc"
-
-
-def test_dataset_name_refuses_an_unknown_field():
-    with pytest.raises(ValueError, match="depth"):
-        dem_pairs.dataset_path("d", "walking", "quick", depth=1.0)
-
-
-@pytest.mark.parametrize("knob, value", [("depth", "0"), ("hold", "-1")])
-def test_launch_refuses_a_bad_bed_before_running_anything(tmp_path, capsys, knob, value):
-    assert cli.main(["launch", "--tier", "smoke", "--set", f"{knob}={value}",
-                     "--data-dir", str(tmp_path)]) == 2
-    assert knob in capsys.readouterr().err
-    assert list(tmp_path.iterdir()) == []

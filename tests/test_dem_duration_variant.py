@@ -13,12 +13,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from replication import cli
 from replication.dem import tiers
 from replication.dem.agreement import TRANSIENT_T_TILDE, half_turns_needed
 from replication.dem.variants import STUDIES
 from replication.figures.dem_duration import departure
-from replication.runs import dem_pairs
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -58,24 +56,6 @@ def test_the_longer_window_holds_more_half_turns(tables, mode, long_k):
     # tier's length not one whole half turn follows the transient, so its one reaches back into it
     assert (own - TRANSIENT_T_TILDE[mode]) / T_half < 1
     assert math.floor((d - TRANSIENT_T_TILDE[mode]) / T_half) == long_k
-
-
-def test_dataset_name_carries_the_length():
-    assert dem_pairs.dataset_path("d", "walking", "quick", duration_t_tilde=30.0).name == \
-        "dem_walking_t30_quick.nc"
-
-
-@pytest.mark.parametrize("bad", [0.0, -3.0, float("nan"), float("inf")])
-def test_bad_length_names_the_field(tables, bad):
-    with pytest.raises(ValueError, match="duration_t_tilde"):
-        tiers.run_specs(tables, "walking", "quick", duration_t_tilde=bad)
-
-
-def test_launch_refuses_a_bad_length_before_running_anything(tmp_path, capsys):
-    assert cli.main(["launch", "--tier", "smoke", "--set", "duration=0", "--data-dir",
-                     str(tmp_path)]) == 2
-    assert "duration_t_tilde: 0.0" in capsys.readouterr().err
-    assert list(tmp_path.iterdir()) == []
 
 
 def test_departure_is_zero_for_a_repeat_and_finds_where_a_run_parts():

@@ -11,10 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from replication import cli
 from replication.dem import tiers
 from replication.dem.variants import STUDIES
-from replication.runs import dem_pairs
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -42,26 +40,6 @@ def test_only_the_contacts_and_the_step_change(tables):
         same = dataclasses.replace(s, bed=dataclasses.replace(s.bed, contact=b.bed.contact))
         assert same.to_json() == b.to_json()
         assert s.to_json() != b.to_json()
-
-
-def test_dataset_name_carries_the_factor():
-    assert dem_pairs.dataset_path("d", "walking", "quick", stiffness_factor=0.02).name == \
-        "dem_walking_f0.02_quick.nc"
-    assert dem_pairs.dataset_path("d", "walking", "quick", seed=2, stiffness_factor=0.02).name \
-        == "dem_walking_seed2_f0.02_quick.nc"
-
-
-@pytest.mark.parametrize("bad", [0.0, -0.02, float("nan"), float("inf")])
-def test_bad_factor_names_the_field(tables, bad):
-    with pytest.raises(ValueError, match="stiffness_factor"):
-        tiers.run_specs(tables, "walking", "quick", stiffness_factor=bad)
-
-
-def test_launch_refuses_a_bad_factor_before_running_anything(tmp_path, capsys):
-    assert cli.main(["launch", "--tier", "smoke", "--set", "stiffness=-1", "--data-dir",
-                     str(tmp_path)]) == 2
-    assert "stiffness_factor: -1.0" in capsys.readouterr().err
-    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("mode", STUDY.modes("quick"))

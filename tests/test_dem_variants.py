@@ -191,3 +191,58 @@ def test_a_tiers_pair_is_produced_on_every_seed_of_the_tier(monkeypatch):
     assert len(seeds) >= 2
     assert [v.get("seed") for v in seen] == [None, *seeds[1:]]
     assert seen[0] == Variant.of("walking")
+
+
+#: A value each knob refuses, as typed after ``--set NAME=`` (every numeric knob refuses -1).
+BAD_TEXT = {"twin": "approximate", "window": "1/2", "snapshots": "2"}
+#: Pair knobs checked end to end: the ones `launch --set` offers a user.
+PAIR_KNOBS = [k for k in knobs.KNOBS if k.read is not None or k.on_pair is not None
+              or k.name == "grain_scale"]
+
+
+@pytest.mark.parametrize("knob", knobs.KNOBS, ids=lambda k: k.name)
+def test_every_knob_refuses_a_bad_typed_value_naming_itself(knob):
+    text = BAD_TEXT.get(knob.name, "-1")
+    with pytest.raises(ValueError, match=knob.flag if knob.name == "window" else knob.name):
+        knobs.parse_settings([f"{knob.flag}={text}"])
+
+
+@pytest.mark.parametrize("knob", PAIR_KNOBS, ids=lambda k: k.name)
+def test_launch_refuses_a_bad_knob_before_running_anything(tmp_path, capsys, knob):
+    from replication import cli
+
+    text = BAD_TEXT.get(knob.name, "-1")
+    assert cli.main(["launch", "--tier", "smoke", "--set", f"{knob.flag}={text}",
+                     "--data-dir", str(tmp_path)]) == 2
+    assert knob.name in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("knob, value, tag", [
+    ("seed", 2, "_seed2"), ("stiffness_factor", 0.02, "_f0.02"), ("bed_depth_L", 1.0, "_d1"),
+    ("rest_hold", 0.0, "_asbuilt"), ("rest_hold", 5.0, "_hold5"),
+    ("duration_t_tilde", 30.0, "_t30"), ("drawbar_ratio", 0.1, "_pull0.1"),
+    ("grain_scale", 0.75, "_grains0.75"), ("twin", "exact", "_twin"),
+    ("twin", "law-similar", "_lawsim")])
+def test_a_dataset_name_carries_each_knob(knob, value, tag):
+    assert knobs.dataset_path("d", "walking", "quick", **{knob: value}).name == \
+        f"dem_walking{tag}_quick.nc"
+
+
+def test_a_dataset_name_carries_the_knobs_in_the_tables_order():
+    name = dem_pairs.dataset_path("d", "walking", "quick", 0.1, duration_t_tilde=30.0,
+                                  rest_hold=0.0, bed_depth_L=1.0, stiffness_factor=0.02,
+                                  seed=2).name
+    assert name == "dem_walking_pull0.1_seed2_f0.02_d1_asbuilt_t30_quick.nc"
+    with pytest.raises(ValueError, match="depth"):
+        dem_pairs.dataset_path("d", "walking", "quick", depth=1.0)
+
+
+@pytest.mark.parametrize("field, bad", [
+    *(("stiffness_factor", v) for v in (0.0, -0.02, float("nan"), float("inf"))),
+    *(("duration_t_tilde", v) for v in (0.0, -3.0, float("nan"), float("inf"))),
+    ("bed_depth_L", 0.0), ("bed_depth_L", float("nan")), ("bed_depth_L", -0.7),
+    ("rest_hold", -1.0), ("rest_hold", float("inf"))])
+def test_a_bad_knob_value_names_the_field_in_the_specs(tables, field, bad):
+    with pytest.raises(ValueError, match=field):
+        tiers.run_specs(tables, "walking", "quick", **{field: bad})
