@@ -42,9 +42,10 @@ class Step:
         return list(self._resolve(self.produce)(ctx, **self.produce_kwargs))
 
     def run_plot(self, ctx: RunContext) -> Section:
-        """Draw the figure from its datasets and return its report section, keyed by the step."""
+        """Draw the figure from its datasets and return its report section, keyed and titled
+        by the step (a step's title is written here alone)."""
         return dataclasses.replace(self._resolve(self.plot)(ctx, **self.plot_kwargs),
-                                   key=self.figure)
+                                   key=self.figure, title=self.title)
 
 
 STEPS: dict[str, Step] = {
@@ -58,41 +59,41 @@ STEPS: dict[str, Step] = {
        for n, mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping"))},
     "dem_phase": Step("dem_phase", "Figs. 6-8 over the seeds: the phase-averaged curves",
                       "replication.figures.dem_phase:datasets", "replication.figures.dem_phase:plot"),
-    "dem_overview": Step("dem_overview", "DEM pairs at a glance: every big/small ratio",
+    "dem_overview": Step("dem_overview", "Every DEM pair of the tier at a glance",
                          "replication.figures.dem_overview:datasets",
                          "replication.figures.dem_overview:plot"),
-    "dem_seeds": Step("dem_seeds", "DEM pairs: run-to-run noise (a second bed seed)",
+    "dem_seeds": Step("dem_seeds", "Run-to-run noise: a second bed seed",
                       "replication.runs.dem_pairs:produce_study", "replication.figures.dem_seeds:plot",
                       {"study": "seeds"}),
-    "dem_stiffness": Step("dem_stiffness", "DEM pairs against contact stiffness",
+    "dem_stiffness": Step("dem_stiffness", "Contact stiffness",
                           "replication.runs.dem_pairs:produce_study",
                           "replication.figures.dem_stiffness:plot", {"study": "stiffness"}),
-    "dem_duration": Step("dem_duration", "DEM pairs run longer: the scatter of a half turn's mean",
+    "dem_duration": Step("dem_duration", "Run length: the scatter of a half turn's mean",
                          "replication.runs.dem_pairs:produce_study",
                          "replication.figures.dem_duration:plot", {"study": "duration"}),
-    "dem_depth": Step("dem_depth", "DEM pairs on two bed depths: does the floor carry the bar?",
+    "dem_depth": Step("dem_depth", "Bed depth: does the floor carry the trudging bar?",
                       "replication.runs.dem_pairs:produce_study",
                       "replication.figures.dem_depth:plot", {"study": "depth"}),
     "engines": Step("engines", "The paper's engine: LAMMPS against YADE from one bed",
                     "replication.runs.dem_cross_engine:produce",
                     "replication.figures.cross_engine:plot"),
-    "xi": Step("xi", "RFT constant xi calibrated in the DEM, against Eq. 7 (xi proportional to g)",
+    "xi": Step("xi", "Eq. 7: xi of the DEM grains against gravity",
                "replication.runs.xi_measurement:produce", "replication.figures.rft_dem:plot_xi"),
     "xi_ladder": Step("xi_ladder", "Eq. 7 at the paper's stiffness: the xi plate in LAMMPS",
                       "replication.runs.xi_ladder:produce", "replication.figures.xi_ladder:plot", in_all=False),
-    "rft_dem": Step("rft_dem", "RFT cross-check of the three DEM pairs",
+    "rft_dem": Step("rft_dem", "RFT against DEM for the bar-wheel pairs",
                     "replication.runs.rft_dem_pairs:produce",
                     "replication.figures.rft_dem:plot_pairs"),
-    "rft_numerics": Step("rft_numerics", "RFT numerics: convergence and stability",
+    "rft_numerics": Step("rft_numerics", "RFT: convergence, error against run time, stability",
                          "replication.figures.rft_numerics:datasets",
                          "replication.figures.rft_numerics:plot"),
-    "fidelity": Step("fidelity", "DEM error against run time (fidelity ladder)",
+    "fidelity": Step("fidelity", "DEM: error against run time (the fidelity ladder)",
                      "replication.runs.dem_fidelity:produce", "replication.figures.fidelity:plot"),
-    "extremes": Step("extremes", "DEM stiff and extreme cases",
+    "extremes": Step("extremes", "DEM: stiff and extreme cases",
                      "replication.runs.dem_extremes:produce", "replication.figures.dem_extremes:plot"),
-    "drawbar": Step("drawbar", "Drawbar-pull scaling, Eq. 9 (RFT)",
+    "drawbar": Step("drawbar", "Eq. 9: drawbar-pull scaling (RFT)",
                     "replication.runs.drawbar_rft:produce", "replication.figures.drawbar:plot"),
-    "drawbar_dem": Step("drawbar_dem", "Drawbar-pull scaling, Eq. 9 (DEM, trudging pair)",
+    "drawbar_dem": Step("drawbar_dem", "Eq. 9 in DEM: the trudging pair pulled back",
                         "replication.runs.dem_pairs:produce_study",
                         "replication.figures.dem_drawbar:plot", {"study": "drawbar"}),
     **{f"movie_{mode}": Step(f"movie_{mode}", f"Movie: the {mode} pair side by side (DEM)",
@@ -100,15 +101,19 @@ STEPS: dict[str, Step] = {
                              "replication.figures.movie:plot", {"mode": mode},
                              plot_kwargs={"mode": mode}, in_all=False)
        for mode in MODES},
-    "gravity": Step("gravity", "Earth tests of low-gravity wheels (RFT)",
+    "gravity": Step("gravity", "Eq. 8: Earth tests of low-gravity wheels (RFT)",
                     "replication.runs.gravity_transfer:produce",
                     "replication.figures.gravity_transfer:plot"),
 }
 
 
+#: The title of the report's section on the tables (the one section that is not a step's).
+TABLES_TITLE = "Table I and the DEM pairs: the paper's numbers against its scaling"
+
+
 def tables_section(ctx: RunContext) -> Section:
     """The report section on how exactly the paper's numbers satisfy the scaling."""
-    return Section("Consistency of the paper's tables", report_markdown(ctx.tables), key="tables")
+    return Section(TABLES_TITLE, report_markdown(ctx.tables), key="tables")
 
 
 def claims_table(ctx: RunContext) -> tuple[list[str], str | None]:

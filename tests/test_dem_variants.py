@@ -86,7 +86,7 @@ def test_a_new_study_is_drawn_by_the_one_study_figure(tmp_path, with_hub_knob, s
         write_dataset(ds, v.path(ctx.data_dir, "quick"), title="synthetic", source="test",
                       spec=spec, wall_time_s=0.0)
     figure = StudyFigure(
-        "hub", "Hub height", lambda v: f"hub {v.get('hub_height_L'):g} L", "pairs by hub",
+        "hub", lambda v: f"hub {v.get('hub_height_L'):g} L", "pairs by hub",
         lambda ctx, command, names: f"{command}: {names}",
         lambda ctx, sets, agr: [f"| {m} | {v.get('hub_height_L'):g} | {a['P_tilde']['ratio']:.2f} |"
                                 for m, by in agr.items() for v, a in by.items()])

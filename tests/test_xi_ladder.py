@@ -599,5 +599,7 @@ def test_figure_xi_measures_on_the_ladder_at_a_lammps_tier(tier, measured_by, tm
                           force=False, executor=None, progress=False, log=lambda m: None)
     assert STEPS["xi"].run_produce(ctx) == []
     assert called == [measured_by]
-    title = STEPS["xi"].run_plot(ctx).title
-    assert (title == xi_ladder_figure.TITLE) == (measured_by == "xi_ladder")
+    # the section reads the dataset the measure wrote (here absent: it names that file)
+    text = STEPS["xi"].run_plot(ctx).markdown
+    other = {"xi_ladder": "xi_calibration", "xi_calibration": "xi_ladder"}[measured_by]
+    assert measured_by in text and other not in text, text

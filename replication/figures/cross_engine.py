@@ -21,7 +21,6 @@ from replication.dem.fidelity_error import QUANTITIES, compare_series
 DATASETS = ("dem_cross_engine_walking.nc", "dem_cross_engine_trudging.nc",
             "dem_cross_engine_paper.nc")
 
-TITLE = "The paper's engine: LAMMPS against YADE from one bed"
 COMMAND = "python -m replication figure engines"
 STYLE = {"lammps": ("C0", "-", 1.4), "yade": ("C3", "--", 1.4), "lammps_seed2": ("0.5", "-", 0.8)}
 
@@ -80,7 +79,7 @@ def plot(ctx) -> Section:
         except DatasetError as exc:
             missing.append(f"`data/{name}`: not available ({exc.reason})")
     if not found:
-        return Section(TITLE, "Not available: " + "; ".join(missing) +
+        return Section("", "Not available: " + "; ".join(missing) +
                        f". Reproduce: `{COMMAND}`.")
     ds = xr.concat(found, dim="case", join="outer") if len(found) > 1 else found[0]
     cases = list(ds["case"].values)
@@ -119,4 +118,4 @@ def plot(ctx) -> Section:
     for r in speeds(ds):
         lines.append(f"| {r['case']} | {r['size']} | {r['lammps']:.3g} | {r['yade']:.3g} | "
                      f"{r['lammps'] / r['yade']:.1f} |")
-    return Section(TITLE, "\n".join(lines), figures=[out])
+    return Section("", "\n".join(lines), figures=[out])

@@ -17,8 +17,6 @@ from replication.dem.variants import STUDIES, Variant
 from replication.figures.dem_study import StudyFigure, compared
 from replication.vocabulary import PAPER_TIER
 
-TITLE = "DEM pairs on two bed depths: does the floor carry the trudging bar?"
-
 
 def _depths(ctx) -> tuple[float, tuple]:
     """The tier's own trudging bed depth and the study's others [L]."""
@@ -54,7 +52,7 @@ def _table(ctx, sets, agr) -> list[str]:
 
 
 FIGURE = StudyFigure(
-    "depth", TITLE, lambda v: f"bed {v.get('bed_depth_L'):g} L",
+    "depth", lambda v: f"bed {v.get('bed_depth_L'):g} L",
     "The trudging pair on beds of two depths (steady windows start at the grey lines)",
     _intro, _table)
 

@@ -17,8 +17,6 @@ from replication.dem.knobs import dataset_path
 from replication.figures.dem_pair_figure import COLOURS
 from replication.figures.dem_study import StudyFigure
 
-TITLE = "Beyond the paper: drawbar-pull scaling in DEM (Eq. 9)"
-
 
 def _pulls(sets: dict, agr: dict) -> tuple[str, list, dict, dict]:
     """(mode, [F~ ascending], {F~: dataset}, {F~: agreement}) of the study's one mode."""
@@ -98,7 +96,8 @@ def _table(ctx, sets, agr) -> list[str]:
                  "<X~_s>): " + "; ".join(slopes) + "."]
 
 
-FIGURE = StudyFigure("drawbar", TITLE, lambda v: f"F~ = {v.get('drawbar_ratio'):g}",
+FIGURE = StudyFigure(
+"drawbar", lambda v: f"F~ = {v.get('drawbar_ratio'):g}",
                      "Trudging pair pulled back by F_d = F~ M g, DEM (YADE)", _intro, _table,
                      draw=draw)
 

@@ -23,8 +23,6 @@ from replication.dem.agreement import (
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
 from replication.figures.dem_study import StudyFigure
 
-TITLE = "DEM pairs run longer than the tier: the scatter of a half turn's mean"
-
 #: [-] the tolerance of the pairs' claim
 TOLERANCE = CLAIM_TOLERANCE
 
@@ -91,7 +89,7 @@ def _table(ctx, sets, agr) -> list[str]:
 
 
 FIGURE = StudyFigure(
-    "duration", TITLE, lambda v: f"{v.get('duration_t_tilde'):g} t~",
+    "duration", lambda v: f"{v.get('duration_t_tilde'):g} t~",
     "DEM pairs over the tier's run length and longer (steady windows start at the grey lines)",
     _intro, _table)
 

@@ -13,15 +13,13 @@ from replication.datasets import DatasetError, read_dataset
 from replication.dem import extremes
 from replication.runs.dem_extremes import FILENAME
 
-TITLE = "DEM stiff and extreme cases"
-
 
 def plot(ctx) -> Section:
     """The report section of the extreme cases (a table; no figure)."""
     try:
         ds = read_dataset(Path(ctx.data_dir) / FILENAME)
     except DatasetError as exc:
-        return Section(TITLE, f"Not available: {exc}")
+        return Section("", f"Not available: {exc}")
     lines = [f"Dataset `data/{FILENAME}`; reproduce: `python -m replication figure extremes`. "
              f"Each case runs {float(ds.attrs['duration_t_tilde']):g} units of sqrt(L/g) on a "
              f"{extremes.BED_LENGTH_L:g} x {extremes.BED_DEPTH_L:g} L fixed bed at the smoke tier's "
@@ -40,4 +38,4 @@ def plot(ctx) -> Section:
                      f"{str(s['stop_reason'].values)} | {'yes' if int(s['finite']) else 'NO'} | "
                      f"{w:.3g} | {float(s['energy_excess']) / w:+.3f} | "
                      f"{int(s['removed_grains'])} | {float(s['run_wall_time']) / 60:.1f} |")
-    return Section(TITLE, "\n".join(lines))
+    return Section("", "\n".join(lines))

@@ -20,8 +20,6 @@ from replication.figures import subplots, tier_figure
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
 from replication.vocabulary import MODES, PAPER_TIER
 
-TITLE = "DEM pairs at a glance: every big/small ratio of the tier"
-
 #: [-] the claim's band about 1
 BAND = CLAIM_TOLERANCE
 
@@ -129,7 +127,7 @@ def plot(ctx) -> Section:
     its report section."""
     rows, missing = _read(ctx)
     if not rows:
-        return Section(TITLE, "Not available: " + "; ".join(missing) + ". Produce them with "
+        return Section("", "Not available: " + "; ".join(missing) + ". Produce them with "
                        f"`python -m replication figure all --tier {ctx.tier}`.", ())
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = tier_figure(ctx.fig_dir, "dem_overview", ctx.tier)
@@ -163,7 +161,7 @@ def plot(ctx) -> Section:
               if abs(r["P"]["ratio"] - 1) <= BAND and abs(r["V"]["ratio"] - 1) <= BAND]
     md += ["", "Within the band in both power and velocity: "
            + ("; ".join(inside) if inside else "none") + "."]
-    return Section(TITLE, "\n".join(md), (path,))
+    return Section("", "\n".join(md), (path,))
 
 
 def datasets(ctx) -> list:

@@ -26,7 +26,6 @@ from replication.dem.statistics import phase_curves
 from replication.figures import subplots, tier_figure
 from replication.vocabulary import MODES, PAPER_TIER
 
-TITLE = "Figs. 6-8 over the seeds: the phase-averaged curves of big and small"
 QUANTITIES = (("P_tilde", r"$\tilde P$"), ("V_tilde", r"$\tilde V$"))
 #: [-] blocks per half turn, as in the tables of each pair's section
 PARTS = 12
@@ -114,7 +113,7 @@ def plot(ctx) -> Section:
     panels = {(tier, mode): f for tier in tiers_drawn(ctx.tier) for mode in MODES
               if (f := folded(ctx.data_dir, mode, tier)) is not None}
     if not panels:
-        return Section(TITLE, "Not available: no DEM pair in the data folder whose steady "
+        return Section("", "Not available: no DEM pair in the data folder whose steady "
                        "window holds a whole half turn. Produce them with "
                        f"`python -m replication figure all --tier {ctx.tier}`.", ())
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
@@ -138,7 +137,7 @@ def plot(ctx) -> Section:
                       else [f"{p:+.2f} ({phase:.2f})", f"{n} of {PARTS}"])
         md.append(f"| {tier} | {mode} | {f['seeds']} | {f['half_turns']} | " + " | ".join(cells)
                   + " |")
-    return Section(TITLE, "\n".join(md), (path,))
+    return Section("", "\n".join(md), (path,))
 
 
 def datasets(ctx) -> list:

@@ -14,7 +14,6 @@ import numpy as np
 from replication.context import Section
 from replication.figures.dem_study import StudyFigure
 
-TITLE = "DEM pairs: run-to-run noise (a second bed seed)"
 QUANTITIES = ("P_tilde", "V_tilde")
 
 
@@ -58,7 +57,7 @@ def _table(ctx, sets, agr) -> list[str]:
 
 
 FIGURE = StudyFigure(
-    "seeds", TITLE, lambda v: f"seed {v.get('seed')}",
+    "seeds", lambda v: f"seed {v.get('seed')}",
     "DEM pairs on beds of two seeds (steady windows start at the grey lines)", _intro, _table)
 
 

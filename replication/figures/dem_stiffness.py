@@ -14,9 +14,6 @@ from replication.dem.agreement import phase_means
 from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
 from replication.figures.dem_study import StudyFigure
 
-TITLE = "DEM pairs against contact stiffness (the tier's f and another)"
-
-
 #: Short words of the bed fields a stiffness variant may change, for legends and the table.
 BED_WORDS = {"bed_depth_L": lambda v: f"{v:g} L beds",
              "rest_hold": lambda v: f"beds held {v:g} units" if v else "beds as built"}
@@ -68,7 +65,7 @@ def _table(ctx, sets, agr) -> list[str]:
 
 
 FIGURE = StudyFigure(
-    "stiffness", TITLE, lambda v: label(v.kw),
+    "stiffness", lambda v: label(v.kw),
     "DEM pairs at two contact stiffnesses f = k / k_paper (steady windows start at the grey "
     "lines)", _intro, _table)
 

@@ -60,10 +60,10 @@ def variant_sets(by_mode: dict) -> tuple[dict, dict, list[str]]:
     return sets, agr, missing
 
 
-def unavailable(title: str, missing: list[str], command: str) -> Section:
+def unavailable(missing: list[str], command: str) -> Section:
     """The report section of a study with nothing to draw: what is missing, and the command
     that produces it."""
-    return Section(title, "Not available: " + "; ".join(missing)
+    return Section("", "Not available: " + "; ".join(missing)
                    + f". Produce them with `{command}`.", ())
 
 
@@ -107,8 +107,6 @@ class StudyFigure:
     ----------
     study : str
         The study's key in ``STUDIES``; its figure is ``figures/dem_<study>.png``.
-    title : str
-        The section's title.
     label : callable
         A pair (a :class:`Variant` with the compared knob set, :func:`compared`) -> its name in
         the legends and the missing list, e.g. "seed 2".
@@ -125,7 +123,6 @@ class StudyFigure:
     """
 
     study: str
-    title: str
     label: Callable[[Variant], str]
     figure_title: str
     intro: Callable
@@ -147,11 +144,11 @@ class StudyFigure:
         s = STUDIES[self.study]
         command = f"python -m replication figure {s.step} --tier {ctx.tier}"
         if not s.at(ctx.tier):
-            return Section(self.title, f"No variants of the study `{s.name}` are defined for "
+            return Section("", f"No variants of the study `{s.name}` are defined for "
                            f"tier `{ctx.tier}` (`replication.dem.variants.STUDIES`).", ())
         sets, agr, missing = variant_sets(self.read(ctx))
         if not sets:
-            return unavailable(self.title, missing, command)
+            return unavailable(missing, command)
         ctx.fig_dir.mkdir(parents=True, exist_ok=True)
         path = ctx.fig_dir / f"dem_{s.name}.png"
         self.draw(sets, agr, path, self.label, self.figure_title)
@@ -160,4 +157,4 @@ class StudyFigure:
         if missing:
             md += ["Missing: " + "; ".join(missing) + ".", ""]
         md += self.table(ctx, sets, agr)
-        return Section(self.title, "\n".join(md), (path,))
+        return Section("", "\n".join(md), (path,))

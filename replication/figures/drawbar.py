@@ -62,4 +62,4 @@ def plot(ctx: RunContext) -> Section:
               + ", `replication.runs.dem_pairs`) is the section \"drawbar-pull scaling in "
               "DEM\" below.",
               "", "Reproduce: `python -m replication figure drawbar`."]
-    return Section("Beyond the paper: drawbar-pull scaling (Eq. 9)", "\n".join(lines), (out,))
+    return Section("", "\n".join(lines), (out,))

@@ -28,7 +28,6 @@ from replication.figures import subplots
 from replication.vocabulary import SIZES
 
 COMMAND = "python -m replication figure fidelity"
-TITLE = "DEM error against run time"
 #: The issue's target for the quick tier against the paper-parameter reference [-].
 TARGET = 0.05
 MARKERS = {"stiffness": "o", "seed": "x", "bed": "^", "window": "s"}
@@ -323,4 +322,4 @@ def plot(ctx) -> Section:
         lines += _markdown(ds, rows, noise, ctx.tables, ctx.data_dir)
     except DatasetError as exc:
         lines += [f"DEM fidelity study not available: {exc}"]
-    return Section(TITLE, "\n".join(lines), figures)
+    return Section("", "\n".join(lines), figures)

@@ -102,4 +102,4 @@ def plot(ctx) -> Section:
     lines += [f"Wall time of the 72-run batch: {float(ds.attrs['batch_wall_time_s']):.2f} s "
               f"({cpu:.2f} s CPU; one core of a shared machine, so wall times vary with its "
               "load; `nox -s bench` compares the batch with the per-run loop it replaces)."]
-    return Section("Fig. 4: Table I pairs, big against small (RFT)", "\n".join(lines), (path,))
+    return Section("", "\n".join(lines), (path,))

@@ -49,4 +49,4 @@ def plot(ctx) -> Section:
     lines = ["Dataset `data/fig5_pairC_cycles.nc`.", ""]
     lines += table(("experiment pair", "<P_b> [W]", "<P_s> [W]", "<P_b>/<P_s> (model)",
                     "s r^1/2 (inputs)", f"against the paper's {paper}"), rows)
-    return Section("Fig. 5: Pair C power over one cycle (RFT)", "\n".join(lines), (path,))
+    return Section("", "\n".join(lines), (path,))

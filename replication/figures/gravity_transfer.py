@@ -69,5 +69,5 @@ def plot(ctx: RunContext) -> Section:
         "",
         "Reproduce: `python -m replication figure gravity`.",
     ]
-    return Section("Beyond the paper: reduced-weight tests against the paper's scaling",
+    return Section("",
                    "\n".join(lines), (out,))

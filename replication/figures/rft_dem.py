@@ -300,9 +300,10 @@ def plot_xi(ctx) -> Section:
     parts = _body(parts)
     if ctx.tier == "quick" and dataset_path(ctx.data_dir, PAPER_TIER).is_file():
         ladder = xi_ladder.plot(dataclasses.replace(ctx, tier=PAPER_TIER))
-        parts += ["", f"### {ladder.title} (tier `{PAPER_TIER}`)", "", ladder.markdown]
+        parts += ["", f"### The xi ladder at the paper's stiffness (tier `{PAPER_TIER}`)", "",
+                  ladder.markdown]
         figs = list(figs) + list(ladder.figures)
-    return Section("RFT xi of the DEM grains against gravity", "\n".join(parts), tuple(figs))
+    return Section("", "\n".join(parts), tuple(figs))
 
 
 def plot_pairs(ctx) -> Section:
@@ -314,7 +315,7 @@ def plot_pairs(ctx) -> Section:
         parts, figs = first + [""] + parts, first_figs + figs
     else:
         parts = _body(parts)
-    return Section("RFT against DEM for the bar-wheel pairs", "\n".join(parts), tuple(figs))
+    return Section("", "\n".join(parts), tuple(figs))
 
 
 def plot(ctx) -> Section:
@@ -322,5 +323,5 @@ def plot(ctx) -> Section:
     missing dataset, says so instead."""
     p1, f1 = _xi_part(ctx)
     p2, f2 = _pairs_part(ctx)
-    return Section("RFT cross-check of the DEM", "\n".join(p1 + [""] + p2),
+    return Section("", "\n".join(p1 + [""] + p2),
                    tuple(f1 + f2))

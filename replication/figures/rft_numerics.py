@@ -13,7 +13,6 @@ from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
 from replication.report.markdown import table
 
-TITLE = "RFT: convergence, error against run time, stability"
 FILES = ("rft_convergence.nc", "rft_stability.nc")
 
 
@@ -88,4 +87,4 @@ def plot(ctx) -> Section:
         lines += stability_markdown(read_dataset(ctx.data_dir / "rft_stability.nc"))
     except DatasetError as exc:
         lines += [f"Stability sweep not available: {exc}", ""]
-    return Section(TITLE, "\n".join(lines))
+    return Section("", "\n".join(lines))

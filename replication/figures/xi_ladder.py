@@ -14,7 +14,6 @@ from replication.datasets import DatasetError, read_dataset
 from replication.figures import subplots
 from replication.runs.xi_ladder import dataset_path
 
-TITLE = "Eq. 7 at the paper's stiffness: the xi plate in LAMMPS"
 COMMAND = "python -m replication figure xi_ladder --tier {tier}"
 
 
@@ -112,9 +111,9 @@ def plot(ctx) -> Section:
     try:
         ds = read_dataset(dataset_path(ctx.data_dir, ctx.tier))
     except DatasetError as exc:
-        return Section(TITLE, f"Not available: {exc} Produce it with "
+        return Section("", f"Not available: {exc} Produce it with "
                               f"`{COMMAND.format(tier='paper')}`.")
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / "xi_ladder.png"
     _draw(ds, path)
-    return Section(TITLE, markdown(ds), (path,))
+    return Section("", markdown(ds), (path,))

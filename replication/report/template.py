@@ -16,55 +16,56 @@ from pathlib import Path
 
 @dataclass(frozen=True)
 class Part:
-    """One section of the report: the step's key, its heading and the prose above its numbers."""
+    """One section of the report: the step's key, its number in an appendix ("" in the body)
+    and the prose above its numbers; its title is the step's (``Section.title``)."""
 
     key: str
-    title: str
+    number: str = ""
     intro: str = ""
 
 
 #: the figures and equations, in the paper's order
 BODY = (
-    Part("tables", "Table I and the DEM pairs: the paper's numbers against its scaling",
+    Part("tables", "",
          "Paper: Table I, the captions of Figs. 6-8 and the text of Fig. 5. How exactly the "
          "printed, rounded numbers satisfy the scaling they claim. Reproduce: "
          "`python -m replication check-tables`."),
-    Part("4", "Fig. 4: Table I pairs, big against small (RFT)",
+    Part("4", "",
          "Paper: Sec. Experiments, Fig. 4: the best-fit slopes of all six datasets within 3 % "
          "of 1. Here the 72 Table I runs in the RFT model, big against small wheel; slopes are "
          "least squares through the origin. Reproduce: `python -m replication figure 4`."),
-    Part("5", "Fig. 5: Pair C power over one cycle (RFT)",
+    Part("5", "",
          "Paper: Sec. Experiments, Fig. 5: the dimensional powers of two Pair C pairs differ by "
          "a factor of 2.45 while P~(t~) collapses. The paper does not say which two pairs; here "
          "the two corners of the table, the last 90 degree cycle of each run (lug wheels, RFT). "
          "Reproduce: `python -m replication figure 5`."),
-    Part("xi", "Eq. 7: xi of the DEM grains against gravity",
+    Part("xi", "",
          "Paper: Sec. Potential Extraplanetary Applications, Eq. 7, xi = rho g xi_hat. The "
          "paper derives it and does not measure it; here xi is calibrated by plate penetration "
          "in the DEM grains at three gravities. Reproduce: `python -m replication figure xi`."),
-    Part("gravity", "Eq. 8: Earth tests of low-gravity wheels (RFT)",
+    Part("gravity", "",
          "Paper: Sec. Potential Extraplanetary Applications, the scaling across gravities "
          "(q, r, s). A Table I wheel in Mars or Moon gravity, predicted from Earth tests: the "
          "paper's twin against the common reduced-weight test. Reproduce: "
          "`python -m replication figure gravity`."),
-    Part("6", "Fig. 6: walking (DEM)",
+    Part("6", "",
          "Paper: Fig. 6, rho~ = 44.4, g~ = 14.8: the big test (4 g, 4/3 L, 16/9 M, sqrt(3) "
          "omega) and the small give the same P~(t~) and V~(t~). Reproduce: "
          "`python -m replication figure 6`."),
-    Part("7", "Fig. 7: trudging (DEM)",
+    Part("7", "",
          "Paper: Fig. 7, rho~ = 4.44, g~ = 14.8, the walking pair ten times heavier. "
          "Reproduce: `python -m replication figure 7`."),
-    Part("8", "Fig. 8: skipping (DEM)",
+    Part("8", "",
          "Paper: Fig. 8, rho~ = 13.4, g~ = 0.148; the paper sees acceleration up to t~ = 15, "
          "so the steady window starts there. Reproduce: `python -m replication figure 8`."),
-    Part("dem_phase", "Figs. 6-8 over the seeds: the phase-averaged curves",
+    Part("dem_phase", "",
          "Paper: Figs. 6-8 and their text (\"strong overlap\" of the big and small curves). "
          "The time-resolved form of the claim: where over the half turn the curves part, "
          "against the spread between seeds."),
-    Part("drawbar", "Eq. 9: drawbar-pull scaling (RFT)",
+    Part("drawbar", "",
          "Paper: Discussion, Eq. 9, proposed and not tested there: with F_d' = s q F_d the twin "
          "obeys the same scaling. Reproduce: `python -m replication figure drawbar`."),
-    Part("drawbar_dem", "Eq. 9 in DEM: the trudging pair pulled back",
+    Part("drawbar_dem", "",
          "Beyond the paper: Eq. 9 in the DEM, the trudging pair of Fig. 7 with a constant "
          "backward pull F_d = F~ M g on the hub, the same F~ in both tests. Reproduce: "
          "`python -m replication figure drawbar_dem`."),
@@ -72,35 +73,35 @@ BODY = (
 
 #: appendix A: how good the numbers are and what they cost
 NUMERICS = (
-    Part("rft_numerics", "A.1 RFT: convergence, error against run time, stability",
+    Part("rft_numerics", "A.1",
          "The RFT scheme: BDF2 with Newton's method on the hub velocity (analytic Jacobian, "
          "line search); direction and leading-edge rule smoothed over v_reg = 1e-3 omega L. "
          "Made with Fig. 4's datasets: `python -m replication figure 4`."),
-    Part("fidelity", "A.2 DEM: error against run time (the fidelity ladder)",
+    Part("fidelity", "A.2",
          "Each rung is one choice of the quick tier's scene changed (stiffness, bed depth, "
          "window, seed, rest hold), run over the first t~ and compared with the stiffest rung; "
          "how the tiers were chosen from it is in `docs/decisions.md`."),
-    Part("extremes", "A.3 DEM: stiff and extreme cases",
+    Part("extremes", "A.3",
          "Cases far from the tiers (10x the paper's stiffness, the Moon twin, a heavier "
          "trudging, a faster skipping bar), checked for a finite result and no energy created."),
 )
 
 #: appendix B: the studies around the paper's pairs (what each showed: ``docs/studies.md``)
 STUDIES = (
-    Part("dem_overview", "B.1 Every DEM pair of the tier at a glance",
+    Part("dem_overview", "B.1",
          "Every pair the pipeline makes at this tier, in one table: the figures' own pairs and "
          "their variants (seed, stiffness, run length, pull)."),
-    Part("dem_seeds", "B.2 Run-to-run noise: a second bed seed",
+    Part("dem_seeds", "B.2",
          "Each pair of Figs. 6-7 again on beds of another seed, everything else equal."),
-    Part("dem_stiffness", "B.3 Contact stiffness",
+    Part("dem_stiffness", "B.3",
          "Each pair again at another contact stiffness f = k / k_paper."),
-    Part("dem_duration", "B.4 Run length: the scatter of a half turn's mean",
+    Part("dem_duration", "B.4",
          "Each pair again over a longer run, both tests on the same beds."),
-    Part("dem_depth", "B.5 Bed depth: does the floor carry the trudging bar?",
+    Part("dem_depth", "B.5",
          "The trudging pair at the paper's stiffness on its own beds and on shallower ones."),
-    Part("engines", "B.6 The paper's engine: LAMMPS against YADE from one bed",
+    Part("engines", "B.6",
          "The same scene in both engines from one settled bed."),
-    Part("rft_dem", "B.7 RFT against DEM for the bar-wheel pairs",
+    Part("rft_dem", "B.7",
          "RFT with xi calibrated in the DEM (Eq. 7 section) against the DEM pairs."),
 )
 
@@ -118,12 +119,13 @@ def _image(fig: Path, fig_dir: Path, alt: str) -> str:
 
 
 def _section(part: Part, section, fig_dir: Path) -> list[str]:
-    lines = [f"## {part.title}", ""]
+    title = f"{part.number} {section.title}".strip()
+    lines = [f"## {title}", ""]
     if part.intro:
         lines += [part.intro, ""]
     lines += [section.markdown.rstrip(), ""]
     for fig in section.figures:
-        lines += [_image(fig, fig_dir, part.title), ""]
+        lines += [_image(fig, fig_dir, title), ""]
     return lines
 
 
@@ -153,5 +155,5 @@ def render(*, tier: str, claims: list[str], sections: list, missing: list[str],
     if others:
         lines += ["# Other sections", ""]
         for s in others:
-            lines += _section(Part(s.key, s.title), s, fig_dir)
+            lines += _section(Part(s.key), s, fig_dir)
     return "\n".join(lines)
