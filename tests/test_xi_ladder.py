@@ -23,6 +23,7 @@ import pytest
 from test_xi_calibration import DATA
 
 from replication.datasets import dataset_problem, ensure_dataset
+from replication.dem import tiers
 from replication.dem.specs import SpecError
 from replication.figures import xi_ladder as xi_ladder_figure
 from replication.report import claims
@@ -123,7 +124,7 @@ def test_cost_scales_with_the_root_of_f_the_travel_time_and_the_bed_area():
     scale = 10.0 * 0.5 * (5.0 * 1.2) / (3.5 * 1.2)
     assert c == pytest.approx({k: v * scale for k, v in base.items()}, rel=1e-12)
     yade = xl.cost_s(xl.yade_case(TABLES, "paper", 0.01, 9.8, 1))  # on the LAMMPS bed
-    slower = xl.tiers.THROUGHPUT["lammps"] / xl.tiers.THROUGHPUT["yade"]
+    slower = tiers.THROUGHPUT["lammps"] / tiers.THROUGHPUT["yade"]
     assert yade == pytest.approx({"bed": 0.0, "plate": base["plate"] * slower}, rel=1e-12)
 
 
