@@ -14,9 +14,8 @@ import pytest
 import xarray as xr
 
 from replication.dem import tiers
-from replication.dem.agreement import TRANSIENT_T_TILDE, half_turns_needed
+from replication.dem.agreement import TRANSIENT_T_TILDE, departure, half_turns_needed
 from replication.dem.variants import STUDIES
-from replication.figures.dem_duration import departure
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"

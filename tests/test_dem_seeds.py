@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from replication.dem.replicates import seed_spread
 from replication.dem.variants import STUDIES
-from replication.figures.dem_seeds import seed_spread
 from replication.runs import dem_pairs
 from replication.tables import load_tables
 

@@ -7,7 +7,10 @@ pairs (the longest of each seed) are what ``replication.dem.statistics`` pools.
 from __future__ import annotations
 
 import copy
+import math
 from pathlib import Path
+
+import numpy as np
 
 from replication.datasets import DatasetError, read_dataset, spec_of
 from replication.dem.agreement import half_turn_means
@@ -60,3 +63,11 @@ def per_seed(sets: list) -> list:
 def seed_pairs(data_dir: Path | str, mode: str, tier: str) -> list:
     """``per_seed(replicates(...))``: one pair per seed, the tier's seed first."""
     return per_seed(replicates(data_dir, mode, tier))
+
+
+def seed_spread(values) -> dict:
+    """Mean, sample standard deviation (ddof 1) and standard error of the mean of ``values``
+    (``nan`` spread for a single value)."""
+    x = np.asarray(values, float)
+    sd = float(x.std(ddof=1)) if len(x) > 1 else math.nan
+    return {"mean": float(x.mean()), "sd": sd, "sem": sd / math.sqrt(len(x)), "n": len(x)}

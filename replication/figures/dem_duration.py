@@ -17,6 +17,7 @@ from replication.dem import tiers
 from replication.dem.agreement import (
     CLAIM_TOLERANCE,
     TRANSIENT_T_TILDE,
+    departure,
     half_turn_means,
     half_turns_needed,
 )
@@ -25,24 +26,6 @@ from replication.figures.dem_study import StudyFigure
 
 #: [-] the tolerance of the pairs' claim
 TOLERANCE = CLAIM_TOLERANCE
-
-
-def departure(short, long, size: str, name: str = "P_tilde") -> tuple[float, float]:
-    """(largest |long - short| over the RMS of ``short``, the first t_tilde where it exceeds
-    1e-6 of that RMS, or nan) for one size's ``name`` over the samples both runs hold."""
-    ts = short["t_tilde"].sel(size=size).values
-    ys = short[name].sel(size=size).values
-    tl = long["t_tilde"].sel(size=size).values
-    yl = long[name].sel(size=size).values
-    ok_s, ok_l = np.isfinite(ts) & np.isfinite(ys), np.isfinite(tl) & np.isfinite(yl)
-    n = min(ok_s.sum(), ok_l.sum())
-    ts, ys, tl, yl = ts[ok_s][:n], ys[ok_s][:n], tl[ok_l][:n], yl[ok_l][:n]
-    if n == 0 or not np.allclose(ts, tl, rtol=0.0, atol=1e-9 * max(1.0, float(ts[-1]))):
-        return float("nan"), float("nan")
-    rms = float(np.sqrt(np.mean(ys**2)))
-    gap = np.abs(yl - ys) / rms
-    over = np.flatnonzero(gap > 1e-6)
-    return float(gap.max()), float(ts[over[0]]) if over.size else float("nan")
 
 
 def _ratios(rows, name) -> str:

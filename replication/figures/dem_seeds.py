@@ -9,20 +9,11 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from replication.context import Section
+from replication.dem.replicates import seed_spread
 from replication.figures.dem_study import StudyFigure
 
 QUANTITIES = ("P_tilde", "V_tilde")
-
-
-def seed_spread(values) -> dict:
-    """Mean, sample standard deviation (ddof 1) and standard error of the mean of ``values``
-    (``nan`` spread for a single value)."""
-    x = np.asarray(values, float)
-    sd = float(x.std(ddof=1)) if len(x) > 1 else math.nan
-    return {"mean": float(x.mean()), "sd": sd, "sem": sd / math.sqrt(len(x)), "n": len(x)}
 
 
 def _intro(ctx, command: str, names: str) -> str:
