@@ -79,3 +79,20 @@ def test_template_orders_by_the_paper_and_keeps_unknown_steps(tmp_path):
                                      "study body", "# Other sections", "## New step")]
     assert order == sorted(order)
     assert "Appendix A" not in text  # a part with no section is left out
+
+
+def test_the_report_wraps_prose_and_keeps_tables_whole():
+    """Prose lines longer than the width are wrapped at spaces (the same Markdown paragraph);
+    table rows, headings and images are never cut."""
+    from replication.report.template import WIDTH, wrapped
+
+    row = "| " + " | ".join(["x" * 40] * 5) + " |"
+    prose = " ".join(["word"] * 60)
+    item = "- " + " ".join(["item"] * 40)
+    out = wrapped([row, "## " + "h" * 150, prose, item, "![alt](" + "p" * 120 + ")"])
+    assert out[0] == row and out[1].startswith("## ") and out[-1].startswith("![alt]")
+    body = out[2:-1]
+    assert all(len(line) <= WIDTH for line in body)
+    assert " ".join(line.strip() for line in body) == prose + " " + item
+    assert all(line.startswith("  ") for line in body[body.index(next(
+        line for line in body if line.startswith("- "))) + 1:])

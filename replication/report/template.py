@@ -10,6 +10,7 @@ step shows up before its prose is written.
 """
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -129,6 +130,29 @@ def _section(part: Part, section, fig_dir: Path) -> list[str]:
     return lines
 
 
+#: [characters] the width prose lines of the report are wrapped to (tables, headings, code and
+#: images stay whole: Markdown renders a wrapped paragraph as the same paragraph).
+WIDTH = 100
+
+
+def wrapped(lines: list[str], width: int = WIDTH) -> list[str]:
+    """``lines`` with every prose line longer than ``width`` wrapped at spaces, a list item's
+    continuation indented under its text; table rows, headings, indented code and images as
+    they are."""
+    out, code = [], False
+    for line in "\n".join(lines).split("\n"):
+        if line.startswith("```"):
+            code = not code
+        whole = (code or len(line) <= width or line.startswith(("|", "#", "    ", "![", "```")))
+        if whole:
+            out.append(line)
+            continue
+        item = line[: len(line) - len(line.lstrip("- *0123456789."))]
+        out += textwrap.wrap(line, width, subsequent_indent=" " * len(item),
+                             break_long_words=False, break_on_hyphens=False)
+    return out
+
+
 def render(*, tier: str, claims: list[str], sections: list, missing: list[str],
            fig_dir: Path) -> str:
     """The report's text from the claims table, the steps' sections and what is missing."""
@@ -156,4 +180,4 @@ def render(*, tier: str, claims: list[str], sections: list, missing: list[str],
         lines += ["# Other sections", ""]
         for s in others:
             lines += _section(Part(s.key), s, fig_dir)
-    return "\n".join(lines)
+    return "\n".join(wrapped(lines))
