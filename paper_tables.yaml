@@ -183,7 +183,8 @@ modelling:
       duration_t_tilde: 30.0
       sample_interval_t_tilde: 0.05
       frame_interval_t_tilde: 0.1
-      seeds: [1, 2]
+      # why four: the seed-level overlap test needs three or more per size to decide most rows (docs/statistics.md)
+      seeds: [1, 2, 3, 4]
       modes:
         # why 2 L: on 1 L beds the trudging bar sinks to the floor (docs/decisions.md#trudging-at-the-paper-tier-2-l-beds)
         trudging: {bed_depth_L: 2.0}
