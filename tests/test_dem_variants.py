@@ -101,9 +101,9 @@ def test_a_new_study_is_drawn_by_the_one_study_figure(tmp_path, with_hub_knob, s
 
 @pytest.mark.parametrize("knob", [k for k in knobs.KNOBS if k.read], ids=lambda k: k.name)
 def test_a_knob_reads_back_the_value_it_sets(tables, knob):
-    value = {"seed": 3}.get(knob.name, 0.5)
+    value = {"seed": 3, "twin": "paper"}.get(knob.name, 0.5)
     spec = Variant.of("walking", **{knob.name: value}).specs(tables, "smoke")["small"]
-    assert knob.read(spec) == pytest.approx(value, rel=1e-12)
+    assert knob.read(spec) == (value if isinstance(value, str) else pytest.approx(value, rel=1e-12))
 
 
 def test_the_extreme_cases_knobs_are_rows_too(tables):

@@ -127,8 +127,8 @@ def _grains(v, base, got) -> dict:
     return {"contact.r_min": v * c.r_min, "contact.r_max": v * c.r_max}
 
 
-#: The big tests a pair may be given in place of the paper's (``twin`` knob).
-TWINS = ("exact", "law-similar")
+#: The big tests a pair may have (``twin`` knob): the paper's own, or a twin of the small test.
+TWINS = ("paper", "exact", "law-similar")
 
 
 def _twin(v, pair) -> dict:
@@ -142,7 +142,10 @@ def _twin(v, pair) -> dict:
     - ``"law-similar"``: the paper's big test (its grains, bar and M, its own bed) with the
       small test's law scaled by the gravity, k_n and k_t x q and gamma_n x q^1/2, which keeps
       k_n / (rho_s g d^2), gamma_n (d / g)^1/2 and the restitution of the small test.
+    - ``"paper"``: the paper's big test, as the tier has it (the pair unchanged).
     """
+    if v == "paper":
+        return pair
     small, big = pair["small"], pair["big"]
     q, r = big.bed.g / small.bed.g, big.bed.L / small.bed.L
     if v == "exact":
@@ -195,10 +198,11 @@ KNOBS: tuple[Knob, ...] = (
          lambda v: f"_grains{v:g}", lambda v: f"grains {v:g} times the size", _grains),
     Knob("twin", "twin", str, lambda v: v in TWINS,
          f"give the big test as one of {list(TWINS)}",
-         lambda v: "_twin" if v == "exact" else "_lawsim",
-         lambda v: ("the big test the exact twin of the small one" if v == "exact" else
-                    "the big test's law similar to the small one's"),
-         lambda v, b, _: {}, None, _twin),
+         lambda v: {"paper": "", "exact": "_twin", "law-similar": "_lawsim"}[v],
+         lambda v: {"paper": "the paper's big test",
+                    "exact": "the big test the exact twin of the small one",
+                    "law-similar": "the big test's law similar to the small one's"}[v],
+         lambda v, b, _: {}, lambda s: "paper", _twin),
     # the fidelity ladder's numerical choices
     Knob("dt_factor", "dt", _real, _finite(0.0, True),
          "give dt / sqrt(m_min / k) as a finite number > 0",

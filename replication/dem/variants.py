@@ -126,6 +126,9 @@ class Study:
 #:   with the calibrated xi has the bar still moving (it stalls near 0.6).
 #: - depth (paper): the trudging pair on the 1 L beds of the tier's other modes, half its own
 #:   2 L, on which the bar reaches the floor (``replication.dem.clearance``).
+#: - twin (paper): what parts the paper's pairs (docs/dem_twin.md): the exact twin of every
+#:   mode's small test (the harness's check), and the law-similar pair of walking and trudging
+#:   on seeds 1 and 2 and of skipping on seed 1 (the grains' size against the law's groups).
 STUDIES: dict[str, Study] = {s.name: s for s in (
     Study("seeds", "seed", (V("walking", seed=2), V("trudging", seed=2))),
     Study("stiffness", "stiffness_factor", (
@@ -139,6 +142,11 @@ STUDIES: dict[str, Study] = {s.name: s for s in (
     Study("drawbar", "drawbar_ratio", (
         V("trudging", drawbar_ratio=0.1), V("trudging", drawbar_ratio=0.3))),
     Study("depth", "bed_depth_L", (V("trudging", bed_depth_L=1.0),), tiers=("paper",)),
+    Study("twin", "twin", (
+        *(V(m, twin="exact") for m in MODES),
+        V("walking", twin="law-similar"), V("walking", seed=2, twin="law-similar"),
+        V("trudging", twin="law-similar"), V("trudging", seed=2, twin="law-similar"),
+        V("skipping", twin="law-similar")), tiers=("paper",)),
 )}
 
 

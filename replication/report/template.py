@@ -100,9 +100,13 @@ STUDIES = (
          "Each pair again over a longer run, both tests on the same beds."),
     Part("dem_depth", "B.5",
          "The trudging pair at the paper's stiffness on its own beds and on shallower ones."),
-    Part("engines", "B.6",
+    Part("dem_twin", "B.6",
+         "Each mode's small test against its exact twin (every DEM input rescaled: the harness's "
+         "check) and against the law-similar pair (the paper's big test with its law scaled "
+         "by the gravity): docs/dem_twin.md."),
+    Part("engines", "B.7",
          "The same scene in both engines from one settled bed."),
-    Part("rft_dem", "B.7",
+    Part("rft_dem", "B.8",
          "RFT with xi calibrated in the DEM (Eq. 7 section) against the DEM pairs."),
 )
 
