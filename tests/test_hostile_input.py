@@ -172,7 +172,7 @@ def test_hostile_yaml_is_refused_fast_in_one_line(capsys, tmp_path, text, field)
     ("k_n: 16411", "[k_n]: 16411", "a key must be a plain name, got a list"),
     ("k_n: 16411", "k_n: " + "x" * 3000, "dem.material.k_n: must be a number in N/m, got 'xxxx"),
     ("dt_factor: 0.1", "dt_factor: 0.5", "modelling.dem_tiers.smoke.dt_factor: must be <= 0.2"),
-    ("seeds: [1, 2]", "seeds: [2, 2]", "seeds: [2] given more than once"),
+    ("seeds: [1, 2, 3, 4]", "seeds: [1, 2, 2, 4]", "seeds: [2] given more than once"),
 ])
 def test_malformed_table_values_are_one_line(capsys, tmp_path, old, new, field):
     refused(capsys, "check-tables", _tables_with(tmp_path, old, new), field=field)
