@@ -337,3 +337,40 @@ def test_a_tier_without_frames_says_which_field_records_them(tmp_path):
     run = tiers.run_specs(load_tables(), "walking", "quick")["small"]
     with pytest.raises(movie.FramesMissing, match="frame_interval_t_tilde"):
         movie.load_frames(run, tmp_path, "quick")
+
+
+def _rerun(run, data, folder, checkpoint_wall_s: float) -> dict:
+    """The smoke run ``run`` again in ``folder`` on the same bed, checkpointed every
+    ``checkpoint_wall_s`` wall seconds."""
+    bed = runner.bed_scene(run.bed, data)
+    shutil.copytree(bed.folder, runner.bed_scene(run.bed, folder).folder)
+    (path,) = runner.run_all([run], folder, checkpoint_wall_s=checkpoint_wall_s,
+                             progress=False, log=lambda m: None)
+    return load_result(path)
+
+
+SERIES = ("x", "z", "angle", "T_y", "P", "V_mean")
+
+
+def test_an_uncheckpointed_lammps_run_repeats_to_the_bit(smoke_lammps_pair, tmp_path):
+    """One rank, one bed, no checkpoint: LAMMPS's arithmetic is deterministic, so two runs of
+    one spec give the same series to the bit (the control of the test below)."""
+    runs, _, data = smoke_lammps_pair
+    first = _rerun(runs["small"], data, tmp_path / "first", 1e9)
+    second = _rerun(runs["small"], data, tmp_path / "second", 1e9)
+    for k in SERIES:
+        np.testing.assert_array_equal(first[k], second[k], err_msg=k)
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="a checkpoint is written by the write_restart command, "
+                   "which re-initialises LAMMPS and re-exchanges the atoms (its system init), "
+                   "so the force sums' order changes at that step and the series part at "
+                   "round-off (docs/known_problems.md); checkpoints at steps fixed in advance "
+                   "by LAMMPS's in-run restart output would not")
+def test_a_checkpoint_leaves_a_lammps_run_unchanged(smoke_lammps_pair, tmp_path):
+    runs, _, data = smoke_lammps_pair
+    plain = _rerun(runs["small"], data, tmp_path / "plain", 1e9)
+    checkpointed = _rerun(runs["small"], data, tmp_path / "checkpointed",
+                          KILL_CHECKPOINT_WALL_S)
+    for k in SERIES:
+        np.testing.assert_array_equal(plain[k], checkpointed[k], err_msg=k)
