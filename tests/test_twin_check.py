@@ -89,3 +89,23 @@ def test_the_claims_row_reads_each_twin_pair_present(tmp_path):
     expected = ", ".join(f"walking {label} {tc.twin_parting(twin, seeds, q).verdict}"
                          for q, label in (("P_tilde", "P~"), ("V_tilde", "V~")))
     assert row.verdict == expected
+
+
+def test_the_paper_pairs_parting_is_the_mean_of_its_seeds_as_twins():
+    """Linearity: each seed's pair, taken as a twin, estimates the size effect from one seed;
+    their mean over the seeds is the seed means' difference, the paper pair's estimate, in
+    every block and in the steady mean (same pooled s.d.)."""
+    from pathlib import Path
+
+    from replication.dem.replicates import seed_pairs
+
+    data = Path(__file__).resolve().parents[1] / "data"
+    seeds = seed_pairs(data, "skipping", "paper")
+    for quantity in ("P_tilde", "V_tilde"):
+        paper, *as_twins = tc.attribution(
+            seeds, {f"seed {k}": ds for k, ds in enumerate(seeds, 1)}, quantity)
+        assert paper.pair == f"paper, {len(seeds)} seeds"
+        np.testing.assert_allclose(np.mean([r.block_effect for r in as_twins], axis=0),
+                                   paper.block_effect, rtol=1e-12, atol=1e-12)
+        assert math.isclose(np.mean([r.mean_effect for r in as_twins]), paper.mean_effect,
+                            rel_tol=1e-12, abs_tol=1e-12)

@@ -139,3 +139,63 @@ def twin_parting(twin, seeds, quantity: str, blocks: int = BLOCKS,
         spread["small_mean"], spread["big_mean"], level)
     verdict = PARTS if np.any(p < (1 - level) / blocks) else COLLAPSES
     return TwinParting(effect, p, mean_effect, mean_p, d_mean / own["rms"], dof, verdict)
+
+
+@dataclass(frozen=True)
+class Parting:
+    """One pair's big minus small of one quantity, in units of one seed's s.d.
+
+    Attributes
+    ----------
+    pair : str
+        What the pair is, e.g. "paper, 3 seeds" or "exact twin, seed 1".
+    mean_effect : float
+        Big minus small of the steady mean [seed s.d.].
+    block_effect : ndarray
+        Big minus small per phase block [seed s.d.].
+    verdict : str
+        The pair's verdict: :mod:`.seed_overlap`'s for the paper pair, :func:`twin_parting`'s
+        for a twin pair.
+    """
+
+    pair: str
+    mean_effect: float
+    block_effect: np.ndarray
+    verdict: str
+
+    @property
+    def widest_block(self) -> int:
+        """The block where big and small are furthest apart."""
+        return int(np.argmax(np.abs(self.block_effect)))
+
+
+def attribution(seeds, twins: dict, quantity: str, blocks: int = BLOCKS) -> list[Parting]:
+    """The paper pair's parting beside each twin pair's, in units of the paper seeds' spread.
+
+    Under the scaling each estimates the same size effect delta (big minus small over one
+    seed's s.d.): the paper pair from its seed means, a twin pair from its one seed.  The exact
+    twin differs from the paper's big test in every DEM input, so it must give 0; the
+    law-similar pair differs from it in the grains' and the bar's size over L alone, so what
+    it keeps of the paper pair's parting is what d/L carries, and the rest the law's groups.
+
+    Parameters
+    ----------
+    seeds : list of xarray.Dataset
+        The paper pair of one mode, one per bed seed (two or more).
+    twins : dict
+        {label: twin pair dataset} of the same mode.
+    quantity : {"P_tilde", "V_tilde"}
+    """
+    from .seed_overlap import overlap
+
+    spread = seed_curves(seeds, quantity, blocks)
+    sd, _ = _pooled_sd(spread["small"], spread["big"])
+    sd_mean, _ = _pooled_sd(spread["small_mean"][:, None], spread["big_mean"][:, None])
+    block = (spread["big"].mean(0) - spread["small"].mean(0)) / sd
+    mean = float((spread["big_mean"].mean() - spread["small_mean"].mean()) / sd_mean[0])
+    out = [Parting(f"paper, {len(seeds)} seeds", mean, block,
+                   overlap(seeds, quantity, blocks).verdict)]
+    for label, twin in twins.items():
+        r = twin_parting(twin, seeds, quantity, blocks)
+        out.append(Parting(label, r.mean_effect, r.effect, r.verdict))
+    return out
