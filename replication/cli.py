@@ -97,6 +97,7 @@ from .datasets import (
 )
 from .dem.runner import SceneFailed
 from .dem.specs import SpecError
+from .dem.tiers import check_engines
 from .dem.yade_env import YadeMissing
 from .excerpt import excerpt
 from .executor import ExecutorError
@@ -105,11 +106,19 @@ from .pipeline import STEPS, claims_table, tables_section, write_report
 from .planner import PlanError
 from .resources import ResourceMissing
 from .scaling import ScalingError
-from .tables import TablesError, load_tables
+from .tables import PaperTables, TablesError, load_tables
 
 #: The project's own validation errors: each is one line naming the field, value and fix.
 INPUT_ERRORS = (TablesError, SpecError, PlanError, ScalingError, ExecutorError, YadeMissing,
                 ResourceMissing, OutputError, OptionError, NotCurrent)
+
+
+def _load_tables(path) -> PaperTables:
+    """The tables at ``path`` (``None``: the shipped ones), validated, and every tier's
+    options checked by its engine (``replication.dem.tiers.check_engines``)."""
+    tables = load_tables(path)
+    check_engines(tables)
+    return tables
 
 
 def _context(args, force: bool, executor=None, produce: bool = True) -> RunContext:
@@ -120,7 +129,7 @@ def _context(args, force: bool, executor=None, produce: bool = True) -> RunConte
         check_output_dir(data_dir, "--data-dir")
     elif data_dir.exists() and not data_dir.is_dir():  # absent: nothing produced yet
         raise OutputError(f"--data-dir {data_dir}: not a folder; give the folder of the datasets")
-    tables = load_tables(args.tables)
+    tables = _load_tables(args.tables)
     if not produce:  # a report of what is there: refused before anything is written
         check_current(tables, data_dir)
     fig_dir = check_output_dir(_folder(args.fig_dir, "--fig-dir"), "--fig-dir")
@@ -138,7 +147,7 @@ def _context(args, force: bool, executor=None, produce: bool = True) -> RunConte
 def _cmd_check_tables(args) -> int:
     from .tables.consistency import report_markdown
 
-    tables = load_tables(args.file)
+    tables = _load_tables(args.file)
     print(report_markdown(tables))
     print(f"{tables.path}: valid")
     return 0
@@ -304,7 +313,7 @@ def _cmd_provenance(args) -> int:
         rows = provenance_rows(data_dir)
     except OSError as exc:
         raise OptionError(f"--data-dir {exc}; give the folder of the datasets") from None
-    problems = dataset_problems(load_tables(args.tables), data_dir)
+    problems = dataset_problems(_load_tables(args.tables), data_dir)
     rows = [r if r.problem is not None or r.name not in problems
             else dataclasses.replace(r, problem=problems[r.name]) for r in rows]
     for row in rows:

@@ -173,6 +173,8 @@ def test_hostile_yaml_is_refused_fast_in_one_line(capsys, tmp_path, text, field)
     ("k_n: 16411", "k_n: " + "x" * 3000, "dem.material.k_n: must be a number in N/m, got 'xxxx"),
     ("dt_factor: 0.1", "dt_factor: 0.5", "modelling.dem_tiers.smoke.dt_factor: must be <= 0.2"),
     ("seeds: [1, 2, 3, 4]", "seeds: [1, 2, 2, 4]", "seeds: [2] given more than once"),
+    ('      engine_version: "20210929"\n', "", "modelling.dem_tiers.paper.engine_version: "
+     'missing; name the LAMMPS release its runs are made with, e.g. "20210929"'),
 ])
 def test_malformed_table_values_are_one_line(capsys, tmp_path, old, new, field):
     refused(capsys, "check-tables", _tables_with(tmp_path, old, new), field=field)

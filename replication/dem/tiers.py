@@ -24,6 +24,7 @@ run (small / big): walking 23.1 / 26.8 min, trudging 65.7 / 78.9, skipping 33.9 
 from __future__ import annotations
 
 from ..vocabulary import MODES, SIZES
+from . import engines
 from .cost import THROUGHPUT, cost_estimate  # noqa: F401 - named as tiers.* by the studies
 from .knobs import apply as apply_knobs
 from .knobs import set_knobs
@@ -43,7 +44,16 @@ def tier_of(tables, tier: str, mode: str | None = None):
     except KeyError:
         raise ValueError(f"tier: {tier!r} is not one of {sorted(tables.modelling.dem_tiers)}; "
                          "add it under modelling.dem_tiers in paper_tables.yaml") from None
+    engines.engine(t.engine).check_tier(t, f"modelling.dem_tiers.{tier}")
     return t.for_mode(mode)
+
+
+def check_engines(tables) -> None:
+    """Raise ``TablesError`` for the first tier whose engine cannot run its options (a tier
+    of an engine that pins no release names none): what the tables alone cannot check, since
+    they sit below the engines (``Engine.check_tier``; ``check-tables`` asks it)."""
+    for name in tables.modelling.dem_tiers:
+        tier_of(tables, name)
 
 
 def contact_spec(tables, tier: str, mode: str | None = None) -> ContactSpec:

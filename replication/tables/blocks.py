@@ -211,10 +211,9 @@ def _dem_tier(node: Any, name: str) -> DemTier:
     engine = string(node.get("engine", "yade"), f"{path}.engine")
     if engine not in DEM_ENGINES:
         raise TablesError(f"{path}.engine: {engine!r} is not one of {list(DEM_ENGINES)}")
+    # whether the engine needs its release named is the engine's to say (it sits above the
+    # tables): replication.dem.tiers.check_engines, which check-tables runs
     version = node.get("engine_version")
-    if engine == "lammps" and version is None:
-        raise TablesError(f"{path}.engine_version: missing; name the LAMMPS release its runs "
-                          "are made with, e.g. \"20210929\" (lmp -h prints it)")
     seeds = sequence(node["seeds"], f"{path}.seeds", None, "integer seeds")
     tier = DemTier(
         name=name,

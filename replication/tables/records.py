@@ -219,7 +219,8 @@ class DemTier:
     engine : {"yade", "lammps"}
         The DEM engine of its runs (default ``"yade"``).
     engine_version : str or None
-        The LAMMPS release its runs are made with (required for ``"lammps"``); part of every
+        The engine release its runs are made with (required by an engine that pins none,
+        LAMMPS: ``replication.dem.tiers.check_engines``); part of every
         run's identity, checked against the installed one before a run.
     frame_interval_t_tilde : float or None
         LAMMPS only: its runs record movie frames this often, in units of sqrt(L/g).

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from replication.resources import scripts_dir
+from replication.tables import TablesError
 
 
 def kind_on(bed_kind: str, scene: str) -> str:
@@ -39,6 +40,9 @@ class Engine:
         made the bed it runs on.
     default_release : str or None
         The release its specs name when they name none; ``None``: a spec must name one.
+    release_hint : str
+        How to name a release when one is needed (an example and where to read it), for the
+        error that refuses a tier naming none (:meth:`check_tier`).
     throughput : float
         [particle-steps/s] one run's throughput with two runs side by side on two otherwise
         idle cores (``replication.dem.tiers.cost_estimate``; docs/costs.md).
@@ -55,6 +59,7 @@ class Engine:
     folder: str
     kinds: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     default_release: str | None = None
+    release_hint: str = ""
     throughput: float = 1.0e6
     mpi: bool = False
     records_frames: bool = False
@@ -96,6 +101,14 @@ class Engine:
     @property
     def needs_release(self) -> bool:
         return self.default_release is None
+
+    def check_tier(self, tier, path: str) -> None:
+        """Raise ``TablesError`` for a ``DemTier`` (at YAML ``path``) whose options this engine
+        cannot run: one line naming the field, the value and the fix.  An engine that pins no
+        release refuses a tier that names none (``engine_version``)."""
+        if self.needs_release and tier.engine_version is None:
+            raise TablesError(f"{path}.engine_version: missing; name the {self.label} release "
+                              f"its runs are made with, {self.release_hint}".rstrip(", "))
 
     def options_json(self, options) -> dict:
         """The hashed fields of an ``EngineOptions`` of this engine: its name and release."""

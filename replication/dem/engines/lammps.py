@@ -103,5 +103,6 @@ LAMMPS = Lammps(name="lammps", label="LAMMPS", folder="lammps_scripts",
                        # another test's bed rescaled into a twin's units, and a run on it
                        "lammps_scaled_beds": _BED + (_L + "scale_bed.py",),
                        "lammps_scaled_runs": _BED + (_L + "scale_bed.py", _L + "bar_wheel.py")},
-                default_release=None, throughput=5.0e6, mpi=True, records_frames=True,
+                default_release=None,
+                release_hint='e.g. "20210929" (lmp -h prints it)', throughput=5.0e6, mpi=True, records_frames=True,
                 plate_script="xi_plate.py")
