@@ -20,7 +20,7 @@ from replication.dem.engines.base import Engine
 from replication.dem.engines.schema import WHEEL_META
 from replication.dem.specs import EngineOptions
 from replication.runs.dem_pairs import write_pair
-from replication.tables import load_tables
+from replication.tables import TablesError, load_tables
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -123,10 +123,37 @@ def test_the_dem_core_tests_no_engine_name():
     assert not found
 
 
-@pytest.mark.xfail(strict=True, reason="two comparisons remain: the tables' validation "
-                   "(tables/blocks.py: a LAMMPS tier must name its release; the tables sit "
-                   "below the engines) and the legacy identity map (datasets/identity.py); "
-                   "docs/engines.md")
 def test_no_engine_name_is_tested_outside_the_engines():
     found = [hit for p in _outside_engines() for hit in _engine_name_tests(p)]
     assert not found, found
+
+
+def test_a_tier_of_an_engine_that_pins_no_release_must_name_one():
+    """The tables sit below the engines, so the engine says whether a tier must name its
+    release (``Engine.check_tier``): a tier's specs and ``check-tables`` refuse one that names
+    none, in one line naming the field and the fix."""
+    tables = load_tables()
+    paper = tables.modelling.dem_tiers["paper"]
+    assert engines.engine(paper.engine).needs_release and paper.engine_version is not None
+    tiers.check_engines(tables)  # the committed tables pass
+    bare = dataclasses.replace(tables, modelling=dataclasses.replace(
+        tables.modelling, dem_tiers={**tables.modelling.dem_tiers,
+                                     "paper": dataclasses.replace(paper, engine_version=None)}))
+    line = ("modelling.dem_tiers.paper.engine_version: missing; name the LAMMPS release its "
+            'runs are made with, e.g. "20210929" (lmp -h prints it)')
+    for refuse in (lambda: tiers.check_engines(bare),
+                   lambda: tiers.run_specs(bare, "walking", "paper")):
+        with pytest.raises(TablesError) as exc:
+            refuse()
+        assert str(exc.value) == line
+    tiers.run_specs(bare, "walking", "quick")  # a YADE tier names none: its default
+
+
+def test_the_legacy_engine_block_is_yades_alone():
+    """The legacy identity map recognises an old YADE engine block by its fields alone
+    (``identity.LEGACY_ENGINE_BLOCK``): they must be YADE's options and no other engine's."""
+    from replication.datasets import identity
+
+    blocks = {name: set(EngineOptions(name=name, version="1").to_json())
+              for name in engines.ENGINES}
+    assert [n for n, b in blocks.items() if b == identity.LEGACY_ENGINE_BLOCK] == ["yade"]

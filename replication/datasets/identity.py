@@ -125,16 +125,25 @@ IDENTITY_CHANGE = ("the identity change (code fingerprints of code text, engine 
                    "release in every DEM spec)")
 
 
+#: The fields of the one engine block that, before the identity change, was written as its own
+#: options alone: YADE's (``EngineOptions.to_json`` of a YADE scene; the only engine with
+#: options of its own then and now).  A block of exactly these fields loses its name and release.
+LEGACY_ENGINE_BLOCK = frozenset({"name", "version", "n_size_classes", "fixer_period"})
+#: What a block of :data:`LEGACY_ENGINE_BLOCK` was written without.
+LEGACY_DROPPED = ("name", "version")
+
+
 def legacy_spec(spec):
     """The spec as it was written before this package's identity change: code fingerprints of
     raw bytes (not :func:`code_text`), and a YADE scene's engine as its options alone (no
-    engine name or release).  A dataset whose stored spec is this one holds the same runs of
-    the same code, and is carried across (:func:`dataset_problem`) instead of rerun."""
+    engine name or release; a block of the fields :data:`LEGACY_ENGINE_BLOCK`, recognised by
+    them).  A dataset whose stored spec is this one holds the same runs of the same code, and
+    is carried across (:func:`dataset_problem`) instead of rerun."""
     if isinstance(spec, Mapping):
         out = {k: legacy_spec(v) for k, v in spec.items()}
-        if out.get("name") == "yade" and {"n_size_classes", "fixer_period"} <= set(out):
-            out.pop("name")
-            out.pop("version", None)
+        if set(out) == LEGACY_ENGINE_BLOCK:
+            for key in LEGACY_DROPPED:
+                out.pop(key)
         return out
     if isinstance(spec, list | tuple):
         return [legacy_spec(v) for v in spec]
