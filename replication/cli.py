@@ -101,7 +101,6 @@ from .dem.yade_env import YadeMissing
 from .excerpt import excerpt
 from .executor import ExecutorError
 from .files import not_regular, read_regular
-from .pipeline import STEPS, claims_table, tables_section, write_report
 from .planner import PlanError
 from .resources import ResourceMissing
 from .scaling import ScalingError
@@ -146,6 +145,7 @@ def _cmd_check_tables(args) -> int:
 
 def _cmd_figures(args, *, produce: bool) -> int:
     from .executor import make_executor
+    from .pipeline import STEPS, tables_section, write_report
 
     ctx = _context(args, force=getattr(args, "force", False), produce=produce)
     executor = make_executor(args.workers, args.scheduler) if produce else None
@@ -189,6 +189,8 @@ def _claims_first(ctx, missing: list, check: bool) -> list[str]:
     """The claims table, built before any figure is drawn; with ``check``, every dataset of the
     data folder checked to be current first.  A table that cannot be built goes to
     ``missing``, with its reason, and the report says so."""
+    from .pipeline import claims_table
+
     if check:
         check_current(ctx.tables, ctx.data_dir)
     lines, problem = claims_table(ctx)

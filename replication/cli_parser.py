@@ -17,7 +17,6 @@ from .datasets import (
 from .dem.bounds import MIN_DT_FACTOR
 from .dem.specs import STABILITY_SAFETY
 from .options import Parser, real, whole
-from .pipeline import STEPS
 from .resources import default_data_dir, default_fig_dir
 from .vocabulary import ENGINES, MODES, SIZES, TIERS
 
@@ -43,6 +42,23 @@ MAX_REST_CHECKS = 100_000
 
 class OptionError(ValueError):
     """A command-line option that cannot run: one line naming it and the fix."""
+
+
+class _Figures:
+    """The choices of ``figure``: the pipeline's steps and ``all``, read from
+    ``replication.pipeline.STEPS`` when a figure is named (importing the pipeline imports
+    every figure module, which commands that draw nothing need not pay for)."""
+
+    def _names(self) -> list[str]:
+        from .pipeline import STEPS
+
+        return [*STEPS, "all"]
+
+    def __contains__(self, name) -> bool:
+        return name in self._names()
+
+    def __iter__(self):
+        return iter(self._names())
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -96,7 +112,8 @@ def build_parser() -> argparse.ArgumentParser:
         add_workers(p)
 
     fig = command("figure", help="produce and draw a figure (4-8) or all of them")
-    fig.add_argument("which", choices=[*STEPS, "all"])
+    fig.add_argument("which", choices=_Figures(), metavar="FIGURE",
+                     help="one of: %(choices)s")
     fig.add_argument("--force", action="store_true", help="recompute even if datasets are current")
     add_run_options(fig)
 

@@ -11,14 +11,14 @@ records the spec it was given and answers "reuse", so nothing is computed, read 
 runs handed to the executor are refused (:class:`_NoRuns`).  The producers that reach an
 engine before any reuse check (the xi ladder, and the xi measurement and RFT cross-check
 that go through it at a LAMMPS tier) are given by their spec functions instead
-(:data:`_BY_SPEC_FUNCTION`).  A ``.nc`` file that no step produces is an error.
+(:func:`_by_spec_function`).  A ``.nc`` file that no step produces is an error.
 
 ``report``, ``figure all`` and ``provenance`` check a data folder with :func:`dataset_problems`
 before they write anything; ``tests/test_committed_current.py`` checks ``data/`` at HEAD.
 """
 from __future__ import annotations
 
-import importlib
+import functools
 import json
 from collections.abc import Callable, Mapping
 from concurrent.futures import Executor
@@ -95,16 +95,11 @@ def _context(tables, tier: str, data_dir: Path) -> RunContext:
                       tables=tables, executor=_NoRuns(), log=lambda msg: None)
 
 
-def _resolve(target: str) -> Callable:
-    module, name = target.split(":")
-    return getattr(importlib.import_module(module), name)
-
-
-def _collected(target: str, ctx: RunContext, **kwargs) -> dict:
-    """``{file name: spec}`` of the producer ``target`` run within ``collecting_specs``."""
+def _collected(produce: Callable, ctx: RunContext, **kwargs) -> dict:
+    """``{file name: spec}`` of the producer ``produce`` run within ``collecting_specs``."""
     with collecting_specs() as found:
         try:
-            _resolve(target)(ctx, **kwargs)
+            produce(ctx, **kwargs)
         except DatasetError:
             pass  # a read after the reuse checks (Fig. 4's): the specs are gathered by then
     return dict(found)
@@ -130,11 +125,11 @@ def _xi_ladder(ctx: RunContext, **_) -> dict:
 
 def _xi_measurement(ctx: RunContext, **kwargs) -> dict:
     """The tier's xi dataset: the ladder's at a LAMMPS tier, else the calibration's."""
-    from .runs import xi_measurement
+    from .runs import xi_calibration, xi_measurement
 
     if xi_measurement.by_ladder(ctx.tables, ctx.tier):
         return _xi_ladder(ctx)
-    return _collected("replication.runs.xi_calibration:produce", ctx, **kwargs)
+    return _collected(xi_calibration.produce, ctx, **kwargs)
 
 
 def _rft_dem_pairs(ctx: RunContext, **_) -> dict:
@@ -157,12 +152,14 @@ def _rft_dem_pairs(ctx: RunContext, **_) -> dict:
     return {**out, **found}
 
 
-#: Producers that reach an engine before a reuse check, by their spec functions instead.
-_BY_SPEC_FUNCTION: dict[str, Callable[..., dict]] = {
-    "replication.runs.xi_ladder:produce": _xi_ladder,
-    "replication.runs.xi_measurement:produce": _xi_measurement,
-    "replication.runs.rft_dem_pairs:produce": _rft_dem_pairs,
-}
+@functools.cache
+def _by_spec_function() -> dict[Callable, Callable[..., dict]]:
+    """``{producer: its spec function}`` of the producers that reach an engine before a reuse
+    check (imported here, not with this module: the command line imports it for every command)."""
+    from .runs import rft_dem_pairs, xi_ladder, xi_measurement
+
+    return {xi_ladder.produce: _xi_ladder, xi_measurement.produce: _xi_measurement,
+            rft_dem_pairs.produce: _rft_dem_pairs}
 
 
 def _tiers() -> list[str]:
@@ -172,7 +169,7 @@ def _tiers() -> list[str]:
 def _step_specs(key: str, step, ctx: RunContext) -> dict:
     """``{file name: spec or reason}`` that one step produces at ``ctx.tier`` (none at a tier
     whose specs it refuses)."""
-    by_function = _BY_SPEC_FUNCTION.get(step.produce)
+    by_function = _by_spec_function().get(step.produce)
     try:
         if by_function is not None:
             return by_function(ctx, **step.produce_kwargs)

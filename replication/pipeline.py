@@ -2,111 +2,156 @@
 
 A step's ``produce`` runs engines (or reuses their finished datasets by spec hash) and returns
 dataset paths; its ``plot`` reads datasets only and returns a report :class:`~.context.Section`.
-Both are named as ``"module:function"`` and imported when the step runs, so that a command
-imports only the figures it draws (a figure module pulls in matplotlib and its study's code).
+Both are the functions themselves, so importing this module imports every figure module (and
+matplotlib with them): the command line imports it only in the commands that draw or check
+datasets (``replication.cli``).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .context import RunContext, Section
 from .datasets import write_text_atomic
+from .figures import (
+    cross_engine,
+    dem_depth,
+    dem_drawbar,
+    dem_duration,
+    dem_overview,
+    dem_pair_figure,
+    dem_phase,
+    dem_seeds,
+    dem_stiffness,
+    dem_twin,
+    drawbar,
+    fidelity,
+    fig4,
+    fig5,
+    movie,
+    rft_dem,
+    rft_numerics,
+)
+from .figures import dem_extremes as extremes_figure
+from .figures import gravity_transfer as gravity_figure
+from .figures import xi_ladder as xi_ladder_figure
+from .runs import (
+    dem_cross_engine,
+    dem_extremes,
+    dem_fidelity,
+    dem_pairs,
+    drawbar_rft,
+    gravity_transfer,
+    pairc_cycles,
+    rft_dem_pairs,
+    table1_rft,
+    xi_ladder,
+    xi_measurement,
+)
 from .tables.consistency import report_markdown
 from .vocabulary import MODES
 
 
 @dataclass(frozen=True)
 class Step:
-    """One paper figure: what produces its datasets and what draws it."""
+    """One paper figure: what produces its datasets and what draws it.
+
+    Attributes
+    ----------
+    figure : str
+        The step's key (``replication figure KEY``) and its report section's.
+    title : str
+        Its report section's title (written here alone).
+    produce : callable
+        ``(ctx, **produce_kwargs) -> [dataset path, ...]``: runs or reuses.
+    plot : callable
+        ``(ctx, **plot_kwargs) -> Section``: reads datasets only.
+    produce_kwargs, plot_kwargs : dict
+    in_all : bool
+        Drawn by ``figure all`` (and so in REPORT.md); False for what is asked for by name.
+    """
 
     figure: str
     title: str
-    produce: str
-    plot: str
+    produce: Callable[..., list]
+    plot: Callable[..., Section]
     produce_kwargs: dict = field(default_factory=dict)
     plot_kwargs: dict = field(default_factory=dict)
-    #: drawn by ``figure all`` (and so in REPORT.md); False for what is asked for by name
     in_all: bool = True
-
-    def _resolve(self, target: str) -> Callable:
-        module_name, func_name = target.split(":")
-        return getattr(importlib.import_module(module_name), func_name)
 
     def run_produce(self, ctx: RunContext) -> list[Path]:
         """Produce (or reuse) the datasets this figure reads."""
-        return list(self._resolve(self.produce)(ctx, **self.produce_kwargs))
+        return list(self.produce(ctx, **self.produce_kwargs))
 
     def run_plot(self, ctx: RunContext) -> Section:
         """Draw the figure from its datasets and return its report section, keyed and titled
-        by the step (a step's title is written here alone)."""
-        return dataclasses.replace(self._resolve(self.plot)(ctx, **self.plot_kwargs),
+        by the step."""
+        return dataclasses.replace(self.plot(ctx, **self.plot_kwargs),
                                    key=self.figure, title=self.title)
 
 
 STEPS: dict[str, Step] = {
     "4": Step("4", "Fig. 4: Table I pairs, big against small (RFT)",
-              "replication.runs.table1_rft:produce", "replication.figures.fig4:plot"),
+              table1_rft.produce, fig4.plot),
     "5": Step("5", "Fig. 5: Pair C power over one cycle (RFT)",
-              "replication.runs.pairc_cycles:produce", "replication.figures.fig5:plot"),
-    **{n: Step(n, f"Fig. {n}: {mode} (DEM)", "replication.runs.dem_pairs:produce",
-               "replication.figures.dem_pair_figure:plot", {"mode": mode},
+              pairc_cycles.produce, fig5.plot),
+    **{n: Step(n, f"Fig. {n}: {mode} (DEM)", dem_pairs.produce,
+               dem_pair_figure.plot, {"mode": mode},
                plot_kwargs={"mode": mode, "figure": n})
        for n, mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping"))},
     "dem_phase": Step("dem_phase", "Figs. 6-8 over the seeds: the phase-averaged curves",
-                      "replication.figures.dem_phase:datasets", "replication.figures.dem_phase:plot"),
+                      dem_phase.datasets, dem_phase.plot),
     "dem_overview": Step("dem_overview", "Every DEM pair of the tier at a glance",
-                         "replication.figures.dem_overview:datasets",
-                         "replication.figures.dem_overview:plot"),
+                         dem_overview.datasets,
+                         dem_overview.plot),
     "dem_seeds": Step("dem_seeds", "Run-to-run noise: a second bed seed",
-                      "replication.runs.dem_pairs:produce_study", "replication.figures.dem_seeds:plot",
+                      dem_pairs.produce_study, dem_seeds.plot,
                       {"study": "seeds"}),
     "dem_stiffness": Step("dem_stiffness", "Contact stiffness",
-                          "replication.runs.dem_pairs:produce_study",
-                          "replication.figures.dem_stiffness:plot", {"study": "stiffness"}),
+                          dem_pairs.produce_study,
+                          dem_stiffness.plot, {"study": "stiffness"}),
     "dem_duration": Step("dem_duration", "Run length: the scatter of a half turn's mean",
-                         "replication.runs.dem_pairs:produce_study",
-                         "replication.figures.dem_duration:plot", {"study": "duration"}),
+                         dem_pairs.produce_study,
+                         dem_duration.plot, {"study": "duration"}),
     "dem_depth": Step("dem_depth", "Bed depth: does the floor carry the trudging bar?",
-                      "replication.runs.dem_pairs:produce_study",
-                      "replication.figures.dem_depth:plot", {"study": "depth"}),
+                      dem_pairs.produce_study,
+                      dem_depth.plot, {"study": "depth"}),
     "dem_twin": Step("dem_twin", "What parts the paper's pairs: the exact twin and the law-similar pair",
-                     "replication.runs.dem_pairs:produce_study",
-                     "replication.figures.dem_twin:plot", {"study": "twin"}),
+                     dem_pairs.produce_study,
+                     dem_twin.plot, {"study": "twin"}),
     "engines": Step("engines", "The paper's engine: LAMMPS against YADE from one bed",
-                    "replication.runs.dem_cross_engine:produce",
-                    "replication.figures.cross_engine:plot"),
+                    dem_cross_engine.produce,
+                    cross_engine.plot),
     "xi": Step("xi", "Eq. 7: xi of the DEM grains against gravity",
-               "replication.runs.xi_measurement:produce", "replication.figures.rft_dem:plot_xi"),
+               xi_measurement.produce, rft_dem.plot_xi),
     "xi_ladder": Step("xi_ladder", "Eq. 7 at the paper's stiffness: the xi plate in LAMMPS",
-                      "replication.runs.xi_ladder:produce", "replication.figures.xi_ladder:plot", in_all=False),
+                      xi_ladder.produce, xi_ladder_figure.plot, in_all=False),
     "rft_dem": Step("rft_dem", "RFT against DEM for the bar-wheel pairs",
-                    "replication.runs.rft_dem_pairs:produce",
-                    "replication.figures.rft_dem:plot_pairs"),
+                    rft_dem_pairs.produce,
+                    rft_dem.plot_pairs),
     "rft_numerics": Step("rft_numerics", "RFT: convergence, error against run time, stability",
-                         "replication.figures.rft_numerics:datasets",
-                         "replication.figures.rft_numerics:plot"),
+                         rft_numerics.datasets,
+                         rft_numerics.plot),
     "fidelity": Step("fidelity", "DEM: error against run time (the fidelity ladder)",
-                     "replication.runs.dem_fidelity:produce", "replication.figures.fidelity:plot"),
+                     dem_fidelity.produce, fidelity.plot),
     "extremes": Step("extremes", "DEM: stiff and extreme cases",
-                     "replication.runs.dem_extremes:produce", "replication.figures.dem_extremes:plot"),
+                     dem_extremes.produce, extremes_figure.plot),
     "drawbar": Step("drawbar", "Eq. 9: drawbar-pull scaling (RFT)",
-                    "replication.runs.drawbar_rft:produce", "replication.figures.drawbar:plot"),
+                    drawbar_rft.produce, drawbar.plot),
     "drawbar_dem": Step("drawbar_dem", "Eq. 9 in DEM: the trudging pair pulled back",
-                        "replication.runs.dem_pairs:produce_study",
-                        "replication.figures.dem_drawbar:plot", {"study": "drawbar"}),
+                        dem_pairs.produce_study,
+                        dem_drawbar.plot, {"study": "drawbar"}),
     **{f"movie_{mode}": Step(f"movie_{mode}", f"Movie: the {mode} pair side by side (DEM)",
-                             "replication.runs.dem_pairs:produce_first_seed",
-                             "replication.figures.movie:plot", {"mode": mode},
+                             dem_pairs.produce_first_seed,
+                             movie.plot, {"mode": mode},
                              plot_kwargs={"mode": mode}, in_all=False)
        for mode in MODES},
     "gravity": Step("gravity", "Eq. 8: Earth tests of low-gravity wheels (RFT)",
-                    "replication.runs.gravity_transfer:produce",
-                    "replication.figures.gravity_transfer:plot"),
+                    gravity_transfer.produce,
+                    gravity_figure.plot),
 }
 
 
