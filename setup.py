@@ -1,8 +1,10 @@
-"""Build hook: a wheel ships the paper tables and the engines' scene scripts as package data.
+"""Build hook: a wheel ships the paper tables, the engines' scene scripts and the studies' notes
+as package data.
 
-The checkout keeps ``paper_tables.yaml`` and every ``*_scripts/`` folder at its top level
-(DESIGN.md, Layout); ``build_py`` copies them into ``replication/_shipped/`` of the build, where
-``replication.resources`` finds them through ``importlib.resources``.  Everything else is
+The checkout keeps ``paper_tables.yaml``, every ``*_scripts/`` folder and ``docs/studies/`` (the
+prose of the report's study sections) at its top level (DESIGN.md, Layout); ``build_py`` copies
+them into ``replication/_shipped/`` of the build, where ``replication.resources`` finds them
+through ``importlib.resources``.  Everything else is
 declared in ``pyproject.toml``; ``MANIFEST.in`` puts the same files into the sdist.
 """
 
@@ -13,7 +15,8 @@ from setuptools import setup
 from setuptools.command.build_py import build_py
 
 HERE = Path(__file__).resolve().parent
-SHIPPED = ["paper_tables.yaml", *sorted(p.name for p in HERE.glob("*_scripts") if p.is_dir())]
+SHIPPED = ["paper_tables.yaml", *sorted(p.name for p in HERE.glob("*_scripts") if p.is_dir()),
+           "docs/studies"]
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.tmp")
 
 

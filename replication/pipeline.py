@@ -4,7 +4,8 @@ A step's ``produce`` runs engines (or reuses their finished datasets by spec has
 dataset paths; its ``plot`` reads datasets only and returns a report :class:`~.context.Section`.
 Both are the functions themselves, so importing this module imports every figure module (and
 matplotlib with them): the command line imports it only in the commands that draw or check
-datasets (``replication.cli``).
+datasets (``replication.cli``).  The DEM studies' steps, ``dem_<study>``, are not written here:
+one comes from each entry of ``replication.report.studies.REPORTS``.
 """
 
 from __future__ import annotations
@@ -18,15 +19,11 @@ from .context import RunContext, Section
 from .datasets import write_text_atomic
 from .figures import (
     cross_engine,
-    dem_depth,
     dem_drawbar,
-    dem_duration,
     dem_overview,
     dem_pair_figure,
     dem_phase,
-    dem_seeds,
-    dem_stiffness,
-    dem_twin,
+    dem_study,
     drawbar,
     fidelity,
     fig4,
@@ -38,6 +35,7 @@ from .figures import (
 from .figures import dem_extremes as extremes_figure
 from .figures import gravity_transfer as gravity_figure
 from .figures import xi_ladder as xi_ladder_figure
+from .report import studies
 from .runs import (
     dem_cross_engine,
     dem_extremes,
@@ -93,48 +91,36 @@ class Step:
                                    key=self.figure, title=self.title)
 
 
+def study_steps(reports) -> dict[str, Step]:
+    """``{step: Step}`` of the DEM studies ``reports`` (entries of
+    ``replication.report.studies.REPORTS``): each produced by the one producer and drawn by
+    the one study figure."""
+    return {r.step: Step(r.step, r.title, dem_pairs.produce_study, dem_study.plot,
+                         {"study": r.name}, plot_kwargs={"study": r.name}) for r in reports}
+
+
 STEPS: dict[str, Step] = {
-    "4": Step("4", "Fig. 4: Table I pairs, big against small (RFT)",
-              table1_rft.produce, fig4.plot),
-    "5": Step("5", "Fig. 5: Pair C power over one cycle (RFT)",
-              pairc_cycles.produce, fig5.plot),
-    **{n: Step(n, f"Fig. {n}: {mode} (DEM)", dem_pairs.produce,
-               dem_pair_figure.plot, {"mode": mode},
-               plot_kwargs={"mode": mode, "figure": n})
+    "4": Step("4", "Fig. 4: Table I pairs, big against small (RFT)", table1_rft.produce,
+              fig4.plot),
+    "5": Step("5", "Fig. 5: Pair C power over one cycle (RFT)", pairc_cycles.produce, fig5.plot),
+    **{n: Step(n, f"Fig. {n}: {mode} (DEM)", dem_pairs.produce, dem_pair_figure.plot,
+               {"mode": mode}, plot_kwargs={"mode": mode, "figure": n})
        for n, mode in (("6", "walking"), ("7", "trudging"), ("8", "skipping"))},
     "dem_phase": Step("dem_phase", "Figs. 6-8 over the seeds: the phase-averaged curves",
                       dem_phase.datasets, dem_phase.plot),
     "dem_overview": Step("dem_overview", "Every DEM pair of the tier at a glance",
-                         dem_overview.datasets,
-                         dem_overview.plot),
-    "dem_seeds": Step("dem_seeds", "Run-to-run noise: a second bed seed",
-                      dem_pairs.produce_study, dem_seeds.plot,
-                      {"study": "seeds"}),
-    "dem_stiffness": Step("dem_stiffness", "Contact stiffness",
-                          dem_pairs.produce_study,
-                          dem_stiffness.plot, {"study": "stiffness"}),
-    "dem_duration": Step("dem_duration", "Run length: the scatter of a half turn's mean",
-                         dem_pairs.produce_study,
-                         dem_duration.plot, {"study": "duration"}),
-    "dem_depth": Step("dem_depth", "Bed depth: does the floor carry the trudging bar?",
-                      dem_pairs.produce_study,
-                      dem_depth.plot, {"study": "depth"}),
-    "dem_twin": Step("dem_twin", "What parts the paper's pairs: the exact twin and the law-similar pair",
-                     dem_pairs.produce_study,
-                     dem_twin.plot, {"study": "twin"}),
+                         dem_overview.datasets, dem_overview.plot),
+    **study_steps(studies.REPORTS),
     "engines": Step("engines", "The paper's engine: LAMMPS against YADE from one bed",
-                    dem_cross_engine.produce,
-                    cross_engine.plot),
+                    dem_cross_engine.produce, cross_engine.plot),
     "xi": Step("xi", "Eq. 7: xi of the DEM grains against gravity",
                xi_measurement.produce, rft_dem.plot_xi),
     "xi_ladder": Step("xi_ladder", "Eq. 7 at the paper's stiffness: the xi plate in LAMMPS",
                       xi_ladder.produce, xi_ladder_figure.plot, in_all=False),
     "rft_dem": Step("rft_dem", "RFT against DEM for the bar-wheel pairs",
-                    rft_dem_pairs.produce,
-                    rft_dem.plot_pairs),
+                    rft_dem_pairs.produce, rft_dem.plot_pairs),
     "rft_numerics": Step("rft_numerics", "RFT: convergence, error against run time, stability",
-                         rft_numerics.datasets,
-                         rft_numerics.plot),
+                         rft_numerics.datasets, rft_numerics.plot),
     "fidelity": Step("fidelity", "DEM: error against run time (the fidelity ladder)",
                      dem_fidelity.produce, fidelity.plot),
     "extremes": Step("extremes", "DEM: stiff and extreme cases",
@@ -142,16 +128,13 @@ STEPS: dict[str, Step] = {
     "drawbar": Step("drawbar", "Eq. 9: drawbar-pull scaling (RFT)",
                     drawbar_rft.produce, drawbar.plot),
     "drawbar_dem": Step("drawbar_dem", "Eq. 9 in DEM: the trudging pair pulled back",
-                        dem_pairs.produce_study,
-                        dem_drawbar.plot, {"study": "drawbar"}),
+                        dem_pairs.produce_study, dem_drawbar.plot, {"study": "drawbar"}),
     **{f"movie_{mode}": Step(f"movie_{mode}", f"Movie: the {mode} pair side by side (DEM)",
-                             dem_pairs.produce_first_seed,
-                             movie.plot, {"mode": mode},
+                             dem_pairs.produce_first_seed, movie.plot, {"mode": mode},
                              plot_kwargs={"mode": mode}, in_all=False)
        for mode in MODES},
     "gravity": Step("gravity", "Eq. 8: Earth tests of low-gravity wheels (RFT)",
-                    gravity_transfer.produce,
-                    gravity_figure.plot),
+                    gravity_transfer.produce, gravity_figure.plot),
 }
 
 

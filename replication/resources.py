@@ -1,12 +1,13 @@
 """Where the package finds its own files, and where it writes by default.
 
-The paper tables (``paper_tables.yaml``) and the engines' scene scripts (every top-level
-``*_scripts/`` folder: ``yade_scripts/``, ``lammps_scripts/``) live at the top of the source
-checkout (DESIGN.md, Layout).  A wheel ships copies of them as package data in
+The paper tables (``paper_tables.yaml``), the engines' scene scripts (every top-level
+``*_scripts/`` folder: ``yade_scripts/``, ``lammps_scripts/``) and the studies' notes, the prose
+of their report sections (``docs/studies/``), live at the top of the source checkout (DESIGN.md,
+Layout).  A wheel ships copies of them as package data in
 ``replication/_shipped/`` (``setup.py`` puts them there), read through
 :mod:`importlib.resources`; run from a checkout (``PYTHONPATH=.`` or ``pip install -e .``), the
 top-level originals are used.  Either way the lookup is one call: :func:`tables_path`,
-:func:`scripts_dir`.
+:func:`scripts_dir`, :func:`shipped_file`.
 
 Generated files never go into the installation: datasets default to ``data/`` of the working
 directory (:func:`default_data_dir`, or ``$REPLICATION_DATA_DIR``), figures to ``figures/``
@@ -80,6 +81,18 @@ def scripts_dir(name: str) -> Path:
     if not name.endswith("_scripts") or "/" in name:
         raise ValueError(f"name: {name!r} is not a scripts folder like 'yade_scripts'")
     return _find(name, want_dir=True)
+
+
+def shipped_file(relative: str) -> Path:
+    """One shipped file other than the tables, by its path from the top of the checkout, e.g.
+    ``shipped_file("docs/studies/seeds.md")`` (the studies' notes: ``setup.py``, ``SHIPPED``).
+
+    Raises
+    ------
+    ResourceMissing
+        The file is neither shipped with the installed package nor in the checkout.
+    """
+    return _find(relative, want_dir=False)
 
 
 def _from_env(variable: str, default: str) -> Path:

@@ -5,16 +5,18 @@ A :class:`Variant` is a base pair (a mode, at the tier a study runs at) plus nam
 :class:`Study` is a named list of variants, the knob its figure compares, and the tiers it runs
 at; its figure sets each variant beside the tier's own pair of that mode.  One producer
 (``replication.runs.dem_pairs.produce_study``) runs every study, one figure
-(``replication.figures.dem_study.StudyFigure``) draws each, and the overview
+(``replication.figures.dem_study``) draws each from what ``replication.report.studies`` says
+of it (title, labels, table; its prose is ``docs/studies/<name>.md``), and the overview
 (``replication.figures.dem_overview``) takes its rows from this table.  A new study is one row
-of ``STUDIES``; a new knob is one row of ``KNOBS``.
+of ``STUDIES``, one entry of ``replication.report.studies.REPORTS`` and its notes file; a new
+knob is one row of ``KNOBS``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..vocabulary import MODES
+from ..vocabulary import MODES, PAPER_TIER
 from . import knobs as _knobs
 from . import tiers
 
@@ -74,12 +76,16 @@ class Study:
     variants : tuple of Variant
     tiers : tuple of str or None
         The tiers it runs at (None: every tier).
+    drawn_from : str or None
+        The tier whose datasets its figure shows at a tier where it does not run (None: it
+        shows nothing there).
     """
 
     name: str
     compares: str
     variants: tuple
     tiers: tuple | None = None
+    drawn_from: str | None = None
 
     @property
     def step(self) -> str:
@@ -89,6 +95,10 @@ class Study:
     def at(self, tier: str) -> tuple:
         """Its variants at ``tier`` (none where it does not run)."""
         return self.variants if self.tiers is None or tier in self.tiers else ()
+
+    def shown_at(self, tier: str) -> str:
+        """The tier whose datasets its figure shows in a report at ``tier``."""
+        return tier if self.at(tier) or self.drawn_from is None else self.drawn_from
 
     def by_mode(self, tier: str) -> dict:
         """``{mode: [Variant, ...]}`` at ``tier``, in the table's order."""
@@ -141,12 +151,13 @@ STUDIES: dict[str, Study] = {s.name: s for s in (
         tiers=("quick",)),
     Study("drawbar", "drawbar_ratio", (
         V("trudging", drawbar_ratio=0.1), V("trudging", drawbar_ratio=0.3))),
-    Study("depth", "bed_depth_L", (V("trudging", bed_depth_L=1.0),), tiers=("paper",)),
+    Study("depth", "bed_depth_L", (V("trudging", bed_depth_L=1.0),), tiers=(PAPER_TIER,),
+          drawn_from=PAPER_TIER),
     Study("twin", "twin", (
         *(V(m, twin="exact") for m in MODES),
         V("walking", twin="law-similar"), V("walking", seed=2, twin="law-similar"),
         V("trudging", twin="law-similar"), V("trudging", seed=2, twin="law-similar"),
-        V("skipping", twin="law-similar")), tiers=("paper",)),
+        V("skipping", twin="law-similar")), tiers=(PAPER_TIER,), drawn_from=PAPER_TIER),
 )}
 
 

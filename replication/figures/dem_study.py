@@ -1,15 +1,18 @@
 """One figure and report section per DEM study: each pair of the study beside the tier's own.
 
 A study is a row of ``replication.dem.variants.STUDIES`` (its variants and the knob it
-compares); a :class:`StudyFigure` adds what its section says: the title, a pair's label, the
-figure's title, the opening text and the table.  From those, :meth:`StudyFigure.section` reads
-the datasets of every pair the study makes (``replication.runs.dem_pairs.produce_study``), draws
-``figures/dem_<study>.png`` (P~ and V~ of each mode's pairs: ``draw_variants``, unless the study
-draws its own) and returns the section, or what is missing and the command that makes it.
-Reads datasets only; runs nothing.
+compares); a :class:`StudyFigure` adds what its section says: a pair's label, the figure's
+title, the opening text and the table.  :func:`plot` builds it from the study's entry of
+``replication.report.studies.REPORTS``, opening with the generated facts alone (:func:`facts`:
+the tier, the datasets and the command; the prose is the study's notes file, which the report's
+template places above).  :meth:`StudyFigure.section` reads the datasets of every pair the study
+makes (``replication.runs.dem_pairs.produce_study``), draws ``figures/dem_<study>.png`` (P~ and
+V~ of each mode's pairs: ``draw_variants``, unless the study draws its own) and returns the
+section, or what is missing and the command that makes it.  Reads datasets only; runs nothing.
 """
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +24,7 @@ from replication.dem.agreement import agreement
 from replication.dem.variants import STUDIES, Study, Variant
 from replication.figures import subplots
 from replication.figures.dem_pair_figure import COLOURS
+from replication.report.studies import report_of
 
 #: One line style per pair of a study's figure, the tier's own pair first (solid).
 VARIANT_LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
@@ -95,7 +99,7 @@ def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
                 fontsize=8)
             if row == 0:
                 ax.legend(fontsize=7, ncol=2)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(f"{title} (steady windows start at the grey lines)", fontsize=10)
     fig.savefig(path, dpi=130)
 
 
@@ -140,8 +144,11 @@ class StudyFigure:
         return out
 
     def section(self, ctx) -> Section:
-        """Draw ``figures/dem_<study>.png`` and return the study's report section."""
+        """Draw ``figures/dem_<study>.png`` and return the study's report section, from the
+        datasets of the tier ``Study.shown_at`` names (another where the study does not run at
+        ``ctx.tier`` and says whose datasets to show there)."""
         s = STUDIES[self.study]
+        ctx = dataclasses.replace(ctx, tier=s.shown_at(ctx.tier))
         command = f"python -m replication figure {s.step} --tier {ctx.tier}"
         if not s.at(ctx.tier):
             return Section("", f"No variants of the study `{s.name}` are defined for "
@@ -158,3 +165,17 @@ class StudyFigure:
             md += ["Missing: " + "; ".join(missing) + ".", ""]
         md += self.table(ctx, sets, agr)
         return Section("", "\n".join(md), (path,))
+
+
+def facts(ctx, command: str, names: str) -> str:
+    """The opening text of a declared study's section: what the report generates (the tier,
+    the datasets and the command that makes them)."""
+    return (f"Tier `{ctx.tier}`; datasets {names} (`replication.runs.dem_pairs`). Reproduce: "
+            f"`{command}`.")
+
+
+def plot(ctx, study: str) -> Section:
+    """Draw ``figures/dem_<study>.png`` and return its report section, as the study's entry of
+    ``replication.report.studies.REPORTS`` declares it."""
+    r = report_of(study)
+    return StudyFigure(r.name, r.label, r.figure_title, facts, r.table).section(ctx)

@@ -4,15 +4,19 @@ The report opens with the claims table (:mod:`replication.report.claims`), then 
 figure in the paper's order, then the appendices: the numerics (error against run time,
 stability, extremes) and the studies.  Each section's numbers and tables come from the step
 that drew it (``replication.pipeline.STEPS``, matched by ``Section.key``); its title, where it
-sits in the paper and what it shows are written here.  A section whose key this template does
+sits in the paper and what it shows are written here, except for the DEM studies, whose prose is
+each study's notes file (``replication.report.studies``).  A section whose key this template does
 not know yet (a new step) goes to a last part, "Other sections", under its own title, so a new
 step shows up before its prose is written.
 """
 from __future__ import annotations
 
+import dataclasses
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
+
+from . import studies
 
 
 @dataclass(frozen=True)
@@ -87,31 +91,30 @@ NUMERICS = (
          "trudging, a faster skipping bar), checked for a finite result and no energy created."),
 )
 
-#: appendix B: the studies around the paper's pairs (what each showed: ``docs/studies.md``)
-STUDIES = (
-    Part("dem_overview", "B.1",
-         "Every pair the pipeline makes at this tier, in one table: the figures' own pairs and "
-         "their variants (seed, stiffness, run length, pull)."),
-    Part("dem_seeds", "B.2",
-         "Each pair of Figs. 6-7 again on beds of another seed, everything else equal."),
-    Part("dem_stiffness", "B.3",
-         "Each pair again at another contact stiffness f = k / k_paper."),
-    Part("dem_duration", "B.4",
-         "Each pair again over a longer run, both tests on the same beds."),
-    Part("dem_depth", "B.5",
-         "The trudging pair at the paper's stiffness on its own beds and on shallower ones."),
-    Part("dem_twin", "B.6",
-         "Each mode's small test against its exact twin (every DEM input rescaled: the harness's "
-         "check) and against the law-similar pair (the paper's big test with its law scaled "
-         "by the gravity): docs/dem_twin.md."),
-    Part("engines", "B.7",
-         "The same scene in both engines from one settled bed."),
-    Part("rft_dem", "B.8",
-         "RFT with xi calibrated in the DEM (Eq. 7 section) against the DEM pairs."),
+#: appendix B: the studies around the paper's pairs (what each showed: ``docs/studies.md``);
+#: between the overview and the engines, one part per declared study
+#: (``replication.report.studies.REPORTS``), its prose its notes file
+OVERVIEW = Part("dem_overview", "",
+                "Every pair the pipeline makes at this tier, in one table: the figures' own pairs "
+                "and their variants (seed, stiffness, run length, pull).")
+AFTER_STUDIES = (
+    Part("engines", "", "The same scene in both engines from one settled bed."),
+    Part("rft_dem", "", "RFT with xi calibrated in the DEM (Eq. 7 section) against the DEM pairs."),
 )
 
-PARTS = (("Figures, in the paper's order", BODY), ("Appendix A: numerics", NUMERICS),
-         ("Appendix B: studies", STUDIES))
+
+def studies_parts() -> tuple[Part, ...]:
+    """Appendix B: the overview, each declared study (its intro: its notes file), the
+    engines and RFT against the DEM, numbered in that order."""
+    parts = (OVERVIEW, *(Part(r.step, "", r.notes_text()) for r in studies.REPORTS),
+             *AFTER_STUDIES)
+    return tuple(dataclasses.replace(p, number=f"B.{i}") for i, p in enumerate(parts, 1))
+
+
+def parts() -> tuple:
+    """``((heading, parts), ...)``: the report's body and appendices, in order."""
+    return (("Figures, in the paper's order", BODY), ("Appendix A: numerics", NUMERICS),
+            ("Appendix B: studies", studies_parts()))
 
 
 def _image(fig: Path, fig_dir: Path, alt: str) -> str:
@@ -171,8 +174,8 @@ def render(*, tier: str, claims: list[str], sections: list, missing: list[str],
         lines += ["**Not produced in this run:**", ""] + [f"- {m}" for m in missing] + [""]
     by_key = {s.key: s for s in sections}
     placed = set()
-    for heading, parts in PARTS:
-        present = [p for p in parts if p.key in by_key]
+    for heading, group in parts():
+        present = [p for p in group if p.key in by_key]
         if not present:
             continue
         lines += [f"# {heading}", ""]

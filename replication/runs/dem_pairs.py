@@ -1,18 +1,18 @@
 """The DEM pairs: run both tests of a variant in YADE and assemble its dataset.
 
 ``produce(ctx, mode)`` makes the pair of Figs. 6-8; ``produce_study(ctx, study)`` every pair of
-a study of ``replication.dem.variants.STUDIES`` (seeds, stiffness, duration, drawbar) and the
-tier's own pairs it compares them with.  Both go through ``produce_variants``: it builds the
-settled beds (once, shared by every pair with the same g, L, tier and seed), runs the runs of
-every pair not yet current in one sweep through ``ctx.executor`` (two local processes by
-default, or a Dask cluster: ``--scheduler``), and writes ``data/dem_<mode><tags>_<tier>.nc``
+a study of ``replication.dem.variants.STUDIES`` and the tier's own pairs it compares them with.
+Both go through ``produce_variants``: it builds the settled beds (once, shared by every pair
+with the same g, L, tier and seed), runs the runs of every pair not yet current in one sweep
+through ``ctx.executor`` (two local processes by default, or a Dask cluster: ``--scheduler``),
+and writes ``data/dem_<mode><tags>_<tier>.nc``
 (tags: ``replication.dem.knobs``; layout: ``replication.dem.assemble``).  A dataset whose spec
 hash matches is reused; so are finished beds and runs in ``data/cache/dem/`` (an interrupted run
 resumes from its checkpoint).
 
-Reproduce: ``replication figure 6 --tier quick`` (7: trudging, 8: skipping; ``dem_seeds``,
-``dem_stiffness``, ``dem_duration``, ``drawbar_dem``: the studies), or the runs alone in the
-background: ``replication launch --tier quick [--set NAME=VALUE ...]``.
+Reproduce: ``replication figure 6 --tier quick`` (7: trudging, 8: skipping; ``dem_<study>``
+and ``drawbar_dem``: the studies), or the runs alone in the background:
+``replication launch --tier quick [--set NAME=VALUE ...]``.
 Cost: see ``replication.dem.tiers`` and ``paper_tables.yaml`` (modelling.dem_tiers).
 """
 from __future__ import annotations
