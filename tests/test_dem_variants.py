@@ -1,19 +1,23 @@
 """The table of DEM variants: a knob and a study are each one row.
 
 A synthetic knob (the hub's start height) and a synthetic study (walking at two of them) are
-added as one row each; the dataset names, titles, the command line's ``--set``, the producer,
-the overview and the one study figure take them up with nothing else changed.  The rows already there keep the specs of
-the committed datasets (their names are checked here; their hashes by the datasets' tests).
+added as one row each, the study with one entry of ``replication.report.studies.REPORTS`` and
+its notes; the dataset names, titles, the command line's ``--set``, the producer, the overview,
+the pipeline's steps, the one study figure and the report's parts take them up with nothing else
+changed.  The rows already there: ``test_dem_studies.py``.
 """
 import dataclasses
 
 import pytest
 
+from replication import pipeline
 from replication.context import RunContext
 from replication.datasets import write_dataset
 from replication.dem import knobs, tiers, variants
 from replication.dem.variants import STUDIES, Study, Variant
-from replication.figures.dem_study import StudyFigure
+from replication.figures import dem_study
+from replication.report import studies, template
+from replication.report.markdown import table
 from replication.runs import dem_pairs
 from replication.tables import load_tables
 
@@ -75,28 +79,61 @@ def test_a_new_study_is_one_row(tmp_path, monkeypatch, with_hub_knob):
     assert rows[-2:] == [p.name for p in paths]
 
 
-def test_a_new_study_is_drawn_by_the_one_study_figure(tmp_path, with_hub_knob, synthetic_pair):
+def _hub_table(ctx, sets, agr) -> list[str]:
+    return table(("mode", "hub", "P~ big/small"),
+                 [(m, f"{v.get('hub_height_L'):g}", f"{a['P_tilde']['ratio']:.2f}")
+                  for m, by in agr.items() for v, a in by.items()])
+
+
+HUB_NOTES = "The walking pair started from two hub heights."
+
+
+@pytest.fixture
+def hub_report(monkeypatch, with_hub_knob):
+    """The synthetic study's entry of ``REPORTS``, and its notes."""
+    report = studies.StudyReport("hub", "Hub height", lambda v: f"hub {v.get('hub_height_L'):g} L",
+                                 "pairs by hub", _hub_table)
+    monkeypatch.setattr(studies, "REPORTS", (*studies.REPORTS, report))
+    read = studies.read_notes
+    monkeypatch.setattr(studies, "read_notes", lambda relative: HUB_NOTES
+                        if relative == "docs/studies/hub.md" else read(relative))
+    return report
+
+
+def test_a_new_study_is_drawn_by_the_one_study_figure(tmp_path, hub_report, synthetic_pair):
     """The study figure reads each pair of the study's row beside the tier's own, names each by
-    the compared knob's value (the tier's own read from its spec), draws ``dem_hub.png`` and
-    names what is missing."""
+    the compared knob's value (the tier's own read from its spec), draws ``dem_hub.png``, names
+    what is missing and lays out the entry's table."""
     ctx = RunContext(tier="quick", force=False, data_dir=tmp_path / "data",
                      fig_dir=tmp_path / "figures", tables=load_tables(), log=lambda m: None)
-    for v, factor in ((Variant("walking"), 1.1), (with_hub_knob.variants[0], 1.2)):
+    for v, factor in ((Variant("walking"), 1.1), (STUDIES["hub"].variants[0], 1.2)):
         ds, spec = synthetic_pair(factor, 1.0)
         write_dataset(ds, v.path(ctx.data_dir, "quick"), title="synthetic", source="test",
                       spec=spec, wall_time_s=0.0)
-    figure = StudyFigure(
-        "hub", lambda v: f"hub {v.get('hub_height_L'):g} L", "pairs by hub",
-        lambda ctx, command, names: f"{command}: {names}",
-        lambda ctx, sets, agr: [f"| {m} | {v.get('hub_height_L'):g} | {a['P_tilde']['ratio']:.2f} |"
-                                for m, by in agr.items() for v, a in by.items()])
-    section = figure.section(ctx)
+    section = dem_study.plot(ctx, "hub")
     lines = section.markdown.splitlines()
-    assert lines[0] == ("python -m replication figure dem_hub --tier quick: "
-                        "`dem_walking_hub0.1_quick.nc`, `dem_walking_seed3_hub0.2_quick.nc`")
+    assert lines[0] == ("Tier `quick`; datasets `dem_walking_hub0.1_quick.nc`, "
+                        "`dem_walking_seed3_hub0.2_quick.nc` (`replication.runs.dem_pairs`). "
+                        "Reproduce: `python -m replication figure dem_hub --tier quick`.")
     assert lines[2].startswith("Missing: walking hub 0.2 L: ")
-    assert lines[4:] == [f"| walking | {tiers.HUB_HEIGHT_L:g} | 1.10 |", "| walking | 0.1 | 1.20 |"]
+    assert lines[4:] == ["| mode | hub | P~ big/small |", "|---|---|---|",
+                         f"| walking | {tiers.HUB_HEIGHT_L:g} | 1.10 |", "| walking | 0.1 | 1.20 |"]
     assert section.figures[0].name == "dem_hub.png" and section.figures[0].is_file()
+
+
+def test_a_new_study_has_its_step_and_its_part_of_the_report(hub_report, tmp_path):
+    """Its step comes from its entry; its part of appendix B follows the other studies', with
+    its notes as its prose, and the parts after it move down by one."""
+    (step,) = pipeline.study_steps([hub_report]).values()
+    assert (step.figure, step.title, step.produce, step.plot) == (
+        "dem_hub", "Hub height", dem_pairs.produce_study, dem_study.plot)
+    assert step.produce_kwargs == step.plot_kwargs == {"study": "hub"}
+    parts = template.studies_parts()
+    keys = [p.key for p in parts]
+    n = len(studies.REPORTS)
+    assert keys[n] == "dem_hub" and keys[n + 1:] == ["engines", "rft_dem"]
+    assert [p.number for p in parts] == [f"B.{i}" for i in range(1, len(parts) + 1)]
+    assert parts[n].intro == HUB_NOTES
 
 
 @pytest.mark.parametrize("knob", [k for k in knobs.KNOBS if k.read], ids=lambda k: k.name)
@@ -124,18 +161,6 @@ def test_the_extreme_cases_knobs_are_rows_too(tables):
     assert moon.words() == "the scaled twin at g = 1.62 m/s^2"
 
 
-@pytest.mark.parametrize("study, names", [
-    ("seeds", ["dem_walking_seed2_quick.nc", "dem_trudging_seed2_quick.nc"]),
-    ("stiffness", ["dem_walking_f0.002_quick.nc", "dem_walking_f0.1_quick.nc",
-                   "dem_walking_f0.05_d0.7_quick.nc", "dem_trudging_f0.1_quick.nc",
-                   "dem_trudging_f0.05_hold5_quick.nc", "dem_skipping_f0.02_quick.nc"]),
-    ("duration", ["dem_walking_t30_quick.nc", "dem_skipping_t30_quick.nc"]),
-    ("drawbar", ["dem_trudging_pull0.1_quick.nc", "dem_trudging_pull0.3_quick.nc"]),
-])
-def test_the_studies_name_the_committed_datasets(study, names):
-    assert [v.path("", "quick").name for v in STUDIES[study].at("quick")] == names
-
-
 def test_the_paper_tier_beds_trudging_twice_as_deep_as_the_other_modes(tables):
     depth = {m: {s: r.bed.depth_L for s, r in tiers.run_specs(tables, m, "paper").items()}
              for m in ("walking", "trudging", "skipping")}
@@ -153,12 +178,6 @@ def test_the_depth_study_changes_the_paper_trudging_bed_depth_alone(tables):
         assert spec.bed.depth_L == 0.5 * own[size].bed.depth_L
         assert dataclasses.replace(spec, bed=dataclasses.replace(
             spec.bed, depth_L=own[size].bed.depth_L)) == own[size]
-
-
-def test_quick_only_studies_are_empty_elsewhere():
-    assert STUDIES["stiffness"].at("smoke") == ()
-    assert [v.path("", "smoke").name for v in STUDIES["seeds"].at("smoke")] == [
-        "dem_walking_seed2_smoke.nc", "dem_trudging_seed2_smoke.nc"]
 
 
 @pytest.mark.parametrize("knob", knobs.KNOBS, ids=lambda k: k.name)
