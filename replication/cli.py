@@ -69,7 +69,6 @@ from __future__ import annotations
 
 import dataclasses
 import errno
-import importlib
 import os
 import sys
 
@@ -278,15 +277,18 @@ def _rft_bench_kwargs() -> dict:
 
 
 def _cmd_bench(args) -> int:
+    from rft_model import benchmark as rft_benchmark
+
+    from .dem import benchmark, engine_bench
+
     benches = (
-        ("RFT: the 72 Table I runs, batched against the per-run loop", "rft_model.benchmark",
+        ("RFT: the 72 Table I runs, batched against the per-run loop", rft_benchmark,
          _rft_bench_kwargs),
-        ("DEM (YADE)", "replication.dem.benchmark", dict),
-        ("DEM engines: LAMMPS against YADE on one bed", "replication.dem.engine_bench", dict),
+        ("DEM (YADE)", benchmark, dict),
+        ("DEM engines: LAMMPS against YADE on one bed", engine_bench, dict),
     )
-    for title, module_name, kwargs in benches:
+    for title, module, kwargs in benches:
         print(f"== {title} ==", flush=True)
-        module = importlib.import_module(module_name)
         for line in module.run(**kwargs()):
             print(line, flush=True)
     return 0

@@ -24,7 +24,7 @@ pytestmark = pytest.mark.wheel
 
 REPO = Path(__file__).resolve().parents[1]
 SOURCES = ("pyproject.toml", "setup.py", "MANIFEST.in", "README.md", "LICENSE", "CITATION.cff",
-           "paper_tables.yaml", "replication", "rft_model")
+           "paper_tables.yaml", "replication", "rft_model", "docs/studies")
 
 
 def _copy_sources(target: Path) -> Path:
@@ -94,9 +94,10 @@ def test_the_wheel_holds_the_tables_and_scripts_and_runs_from_site_packages(inst
                  "from replication import resources\n"
                  "from replication.dem import engines\n"
                  "print(replication.__file__, rft_model.__file__, resources.tables_path(),\n"
-                 "      engines.YADE.scripts, resources.default_data_dir(), resources.checkout())")
-    package, rft, tables, scripts, data, checkout = where.stdout.split()
-    for path in (package, rft, tables, scripts):
+                 "      engines.YADE.scripts, resources.shipped_file('docs/studies/seeds.md'),\n"
+                 "      resources.default_data_dir(), resources.checkout())")
+    package, rft, tables, scripts, notes, data, checkout = where.stdout.split()
+    for path in (package, rft, tables, scripts, notes):
         assert Path(path).is_relative_to(site), path
     assert (Path(scripts) / "bar_wheel.py").is_file()
     assert Path(data) == work / "data" and checkout == "None"
