@@ -76,7 +76,7 @@ def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
 
     ``sets``: {mode: {key: dataset}}, ``agr``: {mode: {key: agreement(dataset)}}, ``label``:
     key -> its legend text (e.g. "seed 2", "f = 0.02"); the steady windows start at the grey
-    lines.
+    lines, and the figure's title is ``title`` with a note saying so.
     """
     modes = list(sets)
     fig, axes = subplots(2, len(modes), figsize=(max(5.5 * len(modes), 8.0), 8.0), squeeze=False,
