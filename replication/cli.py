@@ -69,7 +69,6 @@ from __future__ import annotations
 
 import dataclasses
 import errno
-import importlib
 import os
 import sys
 
@@ -102,7 +101,6 @@ from .dem.yade_env import YadeMissing
 from .excerpt import excerpt
 from .executor import ExecutorError
 from .files import not_regular, read_regular
-from .pipeline import STEPS, claims_table, tables_section, write_report
 from .planner import PlanError
 from .resources import ResourceMissing
 from .scaling import ScalingError
@@ -155,6 +153,7 @@ def _cmd_check_tables(args) -> int:
 
 def _cmd_figures(args, *, produce: bool) -> int:
     from .executor import make_executor
+    from .pipeline import STEPS, tables_section, write_report
 
     ctx = _context(args, force=getattr(args, "force", False), produce=produce)
     executor = make_executor(args.workers, args.scheduler) if produce else None
@@ -198,6 +197,8 @@ def _claims_first(ctx, missing: list, check: bool) -> list[str]:
     """The claims table, built before any figure is drawn; with ``check``, every dataset of the
     data folder checked to be current first.  A table that cannot be built goes to
     ``missing``, with its reason, and the report says so."""
+    from .pipeline import claims_table
+
     if check:
         check_current(ctx.tables, ctx.data_dir)
     lines, problem = claims_table(ctx)
@@ -285,15 +286,18 @@ def _rft_bench_kwargs() -> dict:
 
 
 def _cmd_bench(args) -> int:
+    from rft_model import benchmark as rft_benchmark
+
+    from .dem import benchmark, engine_bench
+
     benches = (
-        ("RFT: the 72 Table I runs, batched against the per-run loop", "rft_model.benchmark",
+        ("RFT: the 72 Table I runs, batched against the per-run loop", rft_benchmark,
          _rft_bench_kwargs),
-        ("DEM (YADE)", "replication.dem.benchmark", dict),
-        ("DEM engines: LAMMPS against YADE on one bed", "replication.dem.engine_bench", dict),
+        ("DEM (YADE)", benchmark, dict),
+        ("DEM engines: LAMMPS against YADE on one bed", engine_bench, dict),
     )
-    for title, module_name, kwargs in benches:
+    for title, module, kwargs in benches:
         print(f"== {title} ==", flush=True)
-        module = importlib.import_module(module_name)
         for line in module.run(**kwargs()):
             print(line, flush=True)
     return 0
