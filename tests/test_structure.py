@@ -183,8 +183,6 @@ def test_no_module_is_over_the_line_limit():
     assert not long, f"over {MAX_LINES} lines: {long}"
 
 
-@pytest.mark.xfail(strict=True, reason="38 modules in runs/ and figures/; five figure modules "
-                   "are being removed on another branch")
 def test_the_producers_and_figures_are_few():
     """``replication/runs/`` and ``replication/figures/`` together hold fewer than
     ``MAX_RUN_AND_FIGURE_MODULES`` modules (their ``__init__`` aside)."""
