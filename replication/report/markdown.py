@@ -1,8 +1,10 @@
 """The one Markdown-table writer of the report.
 
-A figure module computes its numbers and formats each cell (it knows the precision a number
-deserves); :func:`table` only lays the cells out, so every table of ``figures/REPORT.md`` has
-the same shape.
+The report's table builders (``replication.report.dem_pair``, ``dem_tables``,
+``fidelity_tables``, ``rft_tables``, ``xi_tables``) take the numbers the analysis gave and format
+each cell (they know the precision a number deserves); :func:`table` only lays the cells out, so
+every table of ``figures/REPORT.md`` has the same shape.  No figure module writes a table rule
+by hand (``tests/test_figure_shape.py``).
 """
 from __future__ import annotations
 
