@@ -1,8 +1,9 @@
 """Fig. 4 in the RFT model: <P_tilde_b> against <P_tilde_s> and <V_tilde_b> against <V_tilde_s>.
 
 Reads ``fig4_table1_rft.nc`` and ``rft_xi_sensitivity.nc`` (made by
-:mod:`replication.runs.table1_rft`); never runs an engine.  The scheme's convergence and
-stability tables are :mod:`replication.figures.rft_numerics`. Draws ``fig4.png``: one column per
+:mod:`replication.runs.table1_rft`); never runs an engine.  The tables are
+:mod:`replication.report.rft_tables`'; the scheme's convergence and stability tables are drawn
+by :mod:`replication.figures.rft_numerics`. Draws ``fig4.png``: one column per
 pair (A, B, C), power on top and velocity below, the three mass pairs as colours and the four
 speed pairs as points, the line y = x and the least-squares slope through the origin.
 
@@ -11,12 +12,10 @@ Reproduce: ``python -m replication figure 4`` (``nox -s fig4``).
 
 from __future__ import annotations
 
-import numpy as np
-
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
 from replication.figures import subplots
-from replication.report.markdown import table
+from replication.report.rft_tables import batch_time_line, table1_lines, xi_sensitivity_table
 
 COMMAND = "python -m replication figure 4"
 MASS_COLOURS = ("tab:blue", "tab:orange", "tab:green")
@@ -53,53 +52,19 @@ def _draw(ds, path):
     fig.savefig(path, dpi=130)
 
 
-def _slope_table(slope, header):
-    cells = []
-    for pair in slope["pair"].values:
-        p = float(slope.sel(pair=pair, quantity="P_tilde"))
-        v = float(slope.sel(pair=pair, quantity="V_tilde"))
-        cells.append((pair, f"{p:.5f} (slope - 1 = {p - 1:+.1e})",
-                      f"{v:.5f} (slope - 1 = {v - 1:+.1e})"))
-    return [header, ""] + table(("pair", "slope <P~_b> vs <P~_s>", "slope <V~_b> vs <V~_s>"),
-                                cells) + [""]
-
-
 def plot(ctx) -> Section:
     """Draw ``fig4.png`` from the datasets and return the report section."""
     ds = read_dataset(ctx.data_dir / "fig4_table1_rft.nc")
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = ctx.fig_dir / "fig4.png"
     _draw(ds, path)
-    P = ds["P_tilde_mean"].values
-    V = ds["V_tilde_mean"].values
-    lines = [
-        f"RFT model (Li et al. 2013 generic coefficients, xi = {float(ds.attrs['xi']):.3g} N/m^3); "
-        "dataset `data/fig4_table1_rft.nc`.", "",
-        f"Means span <P~> {P.min():.4f} to {P.max():.4f} and <V~> {V.min():.4f} to {V.max():.4f}; "
-        f"largest drift of a mean between the halves of its averaging window: "
-        f"{100 * float(np.nanmax(ds['P_tilde_drift'].values)):.3f} % (P), "
-        f"{100 * float(np.nanmax(ds['V_tilde_drift'].values)):.3f} % (V). Transient: lug runs "
-        f"average quarter turns 7-12 of 12, cylinder runs turns 2-3 of 3.", "",
-    ]
-    lines += _slope_table(ds["slope"], "Table I inputs as printed:")
-    lines += _slope_table(ds["slope_exact"], "Big inputs recomputed to be exactly scaled from "
-                          "the small ones (M_b = s M_s, omega_b = r^-1/2 omega_s with "
-                          "s = D_b r^2 / D_s); isolates the table's rounding:")
+    lines = [f"RFT model (Li et al. 2013 generic coefficients, xi = {float(ds.attrs['xi']):.3g} "
+             "N/m^3); dataset `data/fig4_table1_rft.nc`.", "", *table1_lines(ds)]
     try:
         xi = read_dataset(ctx.data_dir / "rft_xi_sensitivity.nc")
-        rows = []
-        for f in xi["xi_factor"].values:
-            s = xi["slope"].sel(xi_factor=f)
-            rows.append([f"{float(xi['xi'].sel(xi_factor=f)):.3g}"]
-                        + [f"{float(s.sel(pair=p, quantity=q)):.4f}"
-                           for p in s["pair"].values for q in ("P_tilde", "V_tilde")])
-        lines += ["Dependence on xi (dataset `data/rft_xi_sensitivity.nc`):", ""]
-        lines += table(["xi [N/m^3]"] + [f"{p}: {q}" for p in xi["pair"].values for q in "PV"],
-                       rows) + [""]
+        lines += ["Dependence on xi (dataset `data/rft_xi_sensitivity.nc`):", "",
+                  *xi_sensitivity_table(xi), ""]
     except DatasetError as exc:
         lines += [f"xi study not available: {exc}", ""]
-    cpu = float(ds.attrs.get("batch_cpu_time_s", float("nan")))
-    lines += [f"Wall time of the 72-run batch: {float(ds.attrs['batch_wall_time_s']):.2f} s "
-              f"({cpu:.2f} s CPU; one core of a shared machine, so wall times vary with its "
-              "load; `nox -s bench` compares the batch with the per-run loop it replaces)."]
+    lines.append(batch_time_line(ds))
     return Section("", "\n".join(lines), (path,))

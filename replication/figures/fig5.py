@@ -2,7 +2,8 @@
 
 Reads ``fig5_pairC_cycles.nc`` (made by :mod:`replication.runs.pairc_cycles`); never runs an
 engine. Two experiment pairs, one solid and one dotted as in the paper; big and small wheels in
-two colours. Writes ``fig5.png``.
+two colours. Writes ``fig5.png``; the table is
+:func:`replication.report.rft_tables.pairc_table`.
 
 Reproduce: ``python -m replication figure 5`` (``nox -s fig5``).
 """
@@ -12,7 +13,7 @@ from __future__ import annotations
 from replication.context import Section
 from replication.datasets import read_dataset
 from replication.figures import subplots
-from replication.report.markdown import table
+from replication.report.rft_tables import pairc_table
 
 COMMAND = "python -m replication figure 5"
 STYLES = ("-", ":")
@@ -38,15 +39,5 @@ def plot(ctx) -> Section:
     ax.set_title(f"Pair C, one 90 deg cycle; <P_b>/<P_s> = {ratios}")
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=130)
-    paper = float(ds.attrs["paper_power_ratio"])
-    rows = []
-    for pair in ds["experiment_pair"].values:
-        s = ds.sel(experiment_pair=pair)
-        ratio = float(s["power_ratio"])
-        rows.append((pair, f"{float(s['P_mean'].sel(size='big')):.4f}",
-                     f"{float(s['P_mean'].sel(size='small')):.4f}", f"{ratio:.4f}",
-                     f"{float(s['power_ratio_scaling']):.4f}", f"{100 * (ratio / paper - 1):+.2f} %"))
-    lines = ["Dataset `data/fig5_pairC_cycles.nc`.", ""]
-    lines += table(("experiment pair", "<P_b> [W]", "<P_s> [W]", "<P_b>/<P_s> (model)",
-                    "s r^1/2 (inputs)", f"against the paper's {paper}"), rows)
+    lines = ["Dataset `data/fig5_pairC_cycles.nc`.", "", *pairc_table(ds)]
     return Section("", "\n".join(lines), (path,))
