@@ -150,11 +150,11 @@ def test_the_quick_trudging_run_is_its_rung_from_the_committed_datasets(tables):
     """The quick tier's trudging scene is rung f=0.02 (paper_tables.yaml: f = 0.02, 0.7 L, as
     built): its committed 16 t~ run, read as a rung, has that rung's errors against the
     reference (YADE at one thread repeats a scene step for step)."""
-    from replication.figures.fidelity import _quick_rung
+    from replication.dem.fidelity_summary import quick_rung
     from replication.runs import dem_pairs
 
-    assert _quick_rung(tables, "trudging") == "f=0.02"
-    assert _quick_rung(tables, "walking") is None  # its beds are held; no rung holds them so
+    assert quick_rung(tables, "trudging") == "f=0.02"
+    assert quick_rung(tables, "walking") is None  # its beds are held; no rung holds them so
     from pathlib import Path
 
     data = Path(__file__).resolve().parents[1] / "data"
@@ -319,3 +319,22 @@ def test_a_run_whose_spec_or_code_changed_is_not_taken_from_the_dataset(tables, 
     after = read_dataset(dem_fidelity.write_finished(tables, tmp_path, log=lambda m: None))
     assert "runs_from_previous_dataset" not in after.attrs
     assert np.isnan(after["P_tilde"].values).all()
+
+
+def test_the_cheapest_stiffness_rung_within_the_target_is_named():
+    """The reference and the paper's rung are left out; the others come cheapest first with
+    their largest |mean rel| and their cost relative to the reference's."""
+    from replication.dem import fidelity
+    from replication.dem.fidelity_summary import TARGET, rung_costs
+
+    def row(rung, steps, err, group="stiffness"):
+        return {"rung": rung, "group": group, "particle_steps": steps,
+                "P_tilde": {"mean_rel": err}, "V_tilde": {"mean_rel": -err / 2}}
+
+    rows = [row(fidelity.REFERENCE, 100.0, 0.0), row(fidelity.PAPER, 300.0, 0.0),
+            row("cheap", 10.0, 2 * TARGET), row("dear", 50.0, TARGET / 2),
+            row("seed", 1.0, 0.0, group="seed")]
+    rungs, cheapest = rung_costs(rows)
+    assert rungs == [("cheap", 2 * TARGET, 10.0), ("dear", TARGET / 2, 2.0)]
+    assert cheapest == "dear"
+    assert rung_costs(rows[:3])[1] is None

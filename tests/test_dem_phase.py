@@ -8,6 +8,7 @@ import pytest
 
 from replication.context import RunContext
 from replication.datasets import write_dataset
+from replication.dem import phase_fold
 from replication.figures import dem_phase
 from replication.runs import dem_pairs
 from replication.tables import load_tables
@@ -81,7 +82,7 @@ def test_without_any_pair_the_section_says_what_to_run(tmp_path):
 ])
 def test_widest_parting_is_the_largest_magnitude_and_counts_beyond_two(parting, expected):
     rows = [{"phase": j / 4, "P_tilde_parting": p} for j, p in enumerate(parting)]
-    got = dem_phase.widest_parting(rows, "P_tilde")
+    got = phase_fold.widest_parting(rows, "P_tilde")
     assert got[2] == expected[2]
     assert got[:2] == pytest.approx(expected[:2], nan_ok=True)
 
@@ -93,6 +94,6 @@ def test_a_pair_without_a_whole_steady_half_turn_is_not_folded(tmp_path, synthet
     ds, spec = synthetic_pair(1.0, 1.0, seed=1)
     short = ds.isel(sample=ds["t_tilde"].values[0] <= 3.0)
     _write(ctx, (short, spec))
-    assert not dem_phase.whole_half_turn(short) and dem_phase.whole_half_turn(ds)
+    assert not phase_fold.whole_half_turn(short) and phase_fold.whole_half_turn(ds)
     section = dem_phase.plot(ctx)
     assert not section.figures and "whole half turn" in section.markdown

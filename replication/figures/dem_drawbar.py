@@ -12,10 +12,11 @@ from matplotlib.figure import Figure
 
 from replication.context import Section
 from replication.dem import tiers
-from replication.dem.agreement import slope_through_origin
 from replication.dem.knobs import dataset_path
 from replication.figures.dem_pair_figure import COLOURS
 from replication.figures.dem_study import StudyFigure
+from replication.report.dem_pair import DOCS as PAIR_DOCS
+from replication.report.dem_tables import pulled_table
 
 
 def _pulls(sets: dict, agr: dict) -> tuple[str, list, dict, dict]:
@@ -69,35 +70,19 @@ def _intro(ctx, command: str, names: str) -> str:
     f = tiers.run_specs(ctx.tables, "trudging", ctx.tier)["small"].bed.contact.stiffness_factor
     tag = dataset_path("", "trudging", ctx.tier, drawbar_ratio=1.0).name.replace(
         "pull1", "pull<F~>")
-    return ("The trudging pair of Fig. 7 with a constant backward pull F_d = F~ M g on the hub, "
-            "the same F~ in both tests (Eq. 9: F_d' = s q F_d), everything else as in Fig. 7 "
-            f"(`yade_scripts/drawbar_wheel.py`), tier `{ctx.tier}` (f = {f:g}); datasets "
-            f"`{tag}`. Reproduce: `{command}`. Steady windows and measures as for Figs. 6-8 "
-            "(`replication.dem.agreement`).")
+    return (f"Everything but the pull as in Fig. 7 (`yade_scripts/drawbar_wheel.py`), tier "
+            f"`{ctx.tier}` (f = {f:g}); datasets `{tag}`. Reproduce: `{command}`. Steady windows "
+            f"and measures as for Figs. 6-8 (`replication.dem.agreement`; {PAIR_DOCS}).")
 
 
 def _table(ctx, sets, agr) -> list[str]:
+    """The study's table (``StudyFigure.table``): per pull, the steady means, ratios and
+    discrepancies, then the slopes across the pulls."""
     _, pulls, sets, agr = _pulls(sets, agr)
-    md = ["| F~ | <P~>_s | <P~>_b | P~ big/small | P~ smoothed RMS diff | <V~>_s | <V~>_b | "
-          "V~ big/small | V~ smoothed RMS diff | run wall [min] (s / b) |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in pulls:
-        P, V = agr[r]["P_tilde"], agr[r]["V_tilde"]
-        wall = sets[r]["run_wall_time"].values / 60
-        md.append(f"| {r:g} | {P['small']:.4g} | {P['big']:.4g} | {P['ratio']:.4f} | "
-                  f"{P['smoothed_rms_rel']:.3f} | {V['small']:.4g} | {V['big']:.4g} | "
-                  f"{V['ratio']:.4f} | {V['smoothed_rms_rel']:.3f} | {wall[0]:.1f} / {wall[1]:.1f} |")
-    slopes = []
-    for name in ("P_tilde", "V_tilde"):
-        s = [agr[r][name]["small"] for r in pulls]
-        b = [agr[r][name]["big"] for r in pulls]
-        slopes.append(f"{name} {slope_through_origin(s, b):.4f}")
-    return md + ["", "Across the pulls (least squares through the origin of <X~_b> against "
-                 "<X~_s>): " + "; ".join(slopes) + "."]
+    return pulled_table(pulls, sets, agr)
 
 
-FIGURE = StudyFigure(
-"drawbar", lambda v: f"F~ = {v.get('drawbar_ratio'):g}",
+FIGURE = StudyFigure("drawbar", lambda v: f"F~ = {v.get('drawbar_ratio'):g}",
                      "Trudging pair pulled back by F_d = F~ M g, DEM (YADE)", _intro, _table,
                      draw=draw)
 

@@ -4,24 +4,27 @@ At the quick tier the paper tier's own pairs (LAMMPS at the paper's stiffness, e
 lead each mode's rows wherever their datasets are committed: they are the replication.
 
 Reads the datasets of every pair of ``replication.dem.variants.STUDIES`` (the table decides
-the rows); runs nothing.  What a row varies and how its beds were made is read from the dataset's own spec, so a
-row says what was run, not what the tables say now.  A ratio of means is ill-conditioned where
-a mean is small against its curve's swing (walking's power, trudging's velocity), so the
-difference of the means over the small curve's RMS is given beside the power's ratio.
+the rows); runs nothing.  What a row varies and how its beds were made is read from the
+dataset's own spec (``replication.dem.pair_summary.summary``); the table is
+:func:`replication.report.dem_tables.overview_table`.
 """
 from __future__ import annotations
 
 from replication.context import Section
-from replication.datasets import DatasetError, read_dataset, spec_of
-from replication.dem.agreement import CLAIM_TOLERANCE, agreement
+from replication.datasets import DatasetError, read_dataset
+from replication.dem.agreement import CLAIM_TOLERANCE
 from replication.dem.knobs import dataset_path
+from replication.dem.pair_summary import summary
 from replication.dem.variants import overview
 from replication.figures import subplots, tier_figure
-from replication.figures.dem_pair_figure import HUB_GAP_WORDS, hub_gap
+from replication.report.dem_pair import HUB_GAP_WORDS
+from replication.report.dem_tables import inside_line, overview_table
 from replication.vocabulary import MODES, PAPER_TIER
 
 #: [-] the claim's band about 1
 BAND = CLAIM_TOLERANCE
+
+DOCS = "docs/reading_the_report.md#every-pair-at-a-glance"
 
 #: [-] the figure's ratio axis; a ratio outside it is drawn at the edge as an open marker
 RATIO_AXIS = (0.0, 2.5)
@@ -32,18 +35,6 @@ def pairs(tier: str) -> list[tuple[str, dict]]:
     once (``replication.dem.variants.overview``): per mode its own pair, then the variants of
     each study."""
     return [(v.mode, v.kw) for v in overview(tier)]
-
-
-def describe(ds) -> dict:
-    """What a pair's dataset was run with, from its spec (the small test's; both tests share
-    these): stiffness factor, bed depth [L], whether its beds were held at rest, bed seed, run
-    length [t_tilde] and pull F_d / (M g)."""
-    small = spec_of(ds)["runs"]["small"]
-    bed = small["bed"]
-    return {"f": bed["contact"]["stiffness_factor"], "depth_L": bed["depth_L"],
-            "held": bed.get("rest_hold") is not None, "seed": bed["seed"],
-            "duration": small["duration_t_tilde"],
-            "pull": float(ds.attrs.get("drawbar_ratio", 0.0))}
 
 
 def _label(mode: str, d: dict) -> str:
@@ -77,13 +68,10 @@ def _read(ctx) -> tuple[list[dict], list[str]]:
             if tier == ctx.tier:
                 missing.append(path.name)
             continue
-        a = agreement(ds)
-        d = describe(ds)
-        label = _label(mode, d) + (f" ({tier})" if tier != ctx.tier else "")
+        row = summary(ds)
+        label = _label(mode, row) + (f" ({tier})" if tier != ctx.tier else "")
         rows.append({"mode": mode, "tier": tier, "dataset": path.name,
-                     "own": not kw or tier != ctx.tier, **d,
-                     "half_turns": a["half_turns"], "P": a["P_tilde"], "V": a["V_tilde"],
-                     "hub_gap": hub_gap(ds), "label": label})
+                     "own": not kw or tier != ctx.tier, **row, "label": label})
     return rows, missing
 
 
@@ -132,35 +120,16 @@ def plot(ctx) -> Section:
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)
     path = tier_figure(ctx.fig_dir, "dem_overview", ctx.tier)
     _draw(rows, path)
-    lead = (f"the paper tier's own pairs (LAMMPS at the paper's stiffness, tier `{PAPER_TIER}`, "
-            "every seed) where committed, then " if ctx.tier == "quick" else "")
-    md = [f"Every DEM pair of tier `{ctx.tier}` that the pipeline makes, in one table: {lead}the "
-          "figure's own pair of each mode first, then the same pair on beds of another seed, at "
-          "another contact stiffness f = k / k_paper, over a longer run and pulled back by "
-          "F_d = F~ M g (the sections below give each). What a row was run with is read from "
-          "its dataset's spec. Means over each run's steady window (`replication.dem.agreement`);"
-          f" within the claim: |ratio - 1| <= {BAND:g}. The power's mean is a small difference "
-          "of large swings in walking, and so is trudging's velocity, so their ratios are "
-          "ill-conditioned there: (<X~>_b - <X~>_s) / RMS_s says how far apart the means are "
-          f"in units of the small test's curve. Hub gap: {HUB_GAP_WORDS}. "
-          "Reproduce: `python -m replication figure dem_overview --tier "
-          f"{ctx.tier}` (draws from the datasets; `figure all` makes them).", ""]
+    lead = (f"the paper tier's own pairs (tier `{PAPER_TIER}`, every seed) where committed, "
+            "then " if ctx.tier == "quick" else "")
+    md = [f"Every DEM pair of tier `{ctx.tier}` that the pipeline makes: {lead}each mode's own "
+          "pair, then its variants; what a row was run with is read from its dataset's spec. "
+          f"Within the claim: |ratio - 1| <= {BAND:g}. Hub gap: {HUB_GAP_WORDS}. Reproduce: "
+          f"`python -m replication figure dem_overview --tier {ctx.tier}` (draws from the "
+          f"datasets; `figure all` makes them). The columns and why both measures: {DOCS}.", ""]
     if missing:
         md += ["Missing: " + "; ".join(missing) + ".", ""]
-    md += ["| mode | tier | dataset | f | bed depth [L] | beds | seed | run t~ | pull F~ | "
-           "half turns | P~ big/small | (<P~>_b - <P~>_s) / RMS_s | V~ big/small | "
-           "(<V~>_b - <V~>_s) / RMS_s | hub gap |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        md.append(f"| {r['mode']} | {r['tier']} | `{r['dataset']}` | {r['f']:g} | {r['depth_L']:g} | "
-                  f"{'held' if r['held'] else 'as built'} | {r['seed']} | {r['duration']:g} | "
-                  f"{r['pull']:g} | {r['half_turns']} | {r['P']['ratio']:.3f} | "
-                  f"{r['P']['mean_diff_over_rms']:+.3f} | {r['V']['ratio']:.3f} | "
-                  f"{r['V']['mean_diff_over_rms']:+.3f} | {r['hub_gap']} |")
-    inside = [r["label"] for r in rows
-              if abs(r["P"]["ratio"] - 1) <= BAND and abs(r["V"]["ratio"] - 1) <= BAND]
-    md += ["", "Within the band in both power and velocity: "
-           + ("; ".join(inside) if inside else "none") + "."]
+    md += overview_table(rows) + ["", inside_line(rows, BAND)]
     return Section("", "\n".join(md), (path,))
 
 

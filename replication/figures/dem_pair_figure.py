@@ -7,8 +7,9 @@ with the RFT prediction of both tests as a third pair of (dashed) curves when th
 paper tier the quick tier's pair (YADE, softened contacts) is drawn beside it in pale lines, and
 the quick report shows the paper tier's figure first wherever its dataset is committed.
 Reads datasets only (made by :mod:`replication.runs.dem_pairs` and
-:mod:`replication.runs.rft_dem_pairs`); never runs an engine.  The studies' figures, each pair
-beside its variants, are drawn by :mod:`replication.figures.dem_study`.
+:mod:`replication.runs.rft_dem_pairs`); never runs an engine.  The section's tables and lines
+are :mod:`replication.report.dem_pair`'s.  The studies' figures, each pair beside its
+variants, are drawn by :mod:`replication.figures.dem_study`.
 """
 from __future__ import annotations
 
@@ -19,11 +20,32 @@ from matplotlib.collections import EllipseCollection
 from matplotlib.figure import Figure
 
 from replication.context import Section
-from replication.datasets import DatasetError, engine_of, read_dataset, spec_of
-from replication.dem.agreement import agreement, phase_means
+from replication.datasets import DatasetError, engine_of, read_dataset
+from replication.dem import tiers
+from replication.dem.agreement import agreement
 from replication.dem.knobs import dataset_path
+from replication.dem.pair_summary import stiffness
+from replication.dem.replicates import seed_pairs
+from replication.report.dem_pair import (
+    DOCS,
+    HUB_GAP_WORDS,
+    agreement_table,
+    beds_line,
+    beside_line,
+    floor_line,
+    hub_gap,
+    mode_slopes_line,
+    overlap_line,
+    phase_table,
+    runs_line,
+    seed_lines,
+    window_line,
+)
 from replication.runs import rft_dem_pairs
 from replication.vocabulary import MODES, PAPER_TIER
+
+#: What other modules take from here: the two tests' colours and the hub gap column.
+__all__ = ["COLOURS", "HUB_GAP_WORDS", "draw", "hub_gap", "plot", "section"]
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 WINDOW_L = (-1.5, 2.0)  # panel (a): x range about the hub, in units of L
@@ -78,11 +100,6 @@ def _rft_curves(data_dir, mode, tier="quick"):
     return out
 
 
-def _stiffness(ds) -> float:
-    """The contact stiffness factor f (k used / k paper) of a pair dataset, from its spec."""
-    return float(spec_of(ds)["runs"]["small"]["bed"]["contact"]["stiffness_factor"])
-
-
 def draw(ds, path, mode, fig_label, data_dir=None, beside=None):
     """Draw the pair ``ds`` to ``path``; ``beside``: another tier's pair of the same mode, drawn
     in pale lines in panels (b) and (c); return ``agreement(ds)``."""
@@ -112,7 +129,7 @@ def draw(ds, path, mode, fig_label, data_dir=None, beside=None):
                 keep = tb <= t_end
                 ax.plot(tb[keep], beside[name].sel(size=size).values[keep], lw=0.6, alpha=0.45,
                         color=COLOURS[size], label=f"{size}, tier {beside.attrs.get('tier', '?')} "
-                        f"({engine_of(beside)}, f = {_stiffness(beside):g})")
+                        f"({engine_of(beside)}, f = {stiffness(beside):g})")
         for size, (t, P, V) in rft.items():
             keep = t <= t_end
             ax.plot(t[keep], (P if name == "P_tilde" else V)[keep], ls="--", lw=0.9,
@@ -122,7 +139,7 @@ def draw(ds, path, mode, fig_label, data_dir=None, beside=None):
         ax.set_xlabel(r"$\tilde t$")
         ax.set_title(f"{tag} ratio big/small of means = {agr[name]['ratio']:.3f}", fontsize=9)
         ax.legend(fontsize=8, loc="best")
-    fig.suptitle(f"Fig. {fig_label}: {mode}, DEM ({engine_of(ds)}, f = {_stiffness(ds):g}), "
+    fig.suptitle(f"Fig. {fig_label}: {mode}, DEM ({engine_of(ds)}, f = {stiffness(ds):g}), "
                  f"tier {ds.attrs.get('tier', '?')}: "
                  f"rho~ = {float(ds['rho_tilde'].sel(size='small')):.3g}, "
                  f"g~ = {float(ds['g_tilde'].sel(size='small')):.3g}")
@@ -160,37 +177,14 @@ def section(ctx, mode: str, fig_label: str) -> Section:
                           else f"fig{fig_label}_{ctx.tier}.png")
     beside = _beside(ctx, mode)
     agr = draw(ds, path, mode, fig_label, ctx.data_dir, beside)
-    P, V = agr["P_tilde"], agr["V_tilde"]
-    stop = (ds.attrs.get("stop_reason_small"), ds.attrs.get("stop_reason_big"))
-    md = [
-        f"DEM ({ds.attrs.get('source', '?')}), tier `{ctx.tier}`; dataset `{path_ds.name}`. "
-        f"Reproduce: `{command}`.", "",
-        f"Steady window t~ in [{agr['window'][0]:.2f}, {agr['window'][1]:.2f}]: the last "
-        f"{agr['half_turns']} whole half turn(s) of the bar (T_half = pi sqrt(g~) = "
-        f"{agr['T_half']:.3f}) after the transient (see `replication.dem.agreement`).", "",
-        "| quantity | <.>_small | <.>_big | big / small | (<.>_b - <.>_s) / RMS_s | "
-        "RMS diff / RMS_s (raw) | same, smoothed over T_half |",
-        "|---|---|---|---|---|---|---|",
-        f"| P~ | {P['small']:.4g} | {P['big']:.4g} | {P['ratio']:.4f} | "
-        f"{P['mean_diff_over_rms']:+.3f} | {P['rms_rel']:.3f} | {P['smoothed_rms_rel']:.3f} |",
-        f"| V~ | {V['small']:.4g} | {V['big']:.4g} | {V['ratio']:.4f} | "
-        f"{V['mean_diff_over_rms']:+.3f} | {V['rms_rel']:.3f} | {V['smoothed_rms_rel']:.3f} |", "",
-        f"Runs stopped by: {stop[0]} (small), {stop[1]} (big); grains removed (left the domain): "
-        f"{int(ds['removed_grains'].sel(size='small'))} / {int(ds['removed_grains'].sel(size='big'))}; "
-        f"run wall time {float(ds['run_wall_time'].sel(size='small')) / 60:.1f} / "
-        f"{float(ds['run_wall_time'].sel(size='big')) / 60:.1f} min.", "",
-        _overlap_line(ctx, mode), "",
-        _beds_line(ds), "",
-        floor_line(ds), "",
-        *_phase_table(ds, agr), "",
-        *_seed_lines(ctx, mode),
-    ]
+    md = [f"DEM ({ds.attrs.get('source', '?')}), tier `{ctx.tier}`; dataset `{path_ds.name}`. "
+          f"Reproduce: `{command}`. How to read the measures below: {DOCS}.", "",
+          window_line(agr), "", *agreement_table(agr), "", runs_line(ds), "",
+          overlap_line(tiers.run_specs(ctx.tables, mode, ctx.tier)), "", beds_line(ds), "",
+          floor_line(ds), "", *phase_table(ds, agr), "",
+          *seed_lines(seed_pairs(ctx.data_dir, mode, ctx.tier))]
     if beside is not None:
-        b = agreement(beside)
-        md += ["", f"Pale lines: the quick tier's pair ({engine_of(beside)}, f = "
-               f"{_stiffness(beside):g}; `dem_{mode}_{BESIDE_TIER}.nc`), big/small of the steady "
-               f"means P~ {b['P_tilde']['ratio']:.4f}, V~ {b['V_tilde']['ratio']:.4f} over its "
-               f"last {b['half_turns']} half turn(s)."]
+        md += ["", beside_line(beside, f"dem_{mode}_{BESIDE_TIER}.nc", agreement(beside))]
     return Section(title, "\n".join(md), (path,))
 
 
@@ -217,140 +211,13 @@ def _with_slopes(ctx, mode: str, sec: Section) -> Section:
     return Section(sec.title, sec.markdown + "\n\n" + mode_slopes(ctx), sec.figures)
 
 
-def _phase_table(ds, agr) -> list[str]:
-    """Report lines: where in the half turn the two curves part (``agreement.phase_means``)."""
-    parts = 6
-    md = [f"Where the curves part: means over sixths of the half turn in the steady window "
-          f"({agr['half_turns']} half turn(s) folded onto one; "
-          "`replication.dem.agreement.phase_means`); t~ is the part's first occurrence, z/L "
-          "the hub's height over the initial surface in units of L.", "",
-          "| t~ | <P~>_s | <P~>_b | (<P~>_b - <P~>_s) / RMS_s | <V~>_s | <V~>_b | z/L s | z/L b |",
-          "|---|---|---|---|---|---|---|---|"]
-    for r in phase_means(ds, parts):
-        md.append(f"| {r['start']:.2f}-{r['end']:.2f} | {r['P_tilde_small']:.4f} | "
-                  f"{r['P_tilde_big']:.4f} | {r['dP_over_rms']:+.2f} | {r['V_tilde_small']:.4f} | "
-                  f"{r['V_tilde_big']:.4f} | {r['z_over_L_small']:.3f} | {r['z_over_L_big']:.3f} |")
-    return md
-
-
-#: Where each engine holds a bed at rest: a step of its own in YADE, the builder's last phase in
-#: LAMMPS.
-HOLD_SCRIPTS = {"yade": "`yade_scripts/rest_bed.py`",
-                "lammps": "the hold phase of `lammps_scripts/build_bed.py`"}
-
-
-def _beds_line(ds) -> str:
-    """How the pair's beds were accepted as settled, from the dataset's own spec."""
-    runs = spec_of(ds)["runs"]
-    holds = [runs[size]["bed"].get("rest_hold") for size in ("small", "big")]
-    if holds == [None, None]:
-        return ("Beds: as built, accepted at the builder's first undamped check below the "
-                "criterion; a bed can pass it at a lull and then collapse "
-                "(docs/known_problems.md).")
-    text = " / ".join("none" if h is None else f"{h:g}" for h in holds)
-    script = HOLD_SCRIPTS.get(engine_of(ds, "yade").lower(), HOLD_SCRIPTS["yade"])
-    return (f"Beds: held at rest, small / big {text} sqrt(2 r_min / g): run undamped at the "
-            "run's step with every grain below v_tol at every check for that time, settled "
-            f"again with damping first where they were not ({script}).")
-
-
-def floor_line(ds) -> str:
-    """How close the bar comes to its bed's floor in both tests (``replication.dem.clearance``)."""
-    from replication.dem import clearance
-
-    c = clearance.floor_clearance(ds)
-    s, b = c["small"], c["big"]
-    text = (f"Bar over the bed's floor in the steady window (`replication.dem.clearance`), small / "
-            f"big: lowest point z/L {s.lowest_L:.3f} / {b.lowest_L:.3f} over a floor at "
-            f"{s.floor_L:.3f} / {b.floor_L:.3f}; smallest gap {s.gap_grains:.2f} / "
-            f"{b.gap_grains:.2f} mean grain diameters, under {clearance.NEAR_FLOOR_GRAINS:g} for "
-            f"{s.near_fraction:.0%} / {b.near_fraction:.0%} of the window.")
-    if min(s.gap_grains, b.gap_grains) < clearance.NEAR_FLOOR_GRAINS:
-        text += (" **The bar reaches the floor**: the bed's floor, not only its grains, bears "
-                 "it, unlike the granular half-space the paper's scaling assumes "
-                 "(docs/known_problems.md).")
-    return text
-
-
-def _overlap_line(ctx, mode: str) -> str:
-    """The contact overlaps this tier's stiffness allows in both tests (``replication.dem.overlap``)."""
-    from replication.dem import overlap, tiers
-
-    runs = tiers.run_specs(ctx.tables, mode, ctx.tier)
-    est = {s: overlap.estimates(r) for s, r in runs.items()}
-    f = runs["small"].bed.contact.stiffness_factor
-    return (f"Overlap / grain diameter allowed by the tier's stiffness (f = {f:g}; estimates from the "
-            "inputs, `replication.dem.overlap`), small / big: bed floor "
-            f"{est['small']['bed']:.2%} / {est['big']['bed']:.2%}, bar's weight on two contacts "
-            f"{est['small']['bar_static']:.2%} / {est['big']['bar_static']:.2%}, tip impact "
-            f"{est['small']['impact']:.2%} / {est['big']['impact']:.2%}. The paper's scaling "
-            "assumes rigid grains; an overlap that differs between the two tests breaks the "
-            "similarity the pair relies on.")
-
-
-def _seed_lines(ctx, mode: str) -> list[str]:
-    """Report lines: the big/small ratios with 95 % intervals over every seed's half turns,
-    and, with two seeds or more, where the phase-averaged curves part against the seeds'
-    spread (``replication.dem.statistics``)."""
-    from replication.dem import statistics
-    from replication.dem.replicates import seed_pairs
-
-    sets = seed_pairs(ctx.data_dir, mode, ctx.tier)
-    try:
-        iv = statistics.pair_intervals(sets)
-    except ValueError as exc:
-        return [f"Intervals over seeds and half turns: none ({exc})."]
-    md = [f"Over {len(sets)} seed(s) (seeds "
-          f"{', '.join(str(spec_of(d)['runs']['small']['bed']['seed']) for d in sets)}; the longest "
-          "pair of each), one sample per steady half turn, big/small with its 95 % interval "
-          f"(Fieller, t-based; `replication.dem.statistics`): P~ {iv['P_tilde'].text()}, "
-          f"V~ {iv['V_tilde'].text()}."]
-    if len(sets) < 2:
-        return md
-    md += ["", "Phase-averaged curves over the seeds (twelfths of the half turn; mean of the "
-           "seeds' phase means, +- their seed-to-seed s.d.); parting: (big - small) over the "
-           "pooled seed s.d.", "",
-           "| phase | P~ s | P~ b | P~ parting | V~ s | V~ b | V~ parting |",
-           "|---|---|---|---|---|---|---|"]
-    for r in statistics.phase_curves(sets, 12):
-        md.append(f"| {r['phase']:.2f} | {r['P_tilde_small']:.4f} +- {r['P_tilde_small_sd']:.4f} "
-                  f"| {r['P_tilde_big']:.4f} +- {r['P_tilde_big_sd']:.4f} | "
-                  f"{r['P_tilde_parting']:+.2f} | {r['V_tilde_small']:.4f} +- "
-                  f"{r['V_tilde_small_sd']:.4f} | {r['V_tilde_big']:.4f} +- "
-                  f"{r['V_tilde_big_sd']:.4f} | {r['V_tilde_parting']:+.2f} |")
-    return md
-
-
 def mode_slopes(ctx) -> str:
     """Slopes through the origin of <X_b> against <X_s> across the three modes, with their
     95 % intervals over every seed's half turns (markdown)."""
-    from replication.dem import statistics
-    from replication.dem.replicates import seed_pairs
-
     by_mode = {}
     for mode in MODES:
         try:
             by_mode[mode] = seed_pairs(ctx.data_dir, mode, ctx.tier)
         except DatasetError:
             pass
-    if len(by_mode) < 2:
-        return "Mode-level slopes: need at least two modes' datasets."
-    try:
-        found = statistics.mode_slopes(by_mode)
-    except ValueError as exc:
-        return f"Mode-level slopes: no interval ({exc})."
-    return (f"Mode level (least squares through the origin of <X~_b> against <X~_s> across "
-            f"{', '.join(by_mode)}, 95 % interval, delta method, t-based): "
-            + "; ".join(f"{q}: {iv.text(4)}" for q, iv in found.items()) + ".")
-
-
-#: What ``hub_gap`` gives, in the words of a report.
-HUB_GAP_WORDS = ("z_b/L - z_s/L over the sixths of the half turn, lowest to highest (negative: "
-                 "the big bar rides lower)")
-
-
-def hub_gap(ds) -> str:
-    """The big hub's height less the small one's, z/L, over the sixths of the half turn of the
-    steady window (``agreement.phase_means``): "lowest to highest" as markdown text."""
-    gaps = [r["z_over_L_big"] - r["z_over_L_small"] for r in phase_means(ds, 6)]
-    return f"{min(gaps):+.3f} to {max(gaps):+.3f}"
+    return mode_slopes_line(by_mode)

@@ -1,37 +1,27 @@
-"""The time-resolved claim of Figs. 6-8: the phase-averaged curves of big and small over the
-seeds, and where they part against the seed-to-seed spread.
+"""Figs. 6-8 over the seeds: the phase-averaged curves of big and small, and where they part.
 
-The paper's claim for its DEM pairs is a "strong overlap" of P~(t~) and V~(t~), not only of
-their means.  Per mode, each seed's steady half turns are folded onto one half turn
-(``replication.dem.agreement.phase_means``); the curves drawn are the mean over the seeds of
-each seed's phase means, with the seeds' standard deviation as a band
-(``replication.dem.statistics.phase_curves``).  The parting, (big - small) over the pooled
-seed s.d., says where the two tests differ by more than two beds of one test differ.
-
-Reads one pair per seed (``replication.dem.replicates.seed_pairs``); runs nothing.  At a tier
-other than the paper tier the paper tier's pairs are drawn too, above the tier's own.
+Reads one pair per seed (``replication.dem.replicates.seed_pairs``); runs nothing.  Folds each
+mode's seeds (``replication.dem.phase_fold.fold``) and draws ``figures/dem_phase.png``: the
+mean over the seeds of each seed's phase means, the seeds' s.d. as a band; the partings are
+tabulated by :func:`replication.report.dem_tables.parting_table`.  At a tier other than the
+paper tier the paper tier's pairs are drawn too, above the tier's own.
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
 from replication.context import Section
 from replication.datasets import DatasetError
-from replication.dem.agreement import phase_means, steady_window
 from replication.dem.knobs import dataset_path
+from replication.dem.phase_fold import PARTING, PARTS, fold
 from replication.dem.replicates import seed_pairs
-from replication.dem.statistics import phase_curves
 from replication.figures import subplots, tier_figure
+from replication.report.dem_tables import parting_table
 from replication.vocabulary import MODES, PAPER_TIER
 
 QUANTITIES = (("P_tilde", r"$\tilde P$"), ("V_tilde", r"$\tilde V$"))
-#: [-] blocks per half turn, as in the tables of each pair's section
-PARTS = 12
-#: [-] |parting| beyond which the curves part by more than the seeds spread
-PARTING = 2.0
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
+DOCS = "docs/reading_the_report.md#figs-6-8-over-the-seeds"
 
 
 def tiers_drawn(tier: str) -> tuple[str, ...]:
@@ -40,35 +30,13 @@ def tiers_drawn(tier: str) -> tuple[str, ...]:
 
 
 def folded(data_dir, mode: str, tier: str) -> dict | None:
-    """The folded curves of ``mode`` at ``tier``, or ``None`` when the tier's pair is not in
-    ``data_dir`` or no seed's steady window holds a whole half turn: ``seeds`` (how many),
-    ``half_turns`` (steady half turns over all seeds), ``mean`` (the ``phase_curves`` rows)
-    and ``each`` (every seed's ``phase_means`` rows)."""
+    """``phase_fold.fold`` of the seed pairs of ``mode`` at ``tier``, or ``None`` when the
+    tier's pair is not in ``data_dir`` or no seed's steady window holds a whole half turn."""
     try:
-        sets = [ds for ds in seed_pairs(data_dir, mode, tier) if whole_half_turn(ds)]
+        sets = seed_pairs(data_dir, mode, tier)
     except DatasetError:
         return None
-    if not sets:
-        return None
-    return {"seeds": len(sets), "half_turns": sum(steady_window(ds)[2] for ds in sets),
-            "mean": phase_curves(sets, PARTS), "each": [phase_means(ds, PARTS) for ds in sets]}
-
-
-def whole_half_turn(ds) -> bool:
-    """Whether the steady window of ``ds`` holds at least one whole half turn (a smoke run's
-    does not, and folding part of a half turn leaves blocks without samples)."""
-    start, end, _, T_half = steady_window(ds)
-    return end - start >= T_half * (1 - 1e-9)
-
-
-def widest_parting(rows, quantity: str) -> tuple[float, float, int]:
-    """``(parting, phase, count)``: the parting of largest magnitude over the rows, the phase
-    where it is, and how many rows part by more than ``PARTING``; NaN and 0 with one seed."""
-    parting = np.array([r[f"{quantity}_parting"] for r in rows])
-    if not np.isfinite(parting).any():
-        return math.nan, math.nan, 0
-    j = int(np.nanargmax(np.abs(parting)))
-    return float(parting[j]), rows[j]["phase"], int(np.sum(np.abs(parting) > PARTING))
+    return fold(sets)
 
 
 def _draw(panels: dict, path) -> None:
@@ -122,21 +90,10 @@ def plot(ctx) -> Section:
     md = [f"Each mode's pair on every committed seed (tiers {', '.join(tiers_drawn(ctx.tier))}), "
           f"its steady half turns folded onto one in {PARTS} blocks "
           "(`replication.dem.statistics.phase_curves`). Parting: (big - small) over the pooled "
-          f"seed s.d.; beyond {PARTING:g} the tests differ by more than two beds of one test do. "
-          "With two seeds the s.d. has one degree of freedom, so the parting is a rough scale; "
-          "with one seed (or none between the seeds) there is no parting. Reproduce: "
+          f"seed s.d.; beyond {PARTING:g} the tests differ by more than two beds of one test do; "
+          f"how far to trust it: {DOCS}. Reproduce: "
           f"`python -m replication figure dem_phase --tier {ctx.tier}` (draws from the datasets).",
-          "", "| tier | mode | seeds | half turns | P~: widest parting (phase) | P~: blocks beyond "
-          f"{PARTING:g} | V~: widest parting (phase) | V~: blocks beyond {PARTING:g} |",
-          "|---|---|---|---|---|---|---|---|"]
-    for (tier, mode), f in panels.items():
-        cells = []
-        for q, _ in QUANTITIES:
-            p, phase, n = widest_parting(f["mean"], q)
-            cells += (["none (no seed spread)", "-"] if math.isnan(p)
-                      else [f"{p:+.2f} ({phase:.2f})", f"{n} of {PARTS}"])
-        md.append(f"| {tier} | {mode} | {f['seeds']} | {f['half_turns']} | " + " | ".join(cells)
-                  + " |")
+          "", *parting_table(panels)]
     return Section("", "\n".join(md), (path,))
 
 

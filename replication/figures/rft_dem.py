@@ -12,15 +12,15 @@ Reads datasets only, never runs an engine:
   half turns after the transient with their 95 % intervals (:mod:`replication.dem.statistics`).
 
 Draws ``xi_vs_g.png`` and ``rft_dem_<mode>.png`` (the DEM pair with RFT as a third pair of
-curves; ``rft_dem_<mode>_<tier>.png`` beyond the quick tier).  At the quick tier, the paper
-tier's RFT pairs (xi from the LAMMPS ladder at the paper's stiffness, against the paper-tier
-DEM pairs) come first wherever ``rft_dem_pairs_paper.nc`` is committed.  Reproduce:
+curves; ``rft_dem_<mode>_<tier>.png`` beyond the quick tier); the tables are
+:mod:`replication.report.xi_tables`'.  At the quick tier, the paper tier's RFT pairs (xi from
+the LAMMPS ladder at the paper's stiffness, against the paper-tier DEM pairs) come first
+wherever ``rft_dem_pairs_paper.nc`` is committed.  Reproduce:
 ``python -m replication figure rft_dem [--tier paper]``.
 """
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 
 import numpy as np
@@ -28,10 +28,21 @@ import numpy as np
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset, spec_of
 from replication.dem.knobs import dataset_path
+from replication.dem.pair_summary import steady_intervals
+from replication.dem.replicates import seed_pairs
 from replication.figures import subplots
+from replication.report.xi_tables import (
+    rft_dem_table,
+    rft_xi_text,
+    xi_checks_line,
+    xi_means_table,
+    xi_runs_table,
+)
 from replication.vocabulary import MODES, PAPER_TIER, SIZES
 
 COMMAND = "python -m replication figure rft_dem"
+XI_DOCS = "docs/reading_the_report.md#eq-7-xi-against-gravity"
+DOCS = "docs/reading_the_report.md#rft-against-dem"
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
 #: Paper's prediction of xi(g) / xi(9.8) (Eq. 7): g / 9.8.
 PAPER_RATIOS = {39.2: 4.0, 1.62: 0.165}
@@ -108,80 +119,28 @@ def _draw_xi(ds, path):
 
 
 def _xi_markdown(ds):
+    fit = " - ".join(f"{float(v) * 1e3:.2f}" for v in ds.attrs["fit_range_m"].split())
     lines = [f"Tier `{ds.attrs['tier']}`: the contact law and time-step rule of the DEM "
-             f"bar-wheel runs; the stiffness factor of each run is in the table (pinned per tier "
-             f"in `replication.runs.xi_calibration.STIFFNESS_FACTOR`: a kinematic plate "
-             f"stick-slips at stiffer contacts). Plate: L = {ds.attrs['plate_length_m'] * 1e3:g} mm "
-             f"of 0.8 mm spheres, D = {ds.attrs['plate_width_m'] * 1e3:g} mm; xi = least-squares "
-             f"slope through the origin (RFT's sigma = xi depth) of F_z/(L D) against depth over "
-             f"{ds.attrs['fit_range_L']} L "
-             f"({' - '.join(f'{float(v) * 1e3:.2f}' for v in ds.attrs['fit_range_m'].split())} mm).",
-             "", "| case | g [m/s^2] | seed | bed [L] | v / sqrt(gL) | k factor | grains | "
-             "xi [N/m^3] | xi/(rho g) [1/m] | free slope [N/m^3] | linearity |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for i in range(ds.sizes["run"]):
-        lines.append(
-            f"| {ds['case'].values[i]} | {float(ds['g'].values[i]):g} | {int(ds['seed'].values[i])} | "
-            f"{float(ds['bed_length_L'].values[i]):g} x {float(ds['bed_depth_L'].values[i]):g} | "
-            f"{float(ds['speed_factor'].values[i]):g} | "
-            f"{float(ds['stiffness_factor'].values[i]):g} | {int(ds['n_grains'].values[i])} | "
-            f"{float(ds['xi'].values[i]):.4g} | {float(ds['xi_over_rho_g'].values[i]):.4g} | "
-            f"{float(ds['xi_slope'].values[i]):.4g} | {float(ds['linearity'].values[i]):.3f} |")
-    lines += ["", "| g [m/s^2] | seeds | xi mean +- s.e. (pooled) [N/m^3] | xi(g)/xi(9.8) | Eq. 7 |",
-              "|---|---|---|---|---|"]
-    for j, g in enumerate(ds["gravity"].values):
-        lines.append(f"| {g:g} | {int(ds['n_seeds'].values[j])} | {ds['xi_mean'].values[j]:.4g} +- "
-                     f"{ds['xi_sem_pooled'].values[j]:.2g} | {ds['ratio_to_ref'].values[j]:.3f} +- "
-                     f"{ds['ratio_to_ref_err'].values[j]:.3f} | {ds['ratio_predicted'].values[j]:.3f} |")
-    lines += ["", f"Checks against the main run of the same g and seed. Half speed: "
-              f"{ds.attrs['speed_check']}. Wider bed: {ds.attrs['wide_check']}. Deeper bed: "
-              f"{ds.attrs['deep_check']}. Stiffer contacts: "
-              f"{ds.attrs.get('stiffness_check', 'not run')}. Linearity tolerance "
-              f"{ds.attrs['linearity_tolerance']} (largest bin-mean deviation from a free line, "
-              f"relative to the line at the deepest point). Seed scatter pooled over the "
-              f"gravities: {float(ds.attrs['seed_relative_sd_pooled']):.3f} of the mean per run. "
-              f"Ratio checks: {ds.attrs.get('ratio_checks', 'none')}.", "",
-              f"Stiffness ladder (`STIFFNESS_LADDER`; right panel): "
-              f"{ds.attrs.get('ladder', 'not run')}. To first order in the overlap (~ m g / k) "
-              "xi(g, f) = xi_inf(g) (1 + c g / f), so the ratio would be linear in 1/f with "
-              "the ratio of rigid grains, the subject of Eq. 7, as its intercept; where the "
-              "measured points curve (their steps grow as 1/f halves) the contacts are not yet "
-              "in that regime and the intercept is a guide, not a limit."]
+             "bar-wheel runs, at the stiffness factor of each run in the table (pinned per tier "
+             "in `replication.runs.xi_calibration.STIFFNESS_FACTOR`). Plate: L = "
+             f"{ds.attrs['plate_length_m'] * 1e3:g} mm of 0.8 mm spheres, D = "
+             f"{ds.attrs['plate_width_m'] * 1e3:g} mm; xi = least-squares slope through the origin "
+             f"of F_z/(L D) against depth over {ds.attrs['fit_range_L']} L ({fit} mm). The fit, "
+             f"the checks and the ladder: {XI_DOCS}.", "", *xi_runs_table(ds), "",
+             *xi_means_table(ds), "", xi_checks_line(ds), "",
+             f"Stiffness ladder (`STIFFNESS_LADDER`; right panel): "
+             f"{ds.attrs.get('ladder', 'not run')}."]
     return "\n".join(lines)
 
 
 def _dem_pairs(data_dir, mode: str, tier: str):
-    """(seeds' pairs, {quantity: {"small"|"big"|"ratio": Interval}}) of ``mode`` at ``tier``:
-    every committed seed's pair (``replication.dem.replicates``), one sample per steady half
-    turn, the means with their t-based 95 % intervals and the big/small ratio with Fieller's;
-    ``([], None)`` without the tier's own pair; unbounded intervals where the seeds hold a
-    single half turn in all."""
-    from replication.dem import statistics
-    from replication.dem.replicates import seed_pairs
-
+    """(seeds' pairs, ``pair_summary.steady_intervals``) of ``mode`` at ``tier``; ``([], None)``
+    without the tier's own pair."""
     try:
         sets = seed_pairs(data_dir, mode, tier)
     except DatasetError:
         return [], None
-    found = {}
-    for q in ("P_tilde", "V_tilde"):
-        small, big = statistics.half_turn_samples(sets, q)
-        try:
-            found[q] = {"small": statistics.mean_interval(small),
-                        "big": statistics.mean_interval(big),
-                        "ratio": statistics.ratio_interval(small, big)}
-        except ValueError:  # one half turn in all: a mean, no interval
-            found[q] = {k: statistics.Interval(v, -math.inf, math.inf, math.nan, (small.size,))
-                        for k, v in (("small", small.mean()), ("big", big.mean()),
-                                     ("ratio", big.mean() / small.mean()))}
-    return sets, found
-
-
-def _inside(interval, value: float) -> str:
-    """*yes* or *no*: ``value`` in the bounded ``interval``; *unbounded* otherwise."""
-    if not interval.bounded:
-        return "unbounded"
-    return "yes" if interval.contains(value) else "no"
+    return sets, steady_intervals(sets)
 
 
 def _draw_pair(rft, dem, mode, path):
@@ -229,54 +188,26 @@ def _pairs_part(ctx):
     figs = []
     parts = [f"### RFT against DEM, per mode (tier `{ctx.tier}`)", "",
              f"RFT: `rft_model.simulate`, bar of L and D = {float(rft.attrs['D_m']) * 1e3:g} mm, "
-             f"xi = the seed mean measured at the test's gravity by the "
-             f"{rft.attrs.get('xi_source', 'YADE xi calibration')} (xi = "
-             + ", ".join(f"{float(rft['xi'].sel(mode='walking', size=s, xi_model='calibrated')):.4g}"
-                         f" N/m^3 at g = {float(rft['g'].sel(mode='walking', size=s, xi_model='calibrated')):g}"
-                         for s in SIZES)
-             + f"); steady means over the last {int(rft.attrs['periods']) // 2} of "
-             f"{int(rft.attrs['periods'])} half turns.  DEM: every committed seed's pair, one "
-             "sample per whole half turn after the transient (`replication.dem.agreement`), "
-             "the means with their t-based 95 % intervals and big/small with Fieller's "
-             "(`replication.dem.statistics`).  RFT big/small with xi calibrated at each "
-             "gravity and with xi proportional to g (Eq. 7, from the g = 9.8 value); RFT's own "
-             f"tolerance for big against small: {float(rft.attrs['rft_tolerance']):g}.  Last "
-             "column: whether RFT's big/small (calibrated xi) lies in the DEM's interval.", "",
-             "| mode | quantity | RFT small | RFT big | RFT big/small (calibrated xi) | "
-             "RFT big/small (xi ~ g) | DEM small, 95 % | DEM big, 95 % | DEM big/small, 95 % | "
-             "DEM seeds, half turns | RFT/DEM small | RFT/DEM big | RFT big/small in DEM's |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    absent = []
+             "xi = the seed mean measured at the test's gravity by the "
+             f"{rft.attrs.get('xi_source', 'YADE xi calibration')} (xi = {rft_xi_text(rft)}); "
+             f"steady means over the last {int(rft.attrs['periods']) // 2} of "
+             f"{int(rft.attrs['periods'])} half turns; RFT's own tolerance for big against "
+             f"small: {float(rft.attrs['rft_tolerance']):g}. DEM: every committed seed's pair, "
+             f"95 % intervals (`replication.dem.statistics`). The columns: {DOCS}.", ""]
+    absent, dem = [], {}
     for mode in MODES:
-        sets, dem = _dem_pairs(ctx.data_dir, mode, ctx.tier)
-        if dem is None:
+        sets, found = dem[mode] = _dem_pairs(ctx.data_dir, mode, ctx.tier)
+        if found is None:
             absent.append(str(dataset_path(ctx.data_dir, mode, ctx.tier)))
         path = ctx.fig_dir / (f"rft_dem_{mode}.png" if ctx.tier == "quick"
                               else f"rft_dem_{mode}_{ctx.tier}.png")
         _draw_pair(rft, sets[0] if sets else None, mode, path)
         figs.append(path)
-        for q in ("P_tilde", "V_tilde"):
-            m = rft[f"{q}_mean"].sel(mode=mode)
-            rs, rb = (float(m.sel(size=s, xi_model="calibrated")) for s in SIZES)
-            prop = m.sel(xi_model="proportional")
-            ratio_p = float(prop.sel(size="big")) / float(prop.sel(size="small"))
-            if dem is not None:
-                d = dem[q]
-                dem_cells = (f"{d['small'].text(4)} | {d['big'].text(4)} | {d['ratio'].text()} | "
-                             f"{len(sets)}, {d['small'].n[0]} | "
-                             f"{rs / d['small'].value:.3g} | {rb / d['big'].value:.3g} | "
-                             f"{_inside(d['ratio'], rb / rs)}")
-            else:
-                dem_cells = "- | - | - | - | - | - | -"
-            parts.append(f"| {mode} | <{q}> | {rs:.4g} | {rb:.4g} | {rb / rs:.4f} | "
-                         f"{ratio_p:.4f} | {dem_cells} |")
+    parts += rft_dem_table(rft, dem)
     if absent:
         parts += ["", "DEM datasets absent at this tier (RFT drawn alone): "
                   + ", ".join(f"`{a}`" for a in absent) + "; produce them with "
                   f"`python -m replication figure 6 --tier {ctx.tier}` (7, 8)."]
-    parts += ["", "RFT keeps no grain inertia and no memory of ruts: a skipping bar, which "
-              "throws grains and lands in its own ejecta, is where RFT and DEM are expected "
-              "to part."]
     return parts, figs
 
 
