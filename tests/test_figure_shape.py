@@ -8,16 +8,12 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 FIGURES = sorted((REPO / "replication" / "figures").glob("*.py"))
-BEING_MOVED = ("dem_study.py", "dem_seeds.py", "dem_stiffness.py", "dem_duration.py",
-               "dem_depth.py", "dem_twin.py")
 #: A Markdown table's rule written by hand.
 RULE = "|---|"
 
 
 @pytest.mark.parametrize("path", FIGURES, ids=[p.name for p in FIGURES])
 def test_a_figure_module_writes_no_table_rule_by_hand(path):
-    if path.name in BEING_MOVED:
-        pytest.skip(f"{path.name}: its tables are being moved")
     hits = [i for i, line in enumerate(path.read_text().splitlines(), 1) if RULE in line]
     assert not hits, (f"{path.name}, line(s) {hits}: a hand-built Markdown table; build it with "
                       "replication.report.markdown.table in a module outside figures/")

@@ -18,8 +18,6 @@ import ast
 from functools import cache
 from pathlib import Path
 
-import pytest
-
 PACKAGE = Path(__file__).resolve().parents[1] / "replication"
 
 #: The layers of the package, bottom first: each a group of its top-level modules and

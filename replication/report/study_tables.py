@@ -5,7 +5,8 @@ Each table function takes ``(ctx, sets, agr)``: ``sets`` is {mode: {pair: datase
 each pair a :class:`~replication.dem.variants.Variant` with the compared knob set; it returns the
 section's lines after its opening text, every table laid out by :func:`.markdown.table`.  Each
 label function names a pair in the legends, the tables and the missing list.  Which study takes
-which is declared in :mod:`replication.report.studies`.  Reads nothing; runs nothing.
+which is declared in :mod:`replication.report.studies`.  Runs nothing; reads nothing beyond
+``sets``, except :func:`twin`, which reads each mode's seed pairs to judge its twins against.
 """
 from __future__ import annotations
 
@@ -22,8 +23,10 @@ from replication.dem.agreement import (
     half_turns_needed,
     phase_means,
 )
-from replication.dem.replicates import seed_spread
+from replication.dem.replicates import seed_pairs, seed_spread
+from replication.dem.twin_check import attribution
 
+from .dem_pair import hub_gap
 from .markdown import table
 
 QUANTITIES = ("P_tilde", "V_tilde")
@@ -39,13 +42,6 @@ def means(a: dict) -> list[str]:
     P, V = a["P_tilde"], a["V_tilde"]
     return [f"{P['small']:.4g}", f"{P['big']:.4g}", f"{P['ratio']:.4f}",
             f"{V['small']:.4g}", f"{V['big']:.4g}", f"{V['ratio']:.4f}"]
-
-
-def hub_gap(ds) -> str:
-    """The big hub's height less the small one's, z/L, over the sixths of the half turn of the
-    steady window (``agreement.phase_means``): "lowest to highest"."""
-    gaps = [r["z_over_L_big"] - r["z_over_L_small"] for r in phase_means(ds, 6)]
-    return f"{min(gaps):+.3f} to {max(gaps):+.3f}"
 
 
 def seed_label(v) -> str:
@@ -206,7 +202,29 @@ def twin_label(v) -> str:
 
 def twin(ctx, sets, agr) -> list[str]:
     """Per mode and big test (the paper's, the exact twin, the law-similar pair): the steady
-    means."""
-    return table(("mode", "big test", *MEANS),
-                 [[mode, twin_label(v), *means(a)]
-                  for mode, by_twin in agr.items() for v, a in by_twin.items()])
+    means; then, per mode with two seeds or more, each pair's big minus small in units of one
+    seed's s.d. (``twin_check.attribution``): the paper pair's over its seeds beside each
+    twin pair's."""
+    md = table(("mode", "big test", *MEANS),
+               [[mode, twin_label(v), *means(a)]
+                for mode, by_twin in agr.items() for v, a in by_twin.items()])
+    rows = []
+    for mode, by_twin in sets.items():
+        seeds = seed_pairs(ctx.data_dir, mode, ctx.tier)
+        twins = {twin_label(v): ds for v, ds in by_twin.items() if v.get("twin")}
+        if len(seeds) < 2 or not twins:
+            continue
+        for q in QUANTITIES:
+            for r in attribution(seeds, twins, q):
+                j = r.widest_block
+                n = len(r.block_effect)
+                rows.append([mode, r.pair, q.replace("_tilde", "~"), f"{r.mean_effect:+.2f}",
+                             f"{j / n:.2f}-{(j + 1) / n:.2f}: {r.block_effect[j]:+.2f}",
+                             r.verdict])
+    if not rows:
+        return md
+    return md + ["", "Big minus small in units of one seed's s.d. of the paper pair's seeds "
+                 "(`replication.dem.twin_check.attribution`; how to read it: "
+                 "docs/dem_twin.md#what-parts-the-pairs).", "",
+                 *table(("mode", "pair", "quantity", "steady mean [seed s.d.]",
+                         "widest quarter: phase, [seed s.d.]", "verdict"), rows)]
