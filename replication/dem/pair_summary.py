@@ -2,8 +2,9 @@
 
 Reads nothing: every function takes pair datasets (``dem_<mode>_*_<tier>.nc``, format in
 :mod:`replication.dem.assemble`) already read.  What a pair was run with comes from its
-dataset's own spec (so a row says what was run, not what the tables say now); its measures are
-``replication.dem.agreement``'s and, over the seeds, ``replication.dem.statistics``'s.
+dataset's own spec (so a row says what was run, not what the tables say now), read back as run
+specs by :func:`stored_runs`; its measures are ``replication.dem.agreement``'s and, over the
+seeds, ``replication.dem.statistics``'s.
 """
 from __future__ import annotations
 
@@ -13,6 +14,8 @@ from replication.datasets import spec_of
 
 from . import statistics
 from .agreement import CLAIM_TOLERANCE, agreement, phase_means, slope_through_origin
+from .contact import ContactSpec
+from .specs import BedSpec, BedWindow, EngineOptions, WheelRunSpec
 
 QUANTITIES = ("P_tilde", "V_tilde")
 #: [-] sixths of the half turn over which the hubs' heights are compared (``hub_gaps``)
@@ -89,3 +92,51 @@ def steady_intervals(sets) -> dict:
                         for k, v in (("small", small.mean()), ("big", big.mean()),
                                      ("ratio", big.mean() / small.mean()))}
     return found
+
+
+def stored_runs(ds) -> dict:
+    """``{"small"|"big": WheelRunSpec}``: the run specs a pair's dataset was made from, as it
+    stores them (:func:`run_from_json`), not as today's tables would make them; what a
+    figure or table of the dataset reads its inputs from (stiffness, overlaps, a knob's value).
+    """
+    return {size: run_from_json(run) for size, run in spec_of(ds)["runs"].items()}
+
+
+# Reading a run spec back from its JSON (what a dataset stores): the inverse of ``to_json``.
+
+def bed_from_json(d: dict) -> BedSpec:
+    """The ``BedSpec`` of ``BedSpec.fields_json`` (or ``to_json``) output: the fields it leaves
+    out when unset come back as ``None``, the nested contact, engines and beds as their specs
+    (a LAMMPS engine block names no YADE options: theirs are the defaults).
+
+    Raises
+    ------
+    SpecError
+        The JSON is no bed today's checks accept (an unknown field is a ``TypeError``).
+    """
+    d = {k: v for k, v in d.items() if k != "kind"}
+    d["contact"] = ContactSpec(**d["contact"])
+    d["engine"] = EngineOptions(**d["engine"])
+    if "imported_from" in d:
+        d["imported_from"] = EngineOptions(**d["imported_from"])
+    if "scaled_from" in d:
+        d["scaled_from"] = bed_from_json(d["scaled_from"])
+    return BedSpec(**d)
+
+
+def run_from_json(d: dict) -> WheelRunSpec:
+    """The ``WheelRunSpec`` of ``WheelRunSpec.to_json`` output, e.g. a run of the spec a pair's
+    dataset stores (:func:`stored_runs`): ``run_from_json(r.to_json()).to_json() ==
+    r.to_json()``, so it has the run's hash and cache folder.
+
+    Raises
+    ------
+    SpecError
+        The JSON is no run today's checks accept (an unknown field is a ``TypeError``).
+    """
+    d = {k: v for k, v in d.items() if k != "kind"}
+    d["bed"] = bed_from_json(d["bed"])
+    d["snapshot_t_tilde"] = tuple(d["snapshot_t_tilde"])
+    if d.get("window") is not None:
+        d["window"] = BedWindow(**d["window"])
+    return WheelRunSpec(**d)
