@@ -102,14 +102,14 @@ def hub_report(monkeypatch, with_hub_knob):
 
 def test_a_new_study_is_drawn_by_the_one_study_figure(tmp_path, hub_report, synthetic_pair):
     """The study figure reads each pair of the study's row beside the tier's own, names each by
-    the compared knob's value (the tier's own read from its spec), draws ``dem_hub.png``, names
-    what is missing and lays out the entry's table."""
+    the compared knob's value (the tier's own read from the spec its dataset stores), draws
+    ``dem_hub.png``, names what is missing and lays out the entry's table."""
     ctx = RunContext(tier="quick", force=False, data_dir=tmp_path / "data",
                      fig_dir=tmp_path / "figures", tables=load_tables(), log=lambda m: None)
     for v, factor in ((Variant("walking"), 1.1), (STUDIES["hub"].variants[0], 1.2)):
-        ds, spec = synthetic_pair(factor, 1.0)
+        ds, _ = synthetic_pair(factor, 1.0)
         write_dataset(ds, v.path(ctx.data_dir, "quick"), title="synthetic", source="test",
-                      spec=spec, wall_time_s=0.0)
+                      spec=tiers.pair_spec(v.specs(ctx.tables, "quick")), wall_time_s=0.0)
     section = dem_study.plot(ctx, "hub")
     lines = section.markdown.splitlines()
     assert lines[0] == ("Tier `quick`; datasets `dem_walking_hub0.1_quick.nc`, "

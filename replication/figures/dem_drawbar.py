@@ -11,8 +11,8 @@ from __future__ import annotations
 from matplotlib.figure import Figure
 
 from replication.context import Section
-from replication.dem import tiers
 from replication.dem.knobs import dataset_path
+from replication.dem.pair_summary import stored_runs
 from replication.figures.dem_pair_figure import COLOURS
 from replication.figures.dem_study import StudyFigure
 from replication.report.dem_pair import DOCS as PAIR_DOCS
@@ -66,8 +66,12 @@ def draw(sets: dict, agr: dict, path, label, title: str) -> None:
     fig.savefig(path, dpi=130)
 
 
-def _intro(ctx, command: str, names: str) -> str:
-    f = tiers.run_specs(ctx.tables, "trudging", ctx.tier)["small"].bed.contact.stiffness_factor
+def _intro(ctx, command: str, names: str, sets: dict) -> str:
+    """The section's opening text; f is the one the first pair drawn was run with (its
+    dataset's stored spec, ``pair_summary.stored_runs``): the tier's own trudging pair, or where
+    its dataset is missing a pulled one (a pull leaves f as it is)."""
+    own = next(iter(sets["trudging"].values()))
+    f = stored_runs(own)["small"].bed.contact.stiffness_factor
     tag = dataset_path("", "trudging", ctx.tier, drawbar_ratio=1.0).name.replace(
         "pull1", "pull<F~>")
     return (f"Everything but the pull as in Fig. 7 (`yade_scripts/drawbar_wheel.py`), tier "

@@ -21,10 +21,9 @@ from matplotlib.figure import Figure
 
 from replication.context import Section
 from replication.datasets import DatasetError, engine_of, read_dataset
-from replication.dem import tiers
 from replication.dem.agreement import agreement
 from replication.dem.knobs import dataset_path
-from replication.dem.pair_summary import stiffness
+from replication.dem.pair_summary import stiffness, stored_runs
 from replication.dem.replicates import seed_pairs
 from replication.report.dem_pair import (
     DOCS,
@@ -180,7 +179,7 @@ def section(ctx, mode: str, fig_label: str) -> Section:
     md = [f"DEM ({ds.attrs.get('source', '?')}), tier `{ctx.tier}`; dataset `{path_ds.name}`. "
           f"Reproduce: `{command}`. How to read the measures below: {DOCS}.", "",
           window_line(agr), "", *agreement_table(agr), "", runs_line(ds), "",
-          overlap_line(tiers.run_specs(ctx.tables, mode, ctx.tier)), "", beds_line(ds), "",
+          overlap_line(stored_runs(ds)), "", beds_line(ds), "",
           floor_line(ds), "", *phase_table(ds, agr), "",
           *seed_lines(seed_pairs(ctx.data_dir, mode, ctx.tier))]
     if beside is not None:

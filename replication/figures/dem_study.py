@@ -21,6 +21,7 @@ from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
 from replication.dem import knobs
 from replication.dem.agreement import agreement
+from replication.dem.pair_summary import stored_runs
 from replication.dem.variants import STUDIES, Study, Variant
 from replication.figures import subplots
 from replication.figures.dem_pair_figure import COLOURS
@@ -30,12 +31,17 @@ from replication.report.studies import report_of
 VARIANT_LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
 
 
-def compared(ctx, study: Study, v: Variant) -> Variant:
+def compared(ctx, study: Study, v: Variant, ds=None) -> Variant:
     """``v`` with the knob ``study`` compares set: to the tier's own value where ``v`` leaves
-    it (``Knob.read`` of its small test), so that every pair has a value to be named by."""
+    it (``Knob.read`` of its small test), so that every pair has a value to be named by.
+
+    The value is read from the small run that ``ds`` (``v``'s dataset) stores
+    (``pair_summary.stored_runs``: what the pair was run with); only a pair with no dataset to
+    read (``ds`` None: one named in the missing list) takes it from today's tables."""
     if v.get(study.compares) is not None:
         return v
-    own = knobs.BY_NAME[study.compares].read(v.specs(ctx.tables, ctx.tier)["small"])
+    small = (v.specs(ctx.tables, ctx.tier) if ds is None else stored_runs(ds))["small"]
+    own = knobs.BY_NAME[study.compares].read(small)
     return Variant.of(v.mode, **v.kw, **{study.compares: own})
 
 
@@ -117,8 +123,8 @@ class StudyFigure:
     figure_title : str
         The figure's title.
     intro : callable
-        (ctx, the command that makes the figure, the study's datasets as markdown) -> the
-        section's opening text.
+        (ctx, the command that makes the figure, the study's datasets as markdown, the sets
+        as ``table`` has them) -> the section's opening text.
     table : callable
         (ctx, sets, agreements) -> the lines after it: ``sets`` is {mode: {pair: dataset}} and
         the agreements {mode: {pair: ``agreement``}}, each mode's own pair first.
@@ -134,13 +140,15 @@ class StudyFigure:
     draw: Callable = draw_variants
 
     def read(self, ctx) -> dict:
-        """{mode: ({pair: dataset}, [what is missing])}, each mode's own pair first."""
+        """{mode: ({pair: dataset}, [what is missing])}, each mode's own pair first, each pair
+        keyed by :func:`compared` of its dataset."""
         s = STUDIES[self.study]
         out = {}
         for mode, vs in s.by_mode(ctx.tier).items():
-            paths = {compared(ctx, s, v): v.path(ctx.data_dir, ctx.tier)
-                     for v in (Variant(mode), *vs)}
-            out[mode] = read_variants(paths, lambda v, m=mode: f"{m} {self.label(v)}")
+            paths = {v: v.path(ctx.data_dir, ctx.tier) for v in (Variant(mode), *vs)}
+            got, missing = read_variants(
+                paths, lambda v, m=mode: f"{m} {self.label(compared(ctx, s, v))}")
+            out[mode] = ({compared(ctx, s, v, ds): ds for v, ds in got.items()}, missing)
         return out
 
     def section(self, ctx) -> Section:
@@ -160,16 +168,16 @@ class StudyFigure:
         path = ctx.fig_dir / f"dem_{s.name}.png"
         self.draw(sets, agr, path, self.label, self.figure_title)
         names = ", ".join(f"`{v.path('', ctx.tier).name}`" for v in s.at(ctx.tier))
-        md = [self.intro(ctx, command, names), ""]
+        md = [self.intro(ctx, command, names, sets), ""]
         if missing:
             md += ["Missing: " + "; ".join(missing) + ".", ""]
         md += self.table(ctx, sets, agr)
         return Section("", "\n".join(md), (path,))
 
 
-def facts(ctx, command: str, names: str) -> str:
+def facts(ctx, command: str, names: str, sets=None) -> str:
     """The opening text of a declared study's section: what the report generates (the tier,
-    the datasets and the command that makes them)."""
+    the datasets and the command that makes them; ``sets`` is not needed)."""
     return (f"Tier `{ctx.tier}`; datasets {names} (`replication.runs.dem_pairs`). Reproduce: "
             f"`{command}`.")
 

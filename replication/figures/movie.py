@@ -15,8 +15,10 @@ from matplotlib import animation
 from matplotlib.collections import EllipseCollection
 
 from replication.context import Section
-from replication.datasets import DatasetError
+from replication.datasets import DatasetError, read_dataset
 from replication.dem import runner, tiers
+from replication.dem.knobs import dataset_path
+from replication.dem.pair_summary import stored_runs
 from replication.figures import subplots
 
 COLOURS = {"small": "tab:red", "big": "tab:blue"}
@@ -105,8 +107,20 @@ def render(frames: dict, runs: dict, out_stem, mode: str) -> list:
     return written
 
 
+def pair_runs(ctx, mode: str) -> dict:
+    """{size: WheelRunSpec} of the tier's pair of ``mode`` whose frames the movie draws: the runs
+    its dataset ``dem_<mode>_<tier>.nc`` stores (``pair_summary.stored_runs``; their hashes name
+    the run folders holding ``frames.npz``).  Only where that dataset is missing or unreadable
+    (frames in the cache of a pair not yet assembled) the runs today's tables make."""
+    try:
+        return stored_runs(read_dataset(dataset_path(ctx.data_dir, mode, ctx.tier)))
+    except DatasetError:
+        return tiers.run_specs(ctx.tables, mode, ctx.tier)
+
+
 def plot(ctx, mode: str) -> Section:
-    """Render ``movie_<mode>`` from the tier's pair's frames; its report section.
+    """Render ``movie_<mode>`` from the tier's pair's frames (the runs of :func:`pair_runs`);
+    its report section.
 
     Raises
     ------
@@ -114,7 +128,7 @@ def plot(ctx, mode: str) -> Section:
         A run of the pair has no frames (the CLI exits 3 with the reason).
     """
     title = f"Movie: the {mode} pair"
-    runs = tiers.run_specs(ctx.tables, mode, ctx.tier)
+    runs = pair_runs(ctx, mode)
     command = f"python -m replication figure movie_{mode} --tier {ctx.tier}"
     frames = {size: load_frames(r, ctx.data_dir, ctx.tier) for size, r in runs.items()}
     ctx.fig_dir.mkdir(parents=True, exist_ok=True)

@@ -22,6 +22,7 @@ from replication.dem.agreement import (
     half_turns_needed,
     phase_means,
 )
+from replication.dem.pair_summary import stored_runs
 from replication.dem.replicates import seed_spread
 
 from .markdown import table
@@ -86,13 +87,13 @@ def stiffness_label(v) -> str:
 def stiffness(ctx, sets, agr) -> list[str]:
     """Per mode and f: the big/small ratios, the widest sixth of the half turn
     (``agreement.phase_means``), the hub gap and the overlaps f allows
-    (``replication.dem.overlap``)."""
+    (``replication.dem.overlap`` of the runs each dataset stores, ``pair_summary.stored_runs``)."""
     rows = []
     for mode, by_f in agr.items():
         for v, a in by_f.items():
             P, V, ds = a["P_tilde"], a["V_tilde"], sets[mode][v]
             w = max(phase_means(ds, 6), key=lambda r: abs(r["dP_over_rms"]))
-            est = {s: overlap.estimates(r) for s, r in v.specs(ctx.tables, ctx.tier).items()}
+            est = {s: overlap.estimates(r) for s, r in stored_runs(ds).items()}
             rows.append([
                 mode, stiffness_label(v).removeprefix("f = "), f"{P['ratio']:.3f}",
                 f"{P['mean_diff_over_rms']:+.3f}",
