@@ -197,23 +197,23 @@ def dem_twin(src):
     from replication.dem.twin_check import twin_parting
     from replication.vocabulary import MODES
 
-    parts, verdicts, seeds = [], [], 0
+    parts, verdicts = [], []
     for mode in MODES:
         name = dataset_path(src.data_dir, mode, src.tier, twin="exact").name
         if not (Path(src.data_dir) / name).is_file():
             continue
         twin, pairs = src.read(name), seed_pairs(src, mode)
-        seeds = len(pairs)
         for q, label in (("P_tilde", "P~"), ("V_tilde", "V~")):
             r = twin_parting(twin, pairs, q)
             verdicts.append(f"{mode} {label} {r.verdict}")
-            parts.append(f"{mode} {label}: largest block {np.max(np.abs(r.effect)):.2g} seed "
-                         f"s.d. (adjusted p {r.family_p:.2g}), steady mean {r.mean_effect:+.2g} "
-                         f"seed s.d. ({r.mean_over_rms:+.2g} of the small RMS)")
+            parts.append(f"{mode} {label} ({len(pairs)} seeds): largest block "
+                         f"{np.max(np.abs(r.effect)):.2g} seed s.d. (adjusted p "
+                         f"{r.family_p:.2g}), steady mean {r.mean_effect:+.2g} seed s.d. "
+                         f"({r.mean_over_rms:+.2g} of the small RMS)")
     if not parts:
         raise Missing(f"datasets `dem_<mode>_twin_{src.tier}.nc` missing")
-    return (f"LAMMPS, the twin's big test against its small test, in units of one seed's s.d. "
-            f"over {seeds} seeds (pooled t, 95 %, docs/statistics.md): " + "; ".join(parts),
+    return ("LAMMPS, the twin's big test against its small test, in units of one seed's s.d. "
+            "of the mode's seeds (pooled t, 95 %, docs/statistics.md): " + "; ".join(parts),
             ", ".join(verdicts))
 
 
