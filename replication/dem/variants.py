@@ -70,7 +70,7 @@ class Study:
     Attributes
     ----------
     name : str
-        The study's key (its pipeline step is ``dem_<name>``, except ``drawbar_dem``).
+        The study's key (its pipeline step is ``dem_<name>`` unless ``own_step`` names it).
     compares : str
         The knob its figure sets against the tier's own pair.
     variants : tuple of Variant
@@ -79,6 +79,8 @@ class Study:
     drawn_from : str or None
         The tier whose datasets its figure shows at a tier where it does not run (None: it
         shows nothing there).
+    own_step : str or None
+        Its pipeline step where that is not ``dem_<name>`` (None: ``dem_<name>``).
     """
 
     name: str
@@ -86,11 +88,12 @@ class Study:
     variants: tuple
     tiers: tuple | None = None
     drawn_from: str | None = None
+    own_step: str | None = None
 
     @property
     def step(self) -> str:
         """Its pipeline step (``replication.pipeline.STEPS``)."""
-        return "drawbar_dem" if self.name == "drawbar" else f"dem_{self.name}"
+        return self.own_step or f"dem_{self.name}"
 
     def at(self, tier: str) -> tuple:
         """Its variants at ``tier`` (none where it does not run)."""
@@ -133,7 +136,8 @@ class Study:
 #: - duration (quick): 30 t_tilde, so walking's steady window holds two half turns (5 + 2 x
 #:   12.1 < 30) and skipping's, after its transient of 15, twelve.
 #: - drawbar: the trudging pair pulled back by F~ = 0.1 and 0.3, inside the range where RFT
-#:   with the calibrated xi has the bar still moving (it stalls near 0.6).
+#:   with the calibrated xi has the bar still moving (it stalls near 0.6); its step is
+#:   ``drawbar_dem``, beside the RFT step ``drawbar``.
 #: - depth (paper): the trudging pair on the 1 L beds of the tier's other modes, half its own
 #:   2 L, on which the bar reaches the floor (``replication.dem.clearance``).
 #: - twin (paper): what parts the paper's pairs (docs/dem_twin.md): the exact twin of every
@@ -150,7 +154,8 @@ STUDIES: dict[str, Study] = {s.name: s for s in (
         V("walking", duration_t_tilde=30.0), V("skipping", duration_t_tilde=30.0)),
         tiers=("quick",)),
     Study("drawbar", "drawbar_ratio", (
-        V("trudging", drawbar_ratio=0.1), V("trudging", drawbar_ratio=0.3))),
+        V("trudging", drawbar_ratio=0.1), V("trudging", drawbar_ratio=0.3)),
+        own_step="drawbar_dem"),
     Study("depth", "bed_depth_L", (V("trudging", bed_depth_L=1.0),), tiers=(PAPER_TIER,),
           drawn_from=PAPER_TIER),
     Study("twin", "twin", (
