@@ -4,8 +4,9 @@ A step's ``produce`` runs engines (or reuses their finished datasets by spec has
 dataset paths; its ``plot`` reads datasets only and returns a report :class:`~.context.Section`.
 Both are the functions themselves, so importing this module imports every figure module (and
 matplotlib with them): the command line imports it only in the commands that draw or check
-datasets (``replication.cli``).  The DEM studies' steps, ``dem_<study>``, are not written here:
-one comes from each entry of ``replication.report.studies.REPORTS``.
+datasets (``replication.cli``).  The DEM studies' steps (``dem_<study>``, or the one a study's
+row names, e.g. ``drawbar_dem``) are not written here: one comes from each entry of
+``replication.report.studies.REPORTS``.
 """
 
 from __future__ import annotations
@@ -19,7 +20,6 @@ from .context import RunContext, Section
 from .datasets import write_text_atomic
 from .figures import (
     cross_engine,
-    dem_drawbar,
     dem_overview,
     dem_pair_figure,
     dem_phase,
@@ -127,8 +127,6 @@ STEPS: dict[str, Step] = {
                      dem_extremes.produce, extremes_figure.plot),
     "drawbar": Step("drawbar", "Eq. 9: drawbar-pull scaling (RFT)",
                     drawbar_rft.produce, drawbar.plot),
-    "drawbar_dem": Step("drawbar_dem", "Eq. 9 in DEM: the trudging pair pulled back",
-                        dem_pairs.produce_study, dem_drawbar.plot, {"study": "drawbar"}),
     **{f"movie_{mode}": Step(f"movie_{mode}", f"Movie: the {mode} pair side by side (DEM)",
                              dem_pairs.produce_first_seed, movie.plot, {"mode": mode},
                              plot_kwargs={"mode": mode}, in_all=False)

@@ -32,8 +32,8 @@ REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "data"
 ROWS = list(STUDIES.values())
 REPORTS = {r.name: r for r in studies.REPORTS}
-#: The study drawn by a figure module of its own (its step and part written out by hand).
-OWN_FIGURE = {"drawbar": "drawbar_dem"}
+#: The studies whose row names their step (not ``dem_<name>``).
+OWN_STEP = {"drawbar": "drawbar_dem"}
 
 #: {study: {tier: its datasets' names}}; a tier not named here has none of its variants.
 NAMES = {
@@ -64,7 +64,7 @@ def _name(study) -> str:
 
 def test_every_row_is_named_here():
     assert list(NAMES) == list(STUDIES)
-    assert set(REPORTS) | set(OWN_FIGURE) == set(STUDIES) and not set(REPORTS) & set(OWN_FIGURE)
+    assert set(REPORTS) == set(STUDIES)
 
 
 @pytest.mark.parametrize("study", ROWS, ids=_name)
@@ -80,12 +80,9 @@ def test_a_row_has_its_step(study):
     step = pipeline.STEPS[study.step]
     assert step.produce is dem_pairs.produce_study and step.produce_kwargs == {"study": study.name}
     assert step.in_all
-    if study.name in REPORTS:
-        assert step.figure == f"dem_{study.name}"
-        assert step.plot is dem_study.plot and step.plot_kwargs == {"study": study.name}
-        assert step.title == REPORTS[study.name].title
-    else:
-        assert step.figure == OWN_FIGURE[study.name]
+    assert step.figure == OWN_STEP.get(study.name, f"dem_{study.name}")
+    assert step.plot is dem_study.plot and step.plot_kwargs == {"study": study.name}
+    assert step.title == REPORTS[study.name].title
 
 
 def _rendered(tmp_path, key: str) -> str:
@@ -111,8 +108,25 @@ def test_a_declared_study_opens_its_part_with_its_notes(report, tmp_path):
     assert prose and not prose.startswith("#")  # the part's heading is the step's title
     part = _rendered(tmp_path, report.step)
     heading, body = part.split("\n", 1)
-    assert re.fullmatch(r"B\.\d+ Title", heading)
+    assert re.fullmatch(r"Title" if report.after else r"B\.\d+ Title", heading)
     assert " ".join(body.split()).startswith(" ".join(prose.split()) + " BODY")
+
+
+def test_a_study_placed_in_the_body_follows_the_part_its_entry_names(monkeypatch):
+    """The drawbar study's part follows the RFT drawbar part, out of appendix B; an entry
+    naming no part of the body is refused."""
+    assert REPORTS["drawbar"].after == "drawbar"
+    body = [p.key for p in template.body_parts()]
+    appendix = [p.key for p in template.studies_parts()]
+    for r in studies.REPORTS:
+        if r.after:
+            assert body[body.index(r.after) + 1] == r.step and r.step not in appendix
+        else:
+            assert r.step in appendix and r.step not in body
+    stray = studies.StudyReport("stray", "Stray", str, "stray", list, after="no_such_part")
+    monkeypatch.setattr(studies, "REPORTS", (*studies.REPORTS, stray))
+    with pytest.raises(ValueError, match="stray"):
+        template.body_parts()
 
 
 def _section(report, tmp_path):
@@ -143,9 +157,12 @@ def test_a_declared_studys_table_builds_from_the_committed_datasets(report, tmp_
     assert all(f"`{n}`" in opening for n in NAMES[report.name][tier])
     assert opening.endswith(f"Reproduce: `python -m replication figure {report.step} --tier "
                             f"{tier}`.")
-    first = lines[lines.index(next(x for x in lines if x.startswith("| mode |"))):]
+    first = lines[lines.index(next(x for x in lines if x.startswith("| "))):]
+    by_mode = first[0].startswith("| mode |")  # else a table of one mode's pairs
+    assert by_mode or len(rows) == 1
     first = first[2:first.index("") if "" in first else None]
-    assert {m: sum(x.startswith(f"| {m} |") for x in first) for m in rows} == rows
+    if by_mode:
+        assert {m: sum(x.startswith(f"| {m} |") for x in first) for m in rows} == rows
     assert len(first) == sum(rows.values())
     missing = " ".join(x for x in lines if x.startswith("Missing:"))
     assert [n for n in absent if f"`{n}`" in missing] == absent

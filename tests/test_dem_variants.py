@@ -130,7 +130,7 @@ def test_a_new_study_has_its_step_and_its_part_of_the_report(hub_report, tmp_pat
     assert step.produce_kwargs == step.plot_kwargs == {"study": "hub"}
     parts = template.studies_parts()
     keys = [p.key for p in parts]
-    n = len(studies.REPORTS)
+    n = sum(not r.after for r in studies.REPORTS)  # the overview, then appendix B's studies
     assert keys[n] == "dem_hub" and keys[n + 1:] == ["engines", "rft_dem"]
     assert [p.number for p in parts] == [f"B.{i}" for i in range(1, len(parts) + 1)]
     assert parts[n].intro == HUB_NOTES

@@ -18,7 +18,7 @@ from replication.dem import overlap, tiers
 from replication.dem.errors import SpecError
 from replication.dem.pair_summary import run_from_json, stored_runs
 from replication.dem.variants import STUDIES, Variant, overview
-from replication.figures import dem_drawbar, dem_pair_figure, dem_study, movie
+from replication.figures import dem_pair_figure, dem_study, movie
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -148,8 +148,8 @@ def test_the_drawbar_section_states_its_pairs_stored_stiffness(tmp_path, tables)
     _altered(DATA / "dem_trudging_quick.nc", data / "dem_trudging_quick.nc",
              _stiffness(ALTERED_F))
     shutil.copy(DATA / "dem_trudging_pull0.1_quick.nc", data)
-    sec = dem_drawbar.plot(_ctx(tmp_path, tables))
-    assert f"tier `quick` (f = {ALTERED_F:g})" in sec.markdown
+    sec = dem_study.plot(_ctx(tmp_path, tables), "drawbar")
+    assert f"The pairs' contact stiffness: f = {ALTERED_F:g} (" in sec.markdown
 
 
 def test_the_movie_draws_the_runs_its_pair_stores(tmp_path, tables):

@@ -6,9 +6,10 @@ title, the opening text and the table.  :func:`plot` builds it from the study's 
 ``replication.report.studies.REPORTS``, opening with the generated facts alone (:func:`facts`:
 the tier, the datasets and the command; the prose is the study's notes file, which the report's
 template places above).  :meth:`StudyFigure.section` reads the datasets of every pair the study
-makes (``replication.runs.dem_pairs.produce_study``), draws ``figures/dem_<study>.png`` (P~ and
-V~ of each mode's pairs: ``draw_variants``, unless the study draws its own) and returns the
-section, or what is missing and the command that makes it.  Reads datasets only; runs nothing.
+makes (``replication.runs.dem_pairs.produce_study``), draws ``figures/dem_<study>.png`` in the
+layout its entry names (:data:`DRAWS`: P~ and V~ of each mode's pairs, ``draw_variants``, or
+the pulled pair against F~, ``draw_pulls``) and returns the section, or what is missing and the
+command that makes it.  Reads datasets only; runs nothing.
 """
 from __future__ import annotations
 
@@ -16,6 +17,8 @@ import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+
+from matplotlib.figure import Figure
 
 from replication.context import Section
 from replication.datasets import DatasetError, read_dataset
@@ -25,6 +28,7 @@ from replication.dem.pair_summary import stored_runs
 from replication.dem.variants import STUDIES, Study, Variant
 from replication.figures import subplots
 from replication.figures.dem_pair_figure import COLOURS
+from replication.report import study_tables
 from replication.report.studies import report_of
 
 #: One line style per pair of a study's figure, the tier's own pair first (solid).
@@ -109,6 +113,50 @@ def draw_variants(sets: dict, agr: dict, path, label, title: str) -> None:
     fig.savefig(path, dpi=130)
 
 
+def draw_pulls(sets: dict, agr: dict, path, label, title: str) -> None:
+    """The pulled pair (the drawbar study's one mode): per pull F~ (columns, ascending) P~ and
+    V~ (rows) against t~, small red, big blue, the steady window shaded; right: the steady
+    means against F~, where the paper's scaling puts small and big on one point at every
+    pull.  ``label`` is not needed (each column is titled by its F~)."""
+    pulls, sets, agr = study_tables.pulls(sets, agr)
+    fig = Figure(figsize=(3.2 * len(pulls) + 3.6, 6.0), constrained_layout=True)
+    gs = fig.add_gridspec(2, len(pulls) + 1)
+    for col, r in enumerate(pulls):
+        ds = sets[r]
+        for row, (name, ylabel) in enumerate((("P_tilde", r"$\tilde P$"),
+                                              ("V_tilde", r"$\tilde V$"))):
+            ax = fig.add_subplot(gs[row, col])
+            for size in ("small", "big"):
+                ax.plot(ds["t_tilde"].sel(size=size).values, ds[name].sel(size=size).values,
+                        color=COLOURS[size], lw=0.7, label=size)
+            ax.axvspan(*agr[r]["window"], color="0.9", zorder=0)
+            ax.set_xlabel(r"$\tilde t$")
+            if col == 0:
+                ax.set_ylabel(ylabel)
+            ax.set_title(f"F~ = {r:g}: big/small of means {agr[r][name]['ratio']:.3f}", fontsize=9)
+            if row == 0 and col == 0:
+                ax.legend(fontsize=8)
+    for row, (name, ylabel) in enumerate((("P_tilde", r"$\langle\tilde P\rangle$"),
+                                          ("V_tilde", r"$\langle\tilde V\rangle$"))):
+        ax = fig.add_subplot(gs[row, len(pulls)])
+        ax.plot(pulls, [agr[r][name]["small"] for r in pulls], "-o", color=COLOURS["small"],
+                label="small")
+        ax.plot(pulls, [agr[r][name]["big"] for r in pulls], "s", mfc="none", ms=9,
+                color=COLOURS["big"], label="big")
+        ax.set_xlabel(r"$F_d / (M g)$")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        if row == 0:
+            ax.legend(fontsize=8)
+    tier = sets[pulls[0]].attrs.get("tier", "?")
+    fig.suptitle(f"{title}, tier {tier}", fontsize=10)
+    fig.savefig(path, dpi=130)
+
+
+#: The study figure's layouts, by the name a study's entry gives (``StudyReport.draw``).
+DRAWS = {"variants": draw_variants, "pulls": draw_pulls}
+
+
 @dataclass(frozen=True)
 class StudyFigure:
     """What the report section of one study says beside its table row in ``STUDIES``.
@@ -186,4 +234,5 @@ def plot(ctx, study: str) -> Section:
     """Draw ``figures/dem_<study>.png`` and return its report section, as the study's entry of
     ``replication.report.studies.REPORTS`` declares it."""
     r = report_of(study)
-    return StudyFigure(r.name, r.label, r.figure_title, facts, r.table).section(ctx)
+    return StudyFigure(r.name, r.label, r.figure_title, facts, r.table,
+                       DRAWS[r.draw]).section(ctx)

@@ -1,5 +1,5 @@
 """The report tables of the DEM studies across pairs: the overview, the seeds' phase partings,
-the pulled pair, the extreme cases and the two engines.
+the extreme cases and the two engines (the pulled pair's: ``study_tables.drawbar``).
 
 Each function takes the rows a reduction of ``replication.dem`` gave (or the dataset it read)
 and formats their cells; :func:`replication.report.markdown.table` lays them out.  What the
@@ -48,26 +48,6 @@ def parting_table(panels: dict) -> list[str]:
     return table(("tier", "mode", "seeds", "half turns", "P~: widest parting (phase)",
                   f"P~: blocks beyond {beyond}", "V~: widest parting (phase)",
                   f"V~: blocks beyond {beyond}"), rows)
-
-
-def pulled_table(pulls: list, sets: dict, agr: dict) -> list[str]:
-    """The pulled pair: per pull F~ (ascending ``pulls``), the steady means and ratios of
-    ``agr`` ({F~: agreement}), the smoothed discrepancies and the runs' wall times; then the
-    slopes across the pulls (``pair_summary.slopes``)."""
-    rows = []
-    for r in pulls:
-        P, V = agr[r]["P_tilde"], agr[r]["V_tilde"]
-        wall = sets[r]["run_wall_time"].values / 60
-        rows.append((f"{r:g}", f"{P['small']:.4g}", f"{P['big']:.4g}", f"{P['ratio']:.4f}",
-                     f"{P['smoothed_rms_rel']:.3f}", f"{V['small']:.4g}", f"{V['big']:.4g}",
-                     f"{V['ratio']:.4f}", f"{V['smoothed_rms_rel']:.3f}",
-                     f"{wall[0]:.1f} / {wall[1]:.1f}"))
-    slopes = pair_summary.slopes([agr[r] for r in pulls])
-    return table(("F~", "<P~>_s", "<P~>_b", "P~ big/small", "P~ smoothed RMS diff", "<V~>_s",
-                  "<V~>_b", "V~ big/small", "V~ smoothed RMS diff", "run wall [min] (s / b)"),
-                 rows) + ["", "Across the pulls (least squares through the origin of <X~_b> "
-                          "against <X~_s>): "
-                          + "; ".join(f"{q} {s:.4f}" for q, s in slopes.items()) + "."]
 
 
 def extremes_table(ds) -> list[str]:

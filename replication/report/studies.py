@@ -1,13 +1,14 @@
 """What the report says of each DEM study, beside its row of ``replication.dem.variants.STUDIES``.
 
-A study's row there holds what it runs (its variants, the knob it compares, its tiers); its
-:class:`StudyReport` here holds what its report section shows: the title, a pair's label, the
-figure's title and the table function (:mod:`replication.report.study_tables`).  Its prose is
-its notes file, ``docs/studies/<name>.md``.  From these alone come the study's pipeline step
-(``replication.pipeline.STEPS``: ``dem_<name>``), its figure and section
-(``replication.figures.dem_study.plot``) and its part of the report's appendix B
-(``replication.report.template``).  A new study is its row, one entry of :data:`REPORTS` and
-its notes file.
+A study's row there holds what it runs (its variants, the knob it compares, its tiers, its
+step); its :class:`StudyReport` here holds what its report section shows: the title, a pair's
+label, the figure's title, the table function (:mod:`replication.report.study_tables`), the
+figure's layout and where its part goes.  Its prose is its notes file,
+``docs/studies/<name>.md``.  From these alone come the study's pipeline step
+(``replication.pipeline.STEPS``: ``dem_<name>`` unless its row names another), its figure and
+section (``replication.figures.dem_study.plot``) and its part of the report, in appendix B or
+after the body part its entry names (``replication.report.template``).  A new study is its row,
+one entry of :data:`REPORTS` and its notes file.
 """
 from __future__ import annotations
 
@@ -47,6 +48,11 @@ class StudyReport:
     table : callable
         (ctx, sets, agreements) -> the section's lines after its opening text
         (:mod:`replication.report.study_tables`).
+    draw : str
+        The figure's layout: a key of ``replication.figures.dem_study.DRAWS`` ("variants": each
+        mode's pairs over t~; "pulls": a pulled pair per column, then its means against F~).
+    after : str
+        The key of the report's body part its part follows ("": its part is in appendix B).
     """
 
     name: str
@@ -54,6 +60,8 @@ class StudyReport:
     label: Callable[[Variant], str]
     figure_title: str
     table: Callable[..., list]
+    draw: str = "variants"
+    after: str = ""
 
     @property
     def study(self) -> Study:
@@ -74,7 +82,7 @@ class StudyReport:
         return read_notes(self.notes)
 
 
-#: The studies drawn by the one study figure, in the order of the report's appendix B.
+#: The studies drawn by the one study figure, those of appendix B in its order.
 REPORTS: tuple[StudyReport, ...] = (
     StudyReport("seeds", "Run-to-run noise: a second bed seed", t.seed_label,
                 "DEM pairs on beds of two seeds", t.seeds),
@@ -82,6 +90,9 @@ REPORTS: tuple[StudyReport, ...] = (
                 "DEM pairs at two contact stiffnesses f = k / k_paper", t.stiffness),
     StudyReport("duration", "Run length: the scatter of a half turn's mean", t.duration_label,
                 "DEM pairs over the tier's run length and longer", t.duration),
+    StudyReport("drawbar", "Eq. 9 in DEM: the trudging pair pulled back", t.drawbar_label,
+                "Trudging pair pulled back by F_d = F~ M g, DEM (YADE)", t.drawbar,
+                draw="pulls", after="drawbar"),
     StudyReport("depth", "Bed depth: does the floor carry the trudging bar?", t.depth_label,
                 "The trudging pair on beds of two depths", t.depth),
     StudyReport("twin", "What parts the paper's pairs: the exact twin and the law-similar pair",

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from replication.dem import clearance, overlap, tiers
+from replication.dem import clearance, overlap, pair_summary, tiers
 from replication.dem.agreement import (
     CLAIM_TOLERANCE,
     TRANSIENT_T_TILDE,
@@ -229,3 +229,43 @@ def twin(ctx, sets, agr) -> list[str]:
                  "docs/dem_twin.md#what-parts-the-pairs).", "",
                  *table(("mode", "pair", "quantity", "steady mean [seed s.d.]",
                          "widest quarter: phase, [seed s.d.]", "verdict"), rows)]
+
+
+def drawbar_label(v) -> str:
+    return f"F~ = {v.get('drawbar_ratio'):g}"
+
+
+def pulls(sets, agr) -> tuple[list, dict, dict]:
+    """([F~ ascending], {F~: dataset}, {F~: agreement}) of the drawbar study's one mode."""
+    ((mode, got),) = sets.items()
+    by_pull = {v.get("drawbar_ratio"): v for v in got}
+    order = sorted(by_pull)
+    return order, {r: got[by_pull[r]] for r in order}, {r: agr[mode][by_pull[r]] for r in order}
+
+
+def drawbar(ctx, sets, agr) -> list[str]:
+    """The f the pairs were run with, then per pull F~ (ascending) the steady means and ratios,
+    the smoothed discrepancies and the runs' wall times; then the slopes across the pulls
+    (``pair_summary.slopes``).
+
+    f is the one the first pair drawn was run with (its dataset's stored spec,
+    ``pair_summary.stored_runs``): the tier's own trudging pair, or where its dataset is
+    missing a pulled one (a pull leaves f as it is)."""
+    order, by_pull, agr = pulls(sets, agr)
+    f = stored_runs(by_pull[order[0]])["small"].bed.contact.stiffness_factor
+    rows = []
+    for r in order:
+        P, V = agr[r]["P_tilde"], agr[r]["V_tilde"]
+        wall = by_pull[r]["run_wall_time"].values / 60
+        rows.append((f"{r:g}", f"{P['small']:.4g}", f"{P['big']:.4g}", f"{P['ratio']:.4f}",
+                     f"{P['smoothed_rms_rel']:.3f}", f"{V['small']:.4g}", f"{V['big']:.4g}",
+                     f"{V['ratio']:.4f}", f"{V['smoothed_rms_rel']:.3f}",
+                     f"{wall[0]:.1f} / {wall[1]:.1f}"))
+    slopes = pair_summary.slopes([agr[r] for r in order])
+    return [f"The pairs' contact stiffness: f = {f:g} (the spec the first one's dataset stores; a "
+            "pull leaves f as it is).", "",
+            *table(("F~", "<P~>_s", "<P~>_b", "P~ big/small", "P~ smoothed RMS diff", "<V~>_s",
+                    "<V~>_b", "V~ big/small", "V~ smoothed RMS diff", "run wall [min] (s / b)"),
+                   rows),
+            "", "Across the pulls (least squares through the origin of <X~_b> against <X~_s>): "
+            + "; ".join(f"{q} {s:.4f}" for q, s in slopes.items()) + "."]

@@ -5,7 +5,8 @@ figure in the paper's order, then the appendices: the numerics (error against ru
 stability, extremes) and the studies.  Each section's numbers and tables come from the step
 that drew it (``replication.pipeline.STEPS``, matched by ``Section.key``); its title, where it
 sits in the paper and what it shows are written here, except for the DEM studies, whose prose is
-each study's notes file (``replication.report.studies``).  A section whose key this template does
+each study's notes file and whose place (appendix B, or after a part of the body) its entry
+declares (``replication.report.studies``).  A section whose key this template does
 not know yet (a new step) goes to a last part, "Other sections", under its own title, so a new
 step shows up before its prose is written.
 """
@@ -29,7 +30,8 @@ class Part:
     intro: str = ""
 
 
-#: the figures and equations, in the paper's order
+#: the figures and equations, in the paper's order; a declared study whose entry names one of
+#: these (``StudyReport.after``) follows it (:func:`body_parts`)
 BODY = (
     Part("tables", "",
          "Paper: Table I, the captions of Figs. 6-8 and the text of Fig. 5. How exactly the "
@@ -70,10 +72,6 @@ BODY = (
     Part("drawbar", "",
          "Paper: Discussion, Eq. 9, proposed and not tested there: with F_d' = s q F_d the twin "
          "obeys the same scaling. Reproduce: `python -m replication figure drawbar`."),
-    Part("drawbar_dem", "",
-         "Beyond the paper: Eq. 9 in the DEM, the trudging pair of Fig. 7 with a constant "
-         "backward pull F_d = F~ M g on the hub, the same F~ in both tests. Reproduce: "
-         "`python -m replication figure drawbar_dem`."),
 )
 
 #: appendix A: how good the numbers are and what they cost
@@ -103,17 +101,34 @@ AFTER_STUDIES = (
 )
 
 
+def study_part(report) -> Part:
+    """The part of a declared study (an entry of ``studies.REPORTS``): its intro, its notes."""
+    return Part(report.step, "", report.notes_text())
+
+
+def body_parts() -> tuple[Part, ...]:
+    """The body: :data:`BODY`, each declared study whose entry names a part of it
+    (``StudyReport.after``) right after that part."""
+    keys = {p.key for p in BODY}
+    stray = [r.name for r in studies.REPORTS if r.after and r.after not in keys]
+    if stray:
+        raise ValueError(f"studies {stray}: their parts follow no part of the report's body "
+                         f"(StudyReport.after; the body's: {', '.join(sorted(keys))})")
+    return tuple(q for p in BODY for q in (
+        p, *(study_part(r) for r in studies.REPORTS if r.after == p.key)))
+
+
 def studies_parts() -> tuple[Part, ...]:
-    """Appendix B: the overview, each declared study (its intro: its notes file), the
-    engines and RFT against the DEM, numbered in that order."""
-    parts = (OVERVIEW, *(Part(r.step, "", r.notes_text()) for r in studies.REPORTS),
+    """Appendix B: the overview, each declared study not placed in the body (its intro: its
+    notes file), the engines and RFT against the DEM, numbered in that order."""
+    parts = (OVERVIEW, *(study_part(r) for r in studies.REPORTS if not r.after),
              *AFTER_STUDIES)
     return tuple(dataclasses.replace(p, number=f"B.{i}") for i, p in enumerate(parts, 1))
 
 
 def parts() -> tuple:
     """``((heading, parts), ...)``: the report's body and appendices, in order."""
-    return (("Figures, in the paper's order", BODY), ("Appendix A: numerics", NUMERICS),
+    return (("Figures, in the paper's order", body_parts()), ("Appendix A: numerics", NUMERICS),
             ("Appendix B: studies", studies_parts()))
 
 
