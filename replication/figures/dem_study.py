@@ -1,21 +1,16 @@
 """One figure and report section per DEM study: each pair of the study beside the tier's own.
 
 A study is a row of ``replication.dem.variants.STUDIES`` (its variants and the knob it
-compares); a :class:`StudyFigure` adds what its section says: a pair's label, the figure's
-title, the opening text and the table.  :func:`plot` builds it from the study's entry of
-``replication.report.studies.REPORTS``, opening with the generated facts alone (:func:`facts`:
-the tier, the datasets and the command; the prose is the study's notes file, which the report's
-template places above).  :meth:`StudyFigure.section` reads the datasets of every pair the study
-makes (``replication.runs.dem_pairs.produce_study``), draws ``figures/dem_<study>.png`` in the
-layout its entry names (:data:`DRAWS`: P~ and V~ of each mode's pairs, ``draw_variants``, or
-the pulled pair against F~, ``draw_pulls``) and returns the section, or what is missing and the
-command that makes it.  Reads datasets only; runs nothing.
+compares) and an entry of ``replication.report.studies.REPORTS`` (its title, a pair's label,
+the figure's title, its table and its layout).  :func:`plot` reads the datasets of every pair
+the study makes (``replication.runs.dem_pairs.produce_study``), draws ``figures/dem_<study>.png``
+in the layout the entry names (:data:`DRAWS`: P~ and V~ of each mode's pairs,
+``draw_variants``, or the pulled pair against F~, ``draw_pulls``) and returns the section, or
+what is missing and the command that makes it.  Reads datasets only; runs nothing.
 """
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 from matplotlib.figure import Figure
@@ -25,7 +20,7 @@ from replication.datasets import DatasetError, read_dataset
 from replication.dem import knobs
 from replication.dem.agreement import agreement
 from replication.dem.pair_summary import stored_runs
-from replication.dem.variants import STUDIES, Study, Variant
+from replication.dem.variants import Study, Variant
 from replication.figures import subplots
 from replication.figures.dem_pair_figure import COLOURS
 from replication.report import study_tables
@@ -157,82 +152,44 @@ def draw_pulls(sets: dict, agr: dict, path, label, title: str) -> None:
 DRAWS = {"variants": draw_variants, "pulls": draw_pulls}
 
 
-@dataclass(frozen=True)
-class StudyFigure:
-    """What the report section of one study says beside its table row in ``STUDIES``.
-
-    Attributes
-    ----------
-    study : str
-        The study's key in ``STUDIES``; its figure is ``figures/dem_<study>.png``.
-    label : callable
-        A pair (a :class:`Variant` with the compared knob set, :func:`compared`) -> its name in
-        the legends and the missing list, e.g. "seed 2".
-    figure_title : str
-        The figure's title.
-    intro : callable
-        (ctx, the command that makes the figure, the study's datasets as markdown, the sets
-        as ``table`` has them) -> the section's opening text.
-    table : callable
-        (ctx, sets, agreements) -> the lines after it: ``sets`` is {mode: {pair: dataset}} and
-        the agreements {mode: {pair: ``agreement``}}, each mode's own pair first.
-    draw : callable
-        (sets, agreements, path, label, figure_title) -> None; default ``draw_variants``.
-    """
-
-    study: str
-    label: Callable[[Variant], str]
-    figure_title: str
-    intro: Callable
-    table: Callable
-    draw: Callable = draw_variants
-
-    def read(self, ctx) -> dict:
-        """{mode: ({pair: dataset}, [what is missing])}, each mode's own pair first, each pair
-        keyed by :func:`compared` of its dataset."""
-        s = STUDIES[self.study]
-        out = {}
-        for mode, vs in s.by_mode(ctx.tier).items():
-            paths = {v: v.path(ctx.data_dir, ctx.tier) for v in (Variant(mode), *vs)}
-            got, missing = read_variants(
-                paths, lambda v, m=mode: f"{m} {self.label(compared(ctx, s, v))}")
-            out[mode] = ({compared(ctx, s, v, ds): ds for v, ds in got.items()}, missing)
-        return out
-
-    def section(self, ctx) -> Section:
-        """Draw ``figures/dem_<study>.png`` and return the study's report section, from the
-        datasets of the tier ``Study.shown_at`` names (another where the study does not run at
-        ``ctx.tier`` and says whose datasets to show there)."""
-        s = STUDIES[self.study]
-        ctx = dataclasses.replace(ctx, tier=s.shown_at(ctx.tier))
-        command = f"python -m replication figure {s.step} --tier {ctx.tier}"
-        if not s.at(ctx.tier):
-            return Section("", f"No variants of the study `{s.name}` are defined for "
-                           f"tier `{ctx.tier}` (`replication.dem.variants.STUDIES`).", ())
-        sets, agr, missing = variant_sets(self.read(ctx))
-        if not sets:
-            return unavailable(missing, command)
-        ctx.fig_dir.mkdir(parents=True, exist_ok=True)
-        path = ctx.fig_dir / f"dem_{s.name}.png"
-        self.draw(sets, agr, path, self.label, self.figure_title)
-        names = ", ".join(f"`{v.path('', ctx.tier).name}`" for v in s.at(ctx.tier))
-        md = [self.intro(ctx, command, names, sets), ""]
-        if missing:
-            md += ["Missing: " + "; ".join(missing) + ".", ""]
-        md += self.table(ctx, sets, agr)
-        return Section("", "\n".join(md), (path,))
-
-
-def facts(ctx, command: str, names: str, sets=None) -> str:
-    """The opening text of a declared study's section: what the report generates (the tier,
-    the datasets and the command that makes them; ``sets`` is not needed)."""
-    return (f"Tier `{ctx.tier}`; datasets {names} (`replication.runs.dem_pairs`). Reproduce: "
-            f"`{command}`.")
+def read_pairs(ctx, report) -> dict:
+    """{mode: ({pair: dataset}, [what is missing])} of the study ``report`` (an entry of
+    ``REPORTS``) at ``ctx.tier``, each mode's own pair first, each pair keyed by
+    :func:`compared` of its dataset."""
+    s = report.study
+    out = {}
+    for mode, vs in s.by_mode(ctx.tier).items():
+        paths = {v: v.path(ctx.data_dir, ctx.tier) for v in (Variant(mode), *vs)}
+        got, missing = read_variants(
+            paths, lambda v, m=mode: f"{m} {report.label(compared(ctx, s, v))}")
+        out[mode] = ({compared(ctx, s, v, ds): ds for v, ds in got.items()}, missing)
+    return out
 
 
 def plot(ctx, study: str) -> Section:
     """Draw ``figures/dem_<study>.png`` and return its report section, as the study's entry of
-    ``replication.report.studies.REPORTS`` declares it."""
+    ``replication.report.studies.REPORTS`` declares it, from the datasets of the tier
+    ``Study.shown_at`` names (another where the study does not run at ``ctx.tier`` and says
+    whose datasets to show there).  The section opens with the generated facts alone (the
+    tier, the datasets and the command); the prose is the study's notes file, which the
+    report's template places above."""
     r = report_of(study)
-    return StudyFigure(r.name, r.label, r.figure_title, facts, r.table,
-                       DRAWS[r.draw]).section(ctx)
+    s = r.study
+    ctx = dataclasses.replace(ctx, tier=s.shown_at(ctx.tier))
+    command = f"python -m replication figure {s.step} --tier {ctx.tier}"
+    if not s.at(ctx.tier):
+        return Section("", f"No variants of the study `{s.name}` are defined for "
+                       f"tier `{ctx.tier}` (`replication.dem.variants.STUDIES`).", ())
+    sets, agr, missing = variant_sets(read_pairs(ctx, r))
+    if not sets:
+        return unavailable(missing, command)
+    ctx.fig_dir.mkdir(parents=True, exist_ok=True)
+    path = ctx.fig_dir / f"dem_{s.name}.png"
+    DRAWS[r.draw](sets, agr, path, r.label, r.figure_title)
+    names = ", ".join(f"`{v.path('', ctx.tier).name}`" for v in s.at(ctx.tier))
+    md = [f"Tier `{ctx.tier}`; datasets {names} (`replication.runs.dem_pairs`). Reproduce: "
+          f"`{command}`.", ""]
+    if missing:
+        md += ["Missing: " + "; ".join(missing) + ".", ""]
+    md += r.table(ctx, sets, agr)
+    return Section("", "\n".join(md), (path,))
