@@ -215,6 +215,13 @@ def _kill_after_checkpoint(scene, at_step: int):
     return proc.returncode
 
 
+def _copy_bed(run, data, folder) -> None:
+    """Put the settled bed of ``run`` from the data folder ``data`` into ``folder``'s cache,
+    so that a run there starts from the same bed without building it again."""
+    shutil.copytree(runner.bed_scene(run.bed, data).folder,
+                    runner.bed_scene(run.bed, folder).folder)
+
+
 def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps_pair, tmp_path):
     """SIGKILL the smoke walking run after a checkpoint half-way through it, twice.
 
@@ -240,8 +247,7 @@ def test_a_killed_lammps_run_resumes_and_a_torn_checkpoint_restarts(smoke_lammps
     halfway = reference["meta"]["iterations"] // 2
     with np.load(paths["small"].parent / "frames.npz") as fr:
         ref_frames = fr["t"]
-    bed = runner.bed_scene(run.bed, data)
-    shutil.copytree(bed.folder, runner.bed_scene(run.bed, tmp_path).folder)
+    _copy_bed(run, data, tmp_path)
 
     scene = runner.wheel_scene(run, tmp_path, checkpoint_wall_s=KILL_CHECKPOINT_WALL_S)
     ckpt = scene.folder / "checkpoint"
@@ -292,8 +298,7 @@ def test_a_segment_fed_ahead_of_the_bar_lands_at_rest(smoke_lammps_pair, tmp_pat
     runs, _, data = smoke_lammps_pair
     run = dataclasses.replace(runs["small"], window=BedWindow(behind_L=1.0, ahead_L=2.0,
                                                               segment_L=0.5))
-    bed = runner.bed_scene(run.bed, data)
-    shutil.copytree(bed.folder, runner.bed_scene(run.bed, tmp_path).folder)
+    _copy_bed(run, data, tmp_path)
     (path,) = runner.run_all([run], tmp_path, progress=False, log=lambda m: None)
     res = load_result(path)
     L = run.bed.L
@@ -342,8 +347,7 @@ def test_a_tier_without_frames_says_which_field_records_them(tmp_path):
 def _rerun(run, data, folder, checkpoint_wall_s: float) -> dict:
     """The smoke run ``run`` again in ``folder`` on the same bed, checkpointed every
     ``checkpoint_wall_s`` wall seconds."""
-    bed = runner.bed_scene(run.bed, data)
-    shutil.copytree(bed.folder, runner.bed_scene(run.bed, folder).folder)
+    _copy_bed(run, data, folder)
     (path,) = runner.run_all([run], folder, checkpoint_wall_s=checkpoint_wall_s,
                              progress=False, log=lambda m: None)
     return load_result(path)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from .seed_overlap import BLOCKS, seed_curves
+from .seed_overlap import BLOCKS, overlap, seed_curves
 from .statistics import LEVEL
 
 #: the outcomes
@@ -186,8 +186,6 @@ def attribution(seeds, twins: dict, quantity: str, blocks: int = BLOCKS) -> list
         {label: twin pair dataset} of the same mode.
     quantity : {"P_tilde", "V_tilde"}
     """
-    from .seed_overlap import overlap
-
     spread = seed_curves(seeds, quantity, blocks)
     sd, _ = _pooled_sd(spread["small"], spread["big"])
     sd_mean, _ = _pooled_sd(spread["small_mean"][:, None], spread["big_mean"][:, None])
