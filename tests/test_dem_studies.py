@@ -47,7 +47,8 @@ NAMES = {
                 for t in ("smoke", "quick", "paper")},
     "depth": {"paper": ["dem_trudging_d1_paper.nc"]},
     "twin": {"paper": ["dem_walking_twin_paper.nc", "dem_trudging_twin_paper.nc",
-                       "dem_skipping_twin_paper.nc", "dem_walking_lawsim_paper.nc",
+                       "dem_skipping_twin_paper.nc", "dem_skipping_seed2_twin_paper.nc",
+                       "dem_walking_lawsim_paper.nc",
                        "dem_walking_seed2_lawsim_paper.nc", "dem_trudging_lawsim_paper.nc",
                        "dem_trudging_seed2_lawsim_paper.nc", "dem_skipping_lawsim_paper.nc"]},
 }

@@ -72,7 +72,7 @@ class TwinParting:
         return np.flatnonzero(self.p < (1 - LEVEL) / len(self.p))
 
 
-def _pooled_sd(small: np.ndarray, big: np.ndarray) -> tuple[np.ndarray, float]:
+def pooled_sd(small: np.ndarray, big: np.ndarray) -> tuple[np.ndarray, float]:
     """Pooled within-size s.d. over the seeds (axis 0), and its degrees of freedom."""
     n = small.shape[0]
     ss = ((small - small.mean(0)) ** 2).sum(0) + ((big - big.mean(0)) ** 2).sum(0)
@@ -103,8 +103,8 @@ def twin_test(d, d_mean: float, small, big, small_mean, big_mean,
     -------
     (effect, p, mean_effect, mean_p, dof)
     """
-    sd, dof = _pooled_sd(np.asarray(small, float), np.asarray(big, float))
-    sd_mean, _ = _pooled_sd(np.asarray(small_mean, float)[:, None],
+    sd, dof = pooled_sd(np.asarray(small, float), np.asarray(big, float))
+    sd_mean, _ = pooled_sd(np.asarray(small_mean, float)[:, None],
                             np.asarray(big_mean, float)[:, None])
     effect = np.asarray(d, float) / sd
     mean_effect = float(d_mean / sd_mean[0])
@@ -187,8 +187,8 @@ def attribution(seeds, twins: dict, quantity: str, blocks: int = BLOCKS) -> list
     quantity : {"P_tilde", "V_tilde"}
     """
     spread = seed_curves(seeds, quantity, blocks)
-    sd, _ = _pooled_sd(spread["small"], spread["big"])
-    sd_mean, _ = _pooled_sd(spread["small_mean"][:, None], spread["big_mean"][:, None])
+    sd, _ = pooled_sd(spread["small"], spread["big"])
+    sd_mean, _ = pooled_sd(spread["small_mean"][:, None], spread["big_mean"][:, None])
     block = (spread["big"].mean(0) - spread["small"].mean(0)) / sd
     mean = float((spread["big_mean"].mean() - spread["small_mean"].mean()) / sd_mean[0])
     out = [Parting(f"paper, {len(seeds)} seeds", mean, block,

@@ -141,8 +141,10 @@ class Study:
 #: - depth (paper): the trudging pair on the 1 L beds of the tier's other modes, half its own
 #:   2 L, on which the bar reaches the floor (``replication.dem.clearance``).
 #: - twin (paper): what parts the paper's pairs (docs/dem_twin.md): the exact twin of every
-#:   mode's small test (the harness's check), and the law-similar pair of walking and trudging
-#:   on seeds 1 and 2 and of skipping on seed 1 (the grains' size against the law's groups).
+#:   mode's small test (the harness's check; skipping's on seeds 1 and 2, its parting being
+#:   too small for one twin to bound its share), and the law-similar pair of walking and
+#:   trudging on seeds 1 and 2 and of skipping on seed 1 (the grains' size against the law's
+#:   groups).
 STUDIES: dict[str, Study] = {s.name: s for s in (
     Study("seeds", "seed", (V("walking", seed=2), V("trudging", seed=2))),
     Study("stiffness", "stiffness_factor", (
@@ -159,7 +161,7 @@ STUDIES: dict[str, Study] = {s.name: s for s in (
     Study("depth", "bed_depth_L", (V("trudging", bed_depth_L=1.0),), tiers=(PAPER_TIER,),
           drawn_from=PAPER_TIER),
     Study("twin", "twin", (
-        *(V(m, twin="exact") for m in MODES),
+        *(V(m, twin="exact") for m in MODES), V("skipping", seed=2, twin="exact"),
         V("walking", twin="law-similar"), V("walking", seed=2, twin="law-similar"),
         V("trudging", twin="law-similar"), V("trudging", seed=2, twin="law-similar"),
         V("skipping", twin="law-similar")), tiers=(PAPER_TIER,), drawn_from=PAPER_TIER),

@@ -192,29 +192,38 @@ def dem_slopes(src):
 
 
 def dem_twin(src):
-    """Each mode's exact twin pair against its small test, in units of the seeds' spread."""
-    from replication.dem.knobs import dataset_path
+    """Each mode's exact twin pairs against their small tests, in units of the seeds' spread,
+    and the share of the paper pair's parting they keep (``replication.dem.parting_share``)."""
+    from replication.dem.parting_share import parting_share
     from replication.dem.twin_check import twin_parting
+    from replication.dem.variants import STUDIES
     from replication.vocabulary import MODES
 
     parts, verdicts = [], []
+    declared = [v for v in STUDIES["twin"].variants if v.get("twin") == "exact"]
     for mode in MODES:
-        name = dataset_path(src.data_dir, mode, src.tier, twin="exact").name
-        if not (Path(src.data_dir) / name).is_file():
+        names = [v.path(src.data_dir, src.tier).name for v in declared if v.mode == mode]
+        twins = [src.read(n) for n in names if (Path(src.data_dir) / n).is_file()]
+        if not twins:
             continue
-        twin, pairs = src.read(name), seed_pairs(src, mode)
+        pairs = seed_pairs(src, mode)
         for q, label in (("P_tilde", "P~"), ("V_tilde", "V~")):
-            r = twin_parting(twin, pairs, q)
+            r = twin_parting(twins[0], pairs, q)
+            share = parting_share(pairs, twins, q, "exact")
             verdicts.append(f"{mode} {label} {r.verdict}")
             parts.append(f"{mode} {label} ({len(pairs)} seeds): largest block "
                          f"{np.max(np.abs(r.effect)):.2g} seed s.d. (adjusted p "
                          f"{r.family_p:.2g}), steady mean {r.mean_effect:+.2g} seed s.d. "
-                         f"({r.mean_over_rms:+.2g} of the small RMS)")
+                         f"({r.mean_over_rms:+.2g} of the small RMS); share of the paper "
+                         f"pair's parting over {share.seeds} twin pair(s) "
+                         f"{share.at_block.text(2)} in its widest quarter")
     if not parts:
         raise Missing(f"datasets `dem_<mode>_twin_{src.tier}.nc` missing")
     return ("LAMMPS, the twin's big test against its small test, in units of one seed's s.d. "
-            "of the mode's seeds (pooled t, 95 %, docs/statistics.md): " + "; ".join(parts),
-            ", ".join(verdicts))
+            "of the mode's seeds (pooled t, 95 %, docs/statistics.md); the share 0 under an "
+            "error-free harness, bounded below 1 only once the twin rules out a harness error "
+            "as large as the parting (docs/dem_twin.md#what-parts-the-pairs): "
+            + "; ".join(parts), ", ".join(verdicts))
 
 
 def eq9_dem(src):

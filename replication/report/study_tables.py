@@ -24,7 +24,9 @@ from replication.dem.agreement import (
     phase_means,
 )
 from replication.dem.pair_summary import stored_runs
+from replication.dem.parting_share import parting_share
 from replication.dem.replicates import seed_pairs, seed_spread
+from replication.dem.seed_overlap import BLOCKS
 from replication.dem.twin_check import attribution
 
 from .dem_pair import hub_gap
@@ -228,7 +230,39 @@ def twin(ctx, sets, agr) -> list[str]:
                  "(`replication.dem.twin_check.attribution`; how to read it: "
                  "docs/dem_twin.md#what-parts-the-pairs).", "",
                  *table(("mode", "pair", "quantity", "steady mean [seed s.d.]",
-                         "widest quarter: phase, [seed s.d.]", "verdict"), rows)]
+                         "widest quarter: phase, [seed s.d.]", "verdict"), rows),
+                 *twin_shares(ctx, sets)]
+
+
+def twin_shares(ctx, sets) -> list[str]:
+    """Per mode with two seeds or more and per variant (its pairs over the seeds it ran on):
+    the share of the paper pair's parting it keeps (``parting_share``), of the steady mean
+    and in the paper pair's widest quarter."""
+    rows = []
+    for mode, by_twin in sets.items():
+        seeds = seed_pairs(ctx.data_dir, mode, ctx.tier)
+        variants: dict[str, list] = {}
+        for v, ds in by_twin.items():
+            if v.get("twin") not in (None, "", "paper"):
+                variants.setdefault(v.get("twin"), []).append(ds)
+        if len(seeds) < 2:
+            continue
+        for name, pairs in variants.items():
+            for q in QUANTITIES:
+                r = parting_share(seeds, pairs, q, name)
+                rows.append([mode, name, str(r.seeds), q.replace("_tilde", "~"),
+                             r.mean.text(2), f"{r.block / BLOCKS:.2f}-{(r.block + 1) / BLOCKS:.2f}: "
+                             f"{r.at_block.text(2)}"])
+    if not rows:
+        return []
+    return ["", "The share of the paper pair's parting each variant keeps, with its 95 % "
+            "interval over the seeds (Fieller; `replication.dem.parting_share`): 0 for the "
+            "exact twin under an error-free harness; for the law-similar pair, the share the "
+            "grains' and the bar's size over L carry (the rest the law's groups carry). "
+            "Unbounded where the paper pair's parting is not resolved from zero; the widest "
+            "quarter's interval is simultaneous over the quarters.", "",
+            *table(("mode", "variant", "variant seeds", "quantity", "steady mean: share",
+                    "widest quarter: phase, share"), rows)]
 
 
 def drawbar_label(v) -> str:
