@@ -291,6 +291,25 @@ def test_off_a_terminal_the_sweep_logs_plain_progress_lines(tmp_path):
                         "fake 1.0 50 % t~ 8.00/16")
 
 
+def test_a_resumed_runs_checkpoint_does_not_count_toward_the_rate(tmp_path):
+    """A run resumed at 40 % that runs to 50 % in an hour goes at 0.1 jobs/h: the other 3.5
+    of the 4 jobs take 35 h (not the 7 h that counting its checkpoint would give)."""
+    s = scene(tmp_path / "data", 1.0)
+    Path(s.folder).mkdir(parents=True)
+    lines = []
+    watch = runner.SweepProgress(4, enabled=True, file=io.StringIO(), log=lines.append)
+    watch.line_s = 0.0
+    watch.start("a", s)
+    watch.started -= 3600.0
+    _write_log(Path(s.folder), {"event": "start", "resumed": True, "iter": 48, "n_total": 120},
+               {"event": "progress", "iter": 60, "n_total": 120})
+    watch.update()
+    assert lines[-1] == "sweep: 0.50/4 jobs (12 %), 0.1 jobs/h, ETA 35 h 00 min; fake 1.0 50 %"
+    watch.finish("a")  # the rest of it then counts too: 0.6 of a job in the hour
+    assert watch.line(watch.started + 3600.0).startswith("sweep: 1.00/4 jobs (25 %), 0.6 jobs/h")
+    watch.close()
+
+
 def test_a_scene_progress_line_names_fraction_t_tilde_rate_and_eta():
     ev = {"iter": 300, "n_total": 1200, "t_tilde": 4.0, "duration_t_tilde": 16.0,
           "steps_per_s": 10.0, "eta_s": 90.0}

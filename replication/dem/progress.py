@@ -75,6 +75,8 @@ class _Tail:
         self.partial = ""
         self.started = False
         self.fraction = 0.0
+        #: the fraction it stood at when this sweep first read it (a resumed run's checkpoint)
+        self.baseline: float | None = None
         self.resumed = False
         self.last: dict = {}  # the last progress event (t~, steps/s, ETA)
         self.warnings: list[str] = []  # the script's warnings not yet logged
@@ -96,16 +98,24 @@ class _Tail:
                 continue
             self.started = True
             kind = ev.get("event")
-            if kind == "start":
-                self.resumed = bool(ev.get("resumed"))
             if ev.get("n_total") and "iter" in ev:
                 self.fraction = min(1.0, max(0.0, ev["iter"] / ev["n_total"]))
+            if kind == "start":
+                self.resumed = bool(ev.get("resumed"))
+                self.baseline = self.fraction if self.resumed else 0.0
+            elif self.baseline is None:  # its start was logged before this sweep looked
+                self.baseline = self.fraction
             if kind == "progress" and ev.get("n_total"):
                 self.last = ev
             if kind == "warning":
                 self.warnings.append(str(ev.get("message", ev)))
             if kind == "done":
                 self.fraction = 1.0
+
+    @property
+    def gained(self) -> float:
+        """The fraction this sweep has run of it (not what a checkpoint brought)."""
+        return self.fraction - (self.baseline or 0.0)
 
 
 class SweepProgress:
@@ -121,8 +131,9 @@ class SweepProgress:
 
         sweep: 1.43/6 jobs (24 %), 0.52 jobs/h, ETA 8 h 47 min; walking small 31 % t~ 4.97/16
 
-    (jobs done counting the running ones' fractions; the rate since this sweep started), and a
-    job's warnings are logged as they appear in its log.
+    (jobs done counting the running ones' fractions; the rate is of the work this sweep has
+    done since it started, so a run resumed from a checkpoint does not count what it resumed
+    at), and a job's warnings are logged as they appear in its log.
 
     Parameters
     ----------
@@ -151,6 +162,7 @@ class SweepProgress:
         self.bars: dict[str, object] = {}
         self.slots: dict[str, int] = {}
         self.finished = 0
+        self.gained_finished = 0.0  # of the finished jobs, what this sweep ran of them
         self.sweep = None
         self.started = self.last_line = time.monotonic()
         if self.bars_on:
@@ -180,8 +192,9 @@ class SweepProgress:
         now = time.monotonic() if now is None else now
         done = self.done()
         head = f"sweep: {done:.2f}/{self.total} jobs ({100 * done / max(self.total, 1):.0f} %)"
-        rate = done / max(now - self.started, 1e-9)
-        if done > 0:
+        gained = self.gained_finished + sum(t.gained for _, t in self.jobs.values())
+        rate = gained / max(now - self.started, 1e-9)
+        if gained > 0:
             head += (f", {3600 * rate:.2g} jobs/h, "
                      f"ETA {_duration((self.total - done) / rate)}")
         running = []
@@ -230,7 +243,9 @@ class SweepProgress:
         """A job ended (finished or failed): drop its bar, count it."""
         if not self.enabled:
             return
-        self.jobs.pop(key, None)
+        _, tail = self.jobs.pop(key, (None, None))
+        if tail is not None:
+            self.gained_finished += 1.0 - (tail.baseline or 0.0)
         self.slots.pop(key, None)
         bar = self.bars.pop(key, None)
         if bar is not None:
