@@ -4,7 +4,9 @@ Synthetic data as ``tests/test_seed_overlap.py`` makes it: every seed's half tur
 process across the half turns, one series per phase block.  Under the null the twin pair's
 big and small tests are two independent draws of the seeds' process, so each block's ratio
 D / (s sqrt 2) is Student's t with 2 (n - 1) dof and the Bonferroni family over K
-independent blocks rejects with probability 1 - (1 - a / K)^K = 0.04909 (a = 0.05, K = 4).
+independent blocks rejects with probability 1 - (1 - a / K)^K = 0.04909 (a = 0.05, K = 4);
+with m twin pairs their mean difference has variance 2 sigma^2 / m and its ratio over
+s sqrt(2 / m) is the same t.
 TRIALS = 4000 experiments; the rate must lie within 3 binomial standard errors of it
 ([0.0389, 0.0593]).  A twin that shares its small test's state (D = 0 up to a small part)
 rejects less: at most that rate.  A shift of 6 true seed s.d. in one block is found with the power
@@ -23,19 +25,22 @@ K = 4
 ALPHA = 0.05
 
 
-def _experiments(rng, seeds: int, shift: float = 0.0, shared_state: float = 0.0):
-    """(rejections of the family, mean rejections) over TRIALS synthetic experiments."""
+def _experiments(rng, seeds: int, shift: float = 0.0, shared_state: float = 0.0,
+                 pairs: int = 1):
+    """(rejections of the family, mean rejections) over TRIALS synthetic experiments, each
+    with ``pairs`` twin pairs."""
     spread_s = _ar1(rng, TRIALS, seeds).mean(axis=2)
     spread_b = _ar1(rng, TRIALS, seeds).mean(axis=2)
-    twin = _ar1(rng, TRIALS, 2).mean(axis=2)  # (trials, [small, big], blocks)
-    small = twin[:, 0]
-    big = shared_state * small + math.sqrt(1 - shared_state**2) * twin[:, 1]
+    small = _ar1(rng, TRIALS, pairs).mean(axis=2)  # (trials, pairs, blocks)
+    big = (shared_state * small
+           + math.sqrt(1 - shared_state**2) * _ar1(rng, TRIALS, pairs).mean(axis=2))
     big = big + shift * _fold_sd() * np.eye(K)[0]  # in units of a folded block's true s.d.
+    d = (big - small).mean(axis=1)
     family = means = 0
     for i in range(TRIALS):
         effect, p, _, mean_p, _ = tc.twin_test(
-            big[i] - small[i], (big[i] - small[i]).mean(), spread_s[i], spread_b[i],
-            spread_s[i].mean(1), spread_b[i].mean(1))
+            d[i], d[i].mean(), spread_s[i], spread_b[i], spread_s[i].mean(1),
+            spread_b[i].mean(1), pairs=pairs)
         family += bool(np.any(p < ALPHA / K))
         means += mean_p < ALPHA
     return family / TRIALS, means / TRIALS
@@ -43,6 +48,12 @@ def _experiments(rng, seeds: int, shift: float = 0.0, shared_state: float = 0.0)
 
 def test_false_alarms_are_at_the_nominal_rate_for_an_independent_twin():
     family, _ = _experiments(np.random.default_rng(11), seeds=3)
+    lo, hi = _binomial_band(1 - (1 - ALPHA / K) ** K)
+    assert lo <= family <= hi, family
+
+
+def test_false_alarms_are_at_the_nominal_rate_for_two_independent_twin_pairs():
+    family, _ = _experiments(np.random.default_rng(14), seeds=4, pairs=2)
     lo, hi = _binomial_band(1 - (1 - ALPHA / K) ** K)
     assert lo <= family <= hi, family
 

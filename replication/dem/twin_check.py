@@ -6,10 +6,11 @@ Its parting is judged against the seed-to-seed spread of the paper pair's seeds 
 (``seeds``: one pair per bed seed), folded onto the half turn in ``BLOCKS`` phase blocks as in
 :mod:`.seed_overlap`.
 
-The statistic, per block j: the twin pair's difference D_j = y_big,j - y_small,j over
-s_j sqrt(2), with s_j the pooled within-size s.d. of one seed's block mean over the seeds.
-Under the null (the big test a draw of the small test's process, independent of it), D_j has
-variance 2 sigma_j^2 and the ratio is Student's t with the pooled s.d.'s 2 (n - 1) degrees of
+The statistic, per block j: the twin pairs' difference D_j = y_big,j - y_small,j (the mean
+over the m twin pairs, one per bed seed they were run on) over s_j sqrt(2 / m), with s_j the
+pooled within-size s.d. of one seed's block mean over the seeds.  Under the null (each big
+test a draw of the small test's process, independent of it), D_j has variance
+2 sigma_j^2 / m and the ratio is Student's t with the pooled s.d.'s 2 (n - 1) degrees of
 freedom.  Sharing the small test's bed, as the exact twin does, only makes D_j smaller, so
 the test is conservative for it.  The blocks are combined by Bonferroni, as in
 :mod:`.seed_overlap`: the pair *parts* when some block's two-sided p is below
@@ -41,6 +42,8 @@ class TwinParting:
     ----------
     effect : ndarray
         D_j / s_j per phase block [seed s.d.].
+    pairs : int
+        The twin pairs behind D (m).
     p : ndarray
         Two-sided p of each block (not adjusted).
     mean_effect, mean_p : float
@@ -54,6 +57,7 @@ class TwinParting:
     """
 
     effect: np.ndarray
+    pairs: int
     p: np.ndarray
     mean_effect: float
     mean_p: float
@@ -84,16 +88,18 @@ def _p(ratio, dof: float):
     return 2.0 * stats.t.sf(np.abs(ratio), dof)
 
 
-def twin_test(d, d_mean: float, small, big, small_mean, big_mean,
-              level: float = LEVEL) -> tuple[np.ndarray, np.ndarray, float, float, float]:
+def twin_test(d, d_mean: float, small, big, small_mean, big_mean, level: float = LEVEL,
+              pairs: int = 1) -> tuple[np.ndarray, np.ndarray, float, float, float]:
     """The test of the module docstring on arrays.
 
     Parameters
     ----------
     d : array_like, shape (blocks,)
-        The twin pair's big minus small folded curve.
+        The twin pairs' big minus small folded curve (their mean).
     d_mean : float
         The same of the steady means.
+    pairs : int
+        The twin pairs behind ``d`` (m).
     small, big : array_like, shape (seeds, blocks)
         The seeds' folded curves of each size.
     small_mean, big_mean : array_like, shape (seeds,)
@@ -108,18 +114,19 @@ def twin_test(d, d_mean: float, small, big, small_mean, big_mean,
                             np.asarray(big_mean, float)[:, None])
     effect = np.asarray(d, float) / sd
     mean_effect = float(d_mean / sd_mean[0])
-    return (effect, _p(effect / math.sqrt(2.0), dof), mean_effect,
-            float(_p(mean_effect / math.sqrt(2.0), dof)), dof)
+    scale = math.sqrt(2.0 / pairs)
+    return (effect, _p(effect / scale, dof), mean_effect,
+            float(_p(mean_effect / scale, dof)), dof)
 
 
 def twin_parting(twin, seeds, quantity: str, blocks: int = BLOCKS,
                  level: float = LEVEL) -> TwinParting:
-    """The twin pair ``twin`` of ``quantity`` against the seeds' pairs ``seeds`` of its mode.
+    """The twin pair(s) ``twin`` of ``quantity`` against the seeds' pairs ``seeds`` of its mode.
 
     Parameters
     ----------
-    twin : xarray.Dataset
-        The twin pair (one seed).
+    twin : xarray.Dataset or list of xarray.Dataset
+        The twin pair, or one per bed seed it was run on.
     seeds : list of xarray.Dataset
         The paper pair of the same mode and tier, one per bed seed (two or more).
     quantity : {"P_tilde", "V_tilde"}
@@ -131,14 +138,16 @@ def twin_parting(twin, seeds, quantity: str, blocks: int = BLOCKS,
     """
     if len(seeds) < 2:
         raise ValueError(f"seeds: {len(seeds)}; the twin's parting needs two or more pairs")
+    twins = list(twin) if isinstance(twin, list | tuple) else [twin]
     spread = seed_curves(seeds, quantity, blocks)
-    own = seed_curves([twin], quantity, blocks)
-    d_mean = float(own["big_mean"][0] - own["small_mean"][0])
+    own = seed_curves(twins, quantity, blocks)
+    d_mean = float((own["big_mean"] - own["small_mean"]).mean())
     effect, p, mean_effect, mean_p, dof = twin_test(
-        own["big"][0] - own["small"][0], d_mean, spread["small"], spread["big"],
-        spread["small_mean"], spread["big_mean"], level)
+        (own["big"] - own["small"]).mean(0), d_mean, spread["small"], spread["big"],
+        spread["small_mean"], spread["big_mean"], level, len(twins))
     verdict = PARTS if np.any(p < (1 - level) / blocks) else COLLAPSES
-    return TwinParting(effect, p, mean_effect, mean_p, d_mean / own["rms"], dof, verdict)
+    return TwinParting(effect, len(twins), p, mean_effect, mean_p, d_mean / own["rms"], dof,
+                       verdict)
 
 
 @dataclass(frozen=True)

@@ -208,15 +208,15 @@ def dem_twin(src):
             continue
         pairs = seed_pairs(src, mode)
         for q, label in (("P_tilde", "P~"), ("V_tilde", "V~")):
-            r = twin_parting(twins[0], pairs, q)
+            r = twin_parting(twins, pairs, q)
             share = parting_share(pairs, twins, q, "exact")
             verdicts.append(f"{mode} {label} {r.verdict}")
-            parts.append(f"{mode} {label} ({len(pairs)} seeds): largest block "
+            parts.append(f"{mode} {label} ({len(pairs)} seeds, {len(twins)} twin pair(s)): "
+                         "largest block "
                          f"{np.max(np.abs(r.effect)):.2g} seed s.d. (adjusted p "
                          f"{r.family_p:.2g}), steady mean {r.mean_effect:+.2g} seed s.d. "
                          f"({r.mean_over_rms:+.2g} of the small RMS); share of the paper "
-                         f"pair's parting over {share.seeds} twin pair(s) "
-                         f"{share.at_block.text(2)} in its widest quarter")
+                         f"pair's parting {share.at_block.text(2)} in its widest quarter")
     if not parts:
         raise Missing(f"datasets `dem_<mode>_twin_{src.tier}.nc` missing")
     return ("LAMMPS, the twin's big test against its small test, in units of one seed's s.d. "
