@@ -43,7 +43,8 @@ def run_trace(result_path: Path, meta: dict) -> tuple[int, int]:
     the last fresh start (1: uninterrupted; each resume from a checkpoint adds one), 0 when the
     log is not there. ``resumed`` is 1 when the result says so or there was more than one
     segment. The result's ``wall_time_s`` already adds the segments' wall times up to each
-    one's last checkpoint.
+    one's last checkpoint. A test taken from a committed dataset
+    (``replication.dem.committed_runs``) has no log; its ``segments`` are in its metadata.
     """
     segments = 0
     try:
@@ -59,6 +60,8 @@ def run_trace(result_path: Path, meta: dict) -> tuple[int, int]:
             continue
         if isinstance(event, dict) and event.get("event") == "start":
             segments = segments + 1 if event.get("resumed") else 1
+    if not lines:
+        segments = int(meta.get("segments", 0))
     return int(bool(meta.get("resumed")) or segments > 1), segments
 
 
@@ -195,4 +198,7 @@ def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.D
                      "stop_reason_small": str(meta[0]["stop_reason"]),
                      "stop_reason_big": str(meta[1]["stop_reason"]),
                      "run_spec_hash_small": specs[0].hash, "run_spec_hash_big": specs[1].hash})
+    for size, m in zip(SIZES, meta, strict=True):
+        if "taken_from" in m:  # replication.dem.committed_runs
+            ds.attrs[f"{size}_taken_from"] = str(m["taken_from"])
     return ds, float(sum(m["wall_time_s"] for m in meta))

@@ -3,7 +3,8 @@
 ``replication launch --tier T [--modes M ...] [--set NAME=VALUE ...]`` runs both tests of each
 mode with the knobs of ``--set`` (``replication.dem.knobs``) and writes their datasets through
 the pairs' one producer, ``replication.runs.dem_pairs.produce_variants``; ``--assemble-only`` writes the datasets of the modes whose
-runs have finished, running nothing; ``replication status`` says how far each bed and run has
+runs have finished (or are held by a committed dataset, ``replication.dem.committed_runs``),
+running nothing; ``replication status`` says how far each bed and run has
 got.  Relaunching the same command reuses finished beds and runs and resumes interrupted runs
 from their checkpoints.  The cost of each run is printed first (``tiers.cost_estimate``).
 """
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from replication.dem import runner, tiers
+from replication.dem import committed_runs, runner, tiers
 from replication.runs.dem_pairs import write_pair
 from replication.vocabulary import SIZES
 
@@ -46,6 +47,11 @@ def status(specs: dict, data_dir: Path, checkpoint_wall_s: float, log=print) -> 
         if scene.folder not in seen:
             seen.add(scene.folder)
             log(f"{scene.name}: {runner.scene_status(scene)}  [{scene.folder}]")
+    for run in order:
+        found = committed_runs.holder(run, data_dir)
+        if found is not None:
+            log(f"{run.mode} {run.size}: the {found[1]} test of {found[0].name}, taken from it "
+                "(not run)")
 
 
 def assemble_only(specs: dict, tier: str, variant: dict, data_dir: Path, log=print) -> int:
@@ -53,6 +59,9 @@ def assemble_only(specs: dict, tier: str, variant: dict, data_dir: Path, log=pri
     assembled = 0
     for m, runs in specs.items():
         res = {s: runner.wheel_scene(runs[s], data_dir).result_path for s in SIZES}
+        for s in SIZES:
+            if runner.result_problem(res[s]) is not None:
+                res[s] = committed_runs.take(runs[s], data_dir, log=log) or res[s]
         if all(runner.result_problem(p) is None for p in res.values()):
             write_pair(data_dir, m, tier, runs, res, log=log, **_named(variant))
             assembled += 1

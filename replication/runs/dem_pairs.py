@@ -8,7 +8,8 @@ through ``ctx.executor`` (two local processes by default, or a Dask cluster: ``-
 and writes ``data/dem_<mode><tags>_<tier>.nc``
 (tags: ``replication.dem.knobs``; layout: ``replication.dem.assemble``).  A dataset whose spec
 hash matches is reused; so are finished beds and runs in ``data/cache/dem/`` (an interrupted run
-resumes from its checkpoint).
+resumes from its checkpoint) and the tests other committed datasets hold
+(``replication.dem.committed_runs``).
 
 Reproduce: ``replication figure 6 --tier quick`` (7: trudging, 8: skipping; ``dem_<study>``
 and ``drawbar_dem``: the studies), or the runs alone in the background:
@@ -20,7 +21,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from replication.datasets import reuse_costly, write_dataset
-from replication.dem import engines, knobs, runner, tiers
+from replication.dem import committed_runs, engines, knobs, runner, tiers
 from replication.dem.assemble import assemble
 from replication.dem.variants import STUDIES, Variant
 from replication.vocabulary import SIZES
@@ -53,7 +54,9 @@ def produce_variants(ctx, variants, *, checkpoint_wall_s: float = 300.0,
     in order: the one producer of the DEM pairs' datasets (``figure`` and ``launch``).
 
     A pair whose dataset is current is reused (``reuse_costly``: a damaged one is refused, not
-    rebuilt unasked); the runs of every other pair go in one sweep, so the workers stay busy,
+    rebuilt unasked); a test a committed dataset already holds is taken from it
+    (``replication.dem.committed_runs``; not with ``ctx.force``); the other runs of every
+    other pair go in one sweep, so the workers stay busy,
     each checkpointed every ``checkpoint_wall_s`` wall seconds, a LAMMPS scene on ``ranks``
     MPI ranks (neither is part of a spec)."""
     pairs = [v.specs(ctx.tables, ctx.tier) for v in variants]
@@ -62,9 +65,12 @@ def produce_variants(ctx, variants, *, checkpoint_wall_s: float = 300.0,
             if not reuse_costly(p, tiers.pair_spec(runs), force=ctx.force, log=ctx.log)]
     if todo:
         runs = [pairs[i][s] for i in todo for s in SIZES]
-        results = runner.run_all(runs, ctx.data_dir, executor=ctx.executor, force=ctx.force,
-                                 log=ctx.log, progress=ctx.progress,
-                                 checkpoint_wall_s=checkpoint_wall_s, ranks=ranks)
+        taken = {} if ctx.force else committed_runs.take_all(runs, ctx.data_dir, log=ctx.log)
+        ran = iter(runner.run_all([r for k, r in enumerate(runs) if k not in taken],
+                                  ctx.data_dir, executor=ctx.executor, force=ctx.force,
+                                  log=ctx.log, progress=ctx.progress,
+                                  checkpoint_wall_s=checkpoint_wall_s, ranks=ranks))
+        results = [taken[k] if k in taken else next(ran) for k in range(len(runs))]
         for j, i in enumerate(todo):
             kw = variants[i].kw
             kw.pop("drawbar_ratio", None)

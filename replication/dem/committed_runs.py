@@ -1,0 +1,152 @@
+"""A pair's test that a committed dataset already holds, taken from it instead of run again.
+
+Variants share tests with the pairs already committed: the exact twin's and the law-similar
+pair's small test is the tier's own small test on the same seed.  Run again, such a test costs
+hours at the paper tier and is a new realisation, not the same trajectory (a LAMMPS run is
+reproducible bit for bit only up to its first checkpoint, which splits it at a wall-clock-chosen
+step; docs/known_problems.md).  So the pairs' producer takes it from the dataset that holds it.
+
+A dataset holds a run when
+
+- it is a DEM pair's (its spec's ``kind`` is ``dem_pair``) and reads intact (its checksum,
+  ``replication.datasets.read_dataset``);
+- one of its two runs has exactly the run's spec (same ``spec_hash``);
+- its code fingerprint is that of the scripts the run uses today (``cache.code_of``).  A pair
+  whose other test used further scripts (a twin's scaled bed) has a fingerprint over those too
+  and is passed over: it cannot show that the run's own scripts are unchanged.
+
+The test is written back as ``data/cache/dem/committed/<key>/result.npz`` with the series and
+metadata the dataset keeps, which is all that ``replication.dem.assemble`` reads: assembling it
+again gives the dataset's arrays bit for bit (``tests/test_committed_runs.py``).  Its metadata
+names the dataset (``taken_from``), and so does the new pair's dataset (attribute
+``<size>_taken_from``).
+
+Cost: reading the attributes of every ``dem_*.nc`` of the data folder, then one dataset per run
+found (a few MB); nothing is run.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+
+from replication.datasets import DatasetError, read_dataset, spec_hash, spec_of, write_atomic
+
+from .assemble import SERIES_UNITS
+from .cache import _write_json, code_of, keyed_spec
+
+#: The cache folder's kind for tests taken from committed datasets (no scene writes there).
+KIND = "committed"
+#: The pair datasets' file pattern in the data folder (``replication.dem.knobs.dataset_path``).
+PATTERN = "dem_*.nc"
+
+
+def _pair_spec(path: Path) -> dict | None:
+    """The stored spec of a DEM pair's dataset, read from its attributes alone; None for a file
+    that is no pair's or does not open."""
+    try:
+        with netCDF4.Dataset(path) as nc:
+            spec = json.loads(nc.getncattr("spec_json"))
+    except (OSError, AttributeError, ValueError, RuntimeError):
+        return None
+    return spec if isinstance(spec, dict) and spec.get("kind") == "dem_pair" else None
+
+
+def holder(run, data_dir: Path) -> tuple[Path, str] | None:
+    """The committed dataset that holds ``run`` (a ``WheelRunSpec``) and the size it is there.
+
+    Returns
+    -------
+    (Path, str) or None
+        The first such dataset of the data folder in name order, and ``"small"`` or ``"big"``;
+        None if none does (see the module docstring for the rule).
+    """
+    want = spec_hash(run.to_json())
+    code = code_of([run])
+    for path in sorted(Path(data_dir).glob(PATTERN)):
+        spec = _pair_spec(path)
+        if spec is None or spec.get("code") != code:
+            continue
+        for size, other in spec.get("runs", {}).items():
+            if spec_hash(other) == want:
+                return path, size
+    return None
+
+
+def result_arrays(ds, size: str, taken_from: str) -> dict:
+    """The ``result.npz`` arrays of the test ``size`` of a pair's dataset ``ds``.
+
+    The series are the dataset's up to its padding; each snapshot is packed as the scene packs
+    it (``replication.dem.assemble.unpack_snapshot``); ``meta_json`` holds what the dataset
+    keeps of the run's metadata, its segments and ``taken_from``.
+    """
+    one = ds.sel(size=size)
+    n = int(np.isfinite(one["time"].values).sum())
+    out = {"series_t": one["time"].values[:n]}
+    for k in SERIES_UNITS:
+        out[f"series_{k}"] = one[k].values[:n]
+    for j, t in enumerate(ds["snapshot"].values):
+        snap = one.isel(snapshot=j)
+        if not np.isfinite(snap["snapshot_time"].values):
+            continue
+        grain = np.isfinite(snap["snap_grain_r"].values)
+        member = np.isfinite(snap["snap_wheel_x"].values)
+        out[f"snap_{t:g}"] = np.concatenate([
+            [float(snap["snapshot_time"]), grain.sum(), member.sum()],
+            *(snap[f"snap_grain_{k}"].values[grain] for k in ("x", "z", "r")),
+            *(snap[f"snap_wheel_{k}"].values[member] for k in ("x", "z"))])
+    meta = {"stop_reason": str(ds.attrs[f"stop_reason_{size}"]),
+            "removed_grains": int(one["removed_grains"]), "n_grains_end": int(one["n_grains"]),
+            "dt": float(one["dt"]), "wall_time_s": float(one["run_wall_time"]),
+            "resumed": bool(one["resumed"]), "segments": int(one["run_segments"]),
+            "taken_from": taken_from}
+    out["meta_json"] = np.array(json.dumps(meta, sort_keys=True))
+    return out
+
+
+def take(run, data_dir: Path, log=print) -> Path | None:
+    """Write the ``result.npz`` of ``run`` from the committed dataset that holds it.
+
+    Returns
+    -------
+    Path or None
+        The result's path (written atomically, afresh at each call), or None if no dataset
+        holds it, or the one that claims to does not read intact (logged; the run is then run).
+    """
+    found = holder(run, data_dir)
+    if found is None:
+        return None
+    path, size = found
+    keyed = keyed_spec(run.scene_kind, run.to_json())
+    folder = Path(data_dir) / "cache" / "dem" / KIND / spec_hash(keyed)[:16]
+    result = folder / "result.npz"
+    try:
+        ds = read_dataset(path)
+    except DatasetError as exc:
+        log(f"{run.mode} {run.size}: {path.name} holds its spec but does not read intact "
+            f"({exc.reason}); it is run instead")
+        return None
+    if spec_hash(spec_of(ds)["runs"][size]) != spec_hash(run.to_json()):
+        return None  # the file was replaced since its attributes were read
+    arrays = result_arrays(ds, size, path.name)
+
+    def save(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+
+    write_atomic(result, save)
+    _write_json(folder / "spec.json", keyed)
+    log(f"taken {run.mode} {run.size} from {path.name}: the {size} test it holds")
+    return result
+
+
+def take_all(runs, data_dir: Path, log=print) -> dict[int, Path]:
+    """``{index in runs: result.npz}`` of every run a committed dataset holds (:func:`take`)."""
+    out = {}
+    for i, run in enumerate(runs):
+        path = take(run, data_dir, log=log)
+        if path is not None:
+            out[i] = path
+    return out

@@ -1,0 +1,88 @@
+"""A pair's test taken from the committed dataset that holds it (``replication.dem.committed_runs``).
+
+The expectations come from the committed datasets themselves, the pipeline's own earlier output:
+taking both tests of a committed pair and assembling them again must give its arrays bit for
+bit, with no run started; a dataset whose code fingerprint or contents do not vouch for the run
+must not be used.
+"""
+from __future__ import annotations
+
+import shutil
+from concurrent.futures import Executor
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import pytest
+
+from replication.context import RunContext
+from replication.datasets import read_dataset
+from replication.dem import committed_runs
+from replication.dem.variants import Variant
+from replication.runs import dem_pairs
+from replication.tables import load_tables
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+COMMITTED = DATA / "dem_walking_paper.nc"
+
+
+class _NoRuns(Executor):
+    def submit(self, fn, /, *args, **kwargs):
+        raise AssertionError("a test held by a committed dataset was run")
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return load_tables()
+
+
+@pytest.fixture
+def copy_dir(tmp_path):
+    """A data folder holding only a copy of the committed walking pair, under another name."""
+    shutil.copy(COMMITTED, tmp_path / "dem_walking_copy_paper.nc")
+    return tmp_path
+
+
+def test_reassembled_from_a_committed_pair_is_bitwise_equal(tables, copy_dir):
+    ctx = RunContext(tier="paper", force=False, data_dir=copy_dir, fig_dir=copy_dir,
+                     tables=tables, executor=_NoRuns(), log=lambda msg: None)
+    (path,) = dem_pairs.produce_variants(ctx, [Variant.of("walking")])
+    again, committed = read_dataset(path), read_dataset(COMMITTED)
+    assert set(again.variables) == set(committed.variables)
+    for name in committed.variables:
+        np.testing.assert_array_equal(again[name].values, committed[name].values, err_msg=name)
+    assert again.attrs["spec_hash"] == committed.attrs["spec_hash"]
+    for size in ("small", "big"):
+        assert again.attrs[f"{size}_taken_from"] == "dem_walking_copy_paper.nc"
+
+
+def test_the_twins_and_ladders_small_test_is_the_paper_pairs(tables):
+    """By construction (docs/dem_twin.md) the exact twin and the law-similar pair change only the
+    big test: their small test is the tier's own, held by its committed dataset; their big
+    test is new, held by none (the twin's own datasets name the twin's scripts too)."""
+    for twin in ("exact", "law-similar"):
+        variant = Variant.of("walking", twin=twin)
+        runs = variant.specs(tables, "paper")
+        assert committed_runs.holder(runs["small"], DATA) == (COMMITTED, "small")
+        found = committed_runs.holder(runs["big"], DATA)
+        assert found is None or found == (variant.path(DATA, "paper"), "big")
+
+
+def test_a_dataset_of_other_scripts_holds_nothing(tables, copy_dir):
+    path = copy_dir / "dem_walking_copy_paper.nc"
+    run = Variant.of("walking").specs(tables, "paper")["small"]
+    assert committed_runs.holder(run, copy_dir) == (path, "small")
+    with netCDF4.Dataset(path, "a") as nc:
+        nc.setncattr("spec_json", nc.getncattr("spec_json").replace('"code":"', '"code":"0', 1))
+    assert committed_runs.holder(run, copy_dir) is None
+
+
+def test_a_damaged_holder_is_passed_over_with_a_line(tables, copy_dir):
+    path = copy_dir / "dem_walking_copy_paper.nc"
+    with netCDF4.Dataset(path, "a") as nc:
+        nc["P"][0, 10] = nc["P"][0, 10] + 1.0
+    run = Variant.of("walking").specs(tables, "paper")["small"]
+    said = []
+    assert committed_runs.take(run, copy_dir, log=said.append) is None
+    assert len(said) == 1 and "dem_walking_copy_paper.nc" in said[0] and "run instead" in said[0]
+    assert not list((copy_dir / "cache").rglob("result.npz"))
