@@ -19,7 +19,7 @@ from replication.context import RunContext
 from replication.datasets import read_dataset
 from replication.dem import committed_runs
 from replication.dem.variants import Variant
-from replication.runs import dem_pairs
+from replication.runs import dem_launch, dem_pairs
 from replication.tables import load_tables
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -86,3 +86,25 @@ def test_a_damaged_holder_is_passed_over_with_a_line(tables, copy_dir):
     assert committed_runs.take(run, copy_dir, log=said.append) is None
     assert len(said) == 1 and "dem_walking_copy_paper.nc" in said[0] and "run instead" in said[0]
     assert not list((copy_dir / "cache").rglob("result.npz"))
+
+
+def test_a_current_pair_assembled_again_from_its_own_tests(tables, tmp_path):
+    """``launch --assemble-only`` on a current dataset takes its two tests from it: the same
+    arrays, except the twin's big rho~, which the assembler now takes from the big bar's own
+    sphere diameter. The exact twin scales D and L by r and M by r^3, so rho D L^2 / M is the
+    small test's (docs/dem_twin.md)."""
+    name = "dem_walking_twin_paper.nc"
+    shutil.copy(DATA / name, tmp_path / name)
+    specs = dem_launch.pair_specs(tables, "paper", ["walking"], {"twin": "exact"})
+    assert dem_launch.assemble_only(specs, "paper", {"twin": "exact"}, tmp_path,
+                                    log=lambda msg: None) == 1
+    again, committed = read_dataset(tmp_path / name), read_dataset(DATA / name)
+    for var in set(committed.variables) - {"rho_tilde"}:
+        np.testing.assert_array_equal(again[var].values, committed[var].values, err_msg=var)
+    rho = again["rho_tilde"].values
+    assert rho[1] == pytest.approx(rho[0], rel=1e-12)
+    assert rho[0] == committed["rho_tilde"].values[0]
+    assert again.attrs["spec_hash"] == committed.attrs["spec_hash"]
+    assert again.attrs["history"].startswith(committed.attrs["history"])
+    assert again.attrs["history"].endswith(dem_pairs.AGAIN_NOTE)
+    assert not [k for k in again.attrs if k.endswith("_taken_from")]

@@ -167,8 +167,8 @@ def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.D
     data["z_over_L"] = (("size", "sample"), data["z"][1] / L[:, None], {"units": "1"})
     for name, v, u in (("g", g, "m s-2"), ("L", L, "m"), ("M", M, "kg"), ("omega", om, "rad s-1")):
         data[name] = ("size", v, {"units": u})
-    D = specs[0].sphere_diameter
-    rho = specs[0].bed.contact.density
+    D = np.array([s.sphere_diameter for s in specs])  # the exact twin's big bar has D x r
+    rho = np.array([s.bed.contact.density for s in specs])
     data["rho_tilde"] = ("size", rho_tilde(rho, D, L, M), {"units": "1", "long_name": "rho D L^2 / M"})
     data["drawbar_force"] = ("size", np.array([s.drawbar_force for s in specs]),
                              {"units": "N", "long_name": "constant backward pull on the hub (Eq. 9)"})

@@ -112,33 +112,47 @@ def take(run, data_dir: Path, log=print) -> Path | None:
     Returns
     -------
     Path or None
-        The result's path (written atomically, afresh at each call), or None if no dataset
-        holds it, or the one that claims to does not read intact (logged; the run is then run).
+        The result's path (:func:`take_from`), or None if no dataset holds it, or the one that
+        does, by its attributes, does not read intact (logged; the run is then run).
     """
     found = holder(run, data_dir)
-    if found is None:
-        return None
-    path, size = found
-    keyed = keyed_spec(run.scene_kind, run.to_json())
-    folder = Path(data_dir) / "cache" / "dem" / KIND / spec_hash(keyed)[:16]
-    result = folder / "result.npz"
+    return None if found is None else take_from(run, *found, data_dir, log=log)
+
+
+def take_from(run, path: Path, size: str, data_dir: Path, log=print) -> Path | None:
+    """Write the ``result.npz`` of ``run`` from the test ``size`` of the dataset at ``path``.
+
+    The caller vouches that the dataset's code is the run's (:func:`holder`, or the dataset is
+    current for the pair being assembled again). The result goes to
+    ``data_dir/cache/dem/committed/<key>/``, written atomically, afresh at each call.
+
+    Returns
+    -------
+    Path or None
+        The result's path, or None if the dataset does not read intact or its test ``size`` is
+        not ``run`` (logged; the run is then run).
+    """
     try:
         ds = read_dataset(path)
     except DatasetError as exc:
-        log(f"{run.mode} {run.size}: {path.name} holds its spec but does not read intact "
+        log(f"{run.mode} {run.size}: {Path(path).name} holds its spec but does not read intact "
             f"({exc.reason}); it is run instead")
         return None
-    if spec_hash(spec_of(ds)["runs"][size]) != spec_hash(run.to_json()):
-        return None  # the file was replaced since its attributes were read
-    arrays = result_arrays(ds, size, path.name)
+    if spec_hash(spec_of(ds)["runs"].get(size, {})) != spec_hash(run.to_json()):
+        log(f"{run.mode} {run.size}: the {size} test of {Path(path).name} is another run; it is "
+            "run instead")
+        return None
+    keyed = keyed_spec(run.scene_kind, run.to_json())
+    folder = Path(data_dir) / "cache" / "dem" / KIND / spec_hash(keyed)[:16]
+    arrays = result_arrays(ds, size, Path(path).name)
 
     def save(tmp):
         with open(tmp, "wb") as fh:
             np.savez(fh, **arrays)
 
-    write_atomic(result, save)
+    result = write_atomic(folder / "result.npz", save)
     _write_json(folder / "spec.json", keyed)
-    log(f"taken {run.mode} {run.size} from {path.name}: the {size} test it holds")
+    log(f"taken {run.mode} {run.size} from {Path(path).name}: the {size} test it holds")
     return result
 
 

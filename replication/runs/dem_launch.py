@@ -4,7 +4,7 @@
 mode with the knobs of ``--set`` (``replication.dem.knobs``) and writes their datasets through
 the pairs' one producer, ``replication.runs.dem_pairs.produce_variants``; ``--assemble-only`` writes the datasets of the modes whose
 runs have finished (or are held by a committed dataset, ``replication.dem.committed_runs``),
-running nothing; ``replication status`` says how far each bed and run has
+running nothing (a mode whose dataset is current is assembled again from its own tests); ``replication status`` says how far each bed and run has
 got.  Relaunching the same command reuses finished beds and runs and resumes interrupted runs
 from their checkpoints.  The cost of each run is printed first (``tiers.cost_estimate``).
 """
@@ -12,8 +12,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from replication.datasets import is_current, read_dataset
 from replication.dem import committed_runs, runner, tiers
-from replication.runs.dem_pairs import write_pair
+from replication.runs.dem_pairs import dataset_path, write_pair
 from replication.vocabulary import SIZES
 
 
@@ -54,10 +55,32 @@ def status(specs: dict, data_dir: Path, checkpoint_wall_s: float, log=print) -> 
                 "(not run)")
 
 
+def assemble_again(mode: str, runs: dict, tier: str, variant: dict, data_dir: Path,
+                   log=print) -> bool:
+    """Assemble a current pair's dataset again from its own two tests (after a change to the
+    assembler, not to the runs); True if it was rewritten, False if it is not current."""
+    path = dataset_path(data_dir, mode, tier, runs["small"].drawbar_ratio, **_named(variant))
+    if not is_current(path, tiers.pair_spec(runs)):
+        return False
+    res = {s: committed_runs.take_from(runs[s], path, s, data_dir, log=log) for s in SIZES}
+    if any(p is None for p in res.values()):
+        return False
+    write_pair(data_dir, mode, tier, runs, res, log=log, again=read_dataset(path),
+               **_named(variant))
+    return True
+
+
 def assemble_only(specs: dict, tier: str, variant: dict, data_dir: Path, log=print) -> int:
-    """Write the dataset of each mode whose runs are done; return how many were written."""
+    """Write the dataset of each mode whose runs are done; return how many were written.
+
+    A mode whose dataset is current is assembled again from its own tests
+    (:func:`assemble_again`); the others from their runs in the cache, or the tests committed
+    datasets hold (``replication.dem.committed_runs``)."""
     assembled = 0
     for m, runs in specs.items():
+        if assemble_again(m, runs, tier, variant, data_dir, log=log):
+            assembled += 1
+            continue
         res = {s: runner.wheel_scene(runs[s], data_dir).result_path for s in SIZES}
         for s in SIZES:
             if runner.result_problem(res[s]) is not None:

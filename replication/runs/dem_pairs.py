@@ -33,17 +33,33 @@ def dataset_path(data_dir: Path, mode: str, tier: str, drawbar_ratio: float = 0.
     return knobs.dataset_path(data_dir, mode, tier, drawbar_ratio=drawbar_ratio, **variant)
 
 
-def write_pair(data_dir, mode, tier, runs, results, log=print, **variant) -> Path:
+#: The ``history`` line of a pair's dataset assembled again from its own tests.
+AGAIN_NOTE = "assembled again from its own tests by this commit's assembler (same runs)"
+
+
+def write_pair(data_dir, mode, tier, runs, results, log=print, again=None, **variant) -> Path:
     """Assemble one pair's dataset from finished run results and write it (``variant``: the
-    knobs the runs take other than the tier's, None for the tier's)."""
+    knobs the runs take other than the tier's, None for the tier's).
+
+    ``again``: the dataset this one replaces when it is assembled again from that dataset's own
+    tests (``replication.runs.dem_launch.assemble_again``): its history and the sources it names
+    for its tests (``<size>_taken_from``) are kept."""
     ds, wall = assemble(mode, tier, runs, results)
     ratio = runs["small"].drawbar_ratio
     path = dataset_path(data_dir, mode, tier, ratio, **variant)
     other = knobs.words({**variant, "drawbar_ratio": ratio})
     other = f", {other}" if other else ""
+    if again is not None:
+        for size in SIZES:
+            ds.attrs.pop(f"{size}_taken_from", None)
+            if f"{size}_taken_from" in again.attrs:
+                ds.attrs[f"{size}_taken_from"] = again.attrs[f"{size}_taken_from"]
+        ds.attrs["history"] = again.attrs.get("history", "")
+        wall = float(again.attrs.get("wall_time_s", wall))
     write_dataset(ds, path, title=f"DEM bar wheel, {mode} pair (small, big){other}, tier {tier}",
                   source=engines.source(runs["small"]),
-                  spec=tiers.pair_spec(runs), wall_time_s=wall)
+                  spec=tiers.pair_spec(runs), wall_time_s=wall,
+                  note=None if again is None else AGAIN_NOTE)
     log(f"computed {path}")
     return path
 
