@@ -108,3 +108,47 @@ def test_a_current_pair_assembled_again_from_its_own_tests(tables, tmp_path):
     assert again.attrs["history"].startswith(committed.attrs["history"])
     assert again.attrs["history"].endswith(dem_pairs.AGAIN_NOTE)
     assert not [k for k in again.attrs if k.endswith("_taken_from")]
+
+
+def test_tests_kept_alone_make_their_pair_and_are_then_removed(tables, copy_dir):
+    """A session that ends between a pair's two tests keeps each finished one as its own
+    dataset; a later launch takes both from those files, runs nothing, writes the pair bit for
+    bit, and removes the files its dataset now holds."""
+    runs = Variant.of("walking").specs(tables, "paper")
+    kept = []
+    for run in runs.values():
+        result = committed_runs.take(run, copy_dir, log=lambda msg: None)
+        kept.append(committed_runs.write_test(run, result, "paper", copy_dir, log=lambda m: None))
+        assert kept[-1] == committed_runs.test_path(run, copy_dir)
+    (copy_dir / "dem_walking_copy_paper.nc").unlink()
+    shutil.rmtree(copy_dir / "cache")
+    for size, run in runs.items():
+        assert committed_runs.holder(run, copy_dir) == (committed_runs.test_path(run, copy_dir), size)
+    ctx = RunContext(tier="paper", force=False, data_dir=copy_dir, fig_dir=copy_dir,
+                     tables=tables, executor=_NoRuns(), log=lambda msg: None)
+    (path,) = dem_pairs.produce_variants(ctx, [Variant.of("walking")])
+    again, committed = read_dataset(path), read_dataset(COMMITTED)
+    for name in committed.variables:
+        np.testing.assert_array_equal(again[name].values, committed[name].values, err_msg=name)
+    assert not [p for p in kept if p.exists()]
+
+
+def test_a_sweep_keeps_each_test_as_it_finishes(tables, copy_dir):
+    """The sweep's ``on_done`` writes a finished test's file, named by the run's cache key, and
+    passes over the beds."""
+    from replication.dem import runner
+
+    run = Variant.of("walking").specs(tables, "paper")["small"]
+    ctx = RunContext(tier="paper", force=False, data_dir=copy_dir, fig_dir=copy_dir,
+                     tables=tables, executor=_NoRuns(), log=lambda msg: None)
+    keep = dem_pairs._keeper(ctx, [run])
+    keep(runner.bed_scene(run.bed, copy_dir.resolve()), copy_dir / "bed.npz")
+    assert not (copy_dir / committed_runs.TESTS_FOLDER).exists()
+    keep(runner.wheel_scene(run, copy_dir.resolve()),
+         committed_runs.take(run, copy_dir, log=lambda msg: None))
+    path = committed_runs.test_path(run, copy_dir)
+    assert path.name.endswith(f"{runner.wheel_scene(run, copy_dir).folder.name}.nc")
+    kept = read_dataset(path)
+    assert list(kept["size"].values) == ["small"]
+    np.testing.assert_array_equal(kept["P"].values[0],
+                                  read_dataset(COMMITTED)["P"].sel(size="small").values)

@@ -134,13 +134,15 @@ def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.D
     Parameters
     ----------
     runs : dict
-        ``{"small": WheelRunSpec, "big": WheelRunSpec}``.
+        ``{"small": WheelRunSpec, "big": WheelRunSpec}``; or one of the two, for a test
+        finished before its pair (``replication.dem.committed_runs.write_test``).
     result_paths : dict
-        ``{"small": Path, "big": Path}`` of the runs' ``result.npz``.
+        ``{"small": Path, "big": Path}`` of the runs' ``result.npz`` (the same sizes).
     """
-    results = [load_result(Path(result_paths[s])) for s in SIZES]
-    specs = [runs[s] for s in SIZES]
-    coords = {"size": ("size", list(SIZES), {"units": "1", "long_name": "test of the pair"})}
+    sizes = [s for s in SIZES if s in runs]
+    results = [load_result(Path(result_paths[s])) for s in sizes]
+    specs = [runs[s] for s in sizes]
+    coords = {"size": ("size", sizes, {"units": "1", "long_name": "test of the pair"})}
     time = _pad([r["t"] for r in results])
     coords["time"] = (("size", "sample"), time, {"units": "s", "long_name": "time since release"})
     g = np.array([s.bed.g for s in specs])
@@ -178,7 +180,7 @@ def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.D
     data["n_grains"] = ("size", np.array([m["n_grains_end"] for m in meta]), {"units": "1"})
     data["run_wall_time"] = ("size", np.array([m["wall_time_s"] for m in meta]), {
         "units": "s", "long_name": "wall time of the run, summed over its segments"})
-    trace = [run_trace(Path(result_paths[s]), m) for s, m in zip(SIZES, meta, strict=True)]
+    trace = [run_trace(Path(result_paths[s]), m) for s, m in zip(sizes, meta, strict=True)]
     data["resumed"] = ("size", np.array([t[0] for t in trace], dtype=np.int8), {
         "units": "1", "long_name": "1 if the run was resumed from a checkpoint after a stop"})
     data["run_segments"] = ("size", np.array([t[1] for t in trace], dtype=np.int32), {
@@ -194,11 +196,11 @@ def assemble(mode: str, tier: str, runs: dict, result_paths: dict) -> tuple[xr.D
     for k in ("x", "z"):
         data[f"snap_wheel_{k}"] = (("size", "snapshot", "member"), cube(wheel[k]), {"units": "m"})
     ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update({"mode": mode, "tier": tier, "drawbar_ratio": specs[0].drawbar_ratio,
-                     "stop_reason_small": str(meta[0]["stop_reason"]),
-                     "stop_reason_big": str(meta[1]["stop_reason"]),
-                     "run_spec_hash_small": specs[0].hash, "run_spec_hash_big": specs[1].hash})
-    for size, m in zip(SIZES, meta, strict=True):
+    ds.attrs.update({"mode": mode, "tier": tier, "drawbar_ratio": specs[0].drawbar_ratio})
+    for size, spec, m in zip(sizes, specs, meta, strict=True):
+        ds.attrs[f"stop_reason_{size}"] = str(m["stop_reason"])
+        ds.attrs[f"run_spec_hash_{size}"] = spec.hash
+    for size, m in zip(sizes, meta, strict=True):
         if "taken_from" in m:  # replication.dem.committed_runs
             ds.attrs[f"{size}_taken_from"] = str(m["taken_from"])
     return ds, float(sum(m["wall_time_s"] for m in meta))

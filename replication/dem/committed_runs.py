@@ -1,5 +1,12 @@
 """A pair's test that a committed dataset already holds, taken from it instead of run again.
 
+Two kinds of dataset hold tests: a pair's (``data/dem_*.nc``), and a test finished before its
+pair (``data/dem_tests/dem_<mode>_<size>_<key>.nc``, :func:`write_test`).  The second kind
+keeps a session's compute when the session ends between a pair's two tests and the run cache
+does not survive: commit the file, and the next launch takes the test from it and runs only the
+other one.  The pair's dataset, once written, holds the test, and the file is removed
+(:func:`drop_tests`).
+
 Variants share tests with the pairs already committed: the exact twin's and the law-similar
 pair's small test is the tier's own small test on the same seed.  Run again, such a test costs
 hours at the paper tier and is a new realisation, not the same trajectory (a LAMMPS run is
@@ -8,7 +15,7 @@ step; docs/known_problems.md).  So the pairs' producer takes it from the dataset
 
 A dataset holds a run when
 
-- it is a DEM pair's (its spec's ``kind`` is ``dem_pair``) and reads intact (its checksum,
+- it is a DEM pair's or test's (its spec's ``kind``) and reads intact (its checksum,
   ``replication.datasets.read_dataset``);
 - one of its two runs has exactly the run's spec (same ``spec_hash``);
 - its code fingerprint is that of the scripts the run uses today (``cache.code_of``).  A pair
@@ -32,15 +39,27 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 
-from replication.datasets import DatasetError, read_dataset, spec_hash, spec_of, write_atomic
+from replication.datasets import (
+    DatasetError,
+    read_dataset,
+    spec_hash,
+    spec_of,
+    write_atomic,
+    write_dataset,
+)
 
-from .assemble import SERIES_UNITS
+from . import engines
+from .assemble import SERIES_UNITS, assemble
 from .cache import _write_json, code_of, keyed_spec
 
 #: The cache folder's kind for tests taken from committed datasets (no scene writes there).
 KIND = "committed"
 #: The pair datasets' file pattern in the data folder (``replication.dem.knobs.dataset_path``).
 PATTERN = "dem_*.nc"
+#: The data folder's subfolder of tests finished before their pair (:func:`write_test`).
+TESTS_FOLDER = "dem_tests"
+#: The spec kinds of the datasets that hold tests: a pair's, and one test's.
+KINDS = ("dem_pair", "dem_test")
 
 
 def _pair_spec(path: Path) -> dict | None:
@@ -51,7 +70,7 @@ def _pair_spec(path: Path) -> dict | None:
             spec = json.loads(nc.getncattr("spec_json"))
     except (OSError, AttributeError, ValueError, RuntimeError):
         return None
-    return spec if isinstance(spec, dict) and spec.get("kind") == "dem_pair" else None
+    return spec if isinstance(spec, dict) and spec.get("kind") in KINDS else None
 
 
 def holder(run, data_dir: Path) -> tuple[Path, str] | None:
@@ -60,12 +79,13 @@ def holder(run, data_dir: Path) -> tuple[Path, str] | None:
     Returns
     -------
     (Path, str) or None
-        The first such dataset of the data folder in name order, and ``"small"`` or ``"big"``;
-        None if none does (see the module docstring for the rule).
+        The first such dataset in name order, a pair's before a test's, and ``"small"`` or
+        ``"big"``; None if none does (see the module docstring for the rule).
     """
     want = spec_hash(run.to_json())
     code = code_of([run])
-    for path in sorted(Path(data_dir).glob(PATTERN)):
+    data_dir = Path(data_dir)
+    for path in [*sorted(data_dir.glob(PATTERN)), *sorted((data_dir / TESTS_FOLDER).glob("*.nc"))]:
         spec = _pair_spec(path)
         if spec is None or spec.get("code") != code:
             continue
@@ -164,3 +184,35 @@ def take_all(runs, data_dir: Path, log=print) -> dict[int, Path]:
         if path is not None:
             out[i] = path
     return out
+
+
+def test_path(run, data_dir: Path) -> Path:
+    """Where the test ``run`` is kept when it finishes before its pair: named by its mode, size
+    and cache key (``replication.dem.cache.cache_dir``)."""
+    key = spec_hash(keyed_spec(run.scene_kind, run.to_json()))[:16]
+    return Path(data_dir) / TESTS_FOLDER / f"dem_{run.mode}_{run.size}_{key}.nc"
+
+
+def test_spec(run) -> dict:
+    """The spec of a test's own dataset: its run, as a pair's spec names it, and the code
+    fingerprint of the scripts it uses (what :func:`holder` checks)."""
+    return {"kind": "dem_test", "runs": {run.size: run.to_json()}, "code": code_of([run])}
+
+
+def write_test(run, result_path: Path, tier: str, data_dir: Path, log=print) -> Path:
+    """Write the finished test ``run`` (its ``result.npz``) as its own dataset, the pair's
+    layout with one size (``replication.dem.assemble``), at :func:`test_path`."""
+    ds, wall = assemble(run.mode, tier, {run.size: run}, {run.size: result_path})
+    path = write_dataset(ds, test_path(run, data_dir),
+                         title=f"DEM bar wheel, the {run.size} test of a {run.mode} pair, "
+                               f"finished before its pair, tier {tier}",
+                         source=engines.source(run), spec=test_spec(run), wall_time_s=wall)
+    log(f"kept {run.mode} {run.size} in {Path(path).relative_to(data_dir)} until its pair is "
+        "written")
+    return Path(path)
+
+
+def drop_tests(runs, data_dir: Path) -> None:
+    """Remove the test files of ``runs`` (a pair's, once its dataset holds them)."""
+    for run in runs:
+        test_path(run, data_dir).unlink(missing_ok=True)

@@ -224,7 +224,7 @@ def run_wheel(run, data_dir, checkpoint_wall_s=300.0, **kw) -> Path:
 
 def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | None = None,
             checkpoint_wall_s: float = 300.0, force: bool = False, log=_LOG.info,
-            progress: bool = True, progress_file=None, ranks: int = 1) -> list:
+            progress: bool = True, progress_file=None, ranks: int = 1, on_done=None) -> list:
     """Run several ``WheelRunSpec`` (and their beds) through the executor seam; results in order.
 
     Parameters
@@ -245,6 +245,8 @@ def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | 
         See :func:`run_scenes`.
     ranks : int
         MPI ranks of each LAMMPS scene (not part of its spec; YADE scenes run on one thread).
+    on_done : callable, optional
+        See :func:`run_scenes` (called for the beds too).
 
     Returns
     -------
@@ -254,7 +256,7 @@ def run_all(runs, data_dir, workers: int | None = None, *, executor: Executor | 
     runs = list(runs)
     scenes = sweep_scenes(runs, data_dir, checkpoint_wall_s, force, ranks)
     paths = run_scenes(scenes, executor=executor, workers=workers, log=log, progress=progress,
-                       progress_file=progress_file)
+                       progress_file=progress_file, on_done=on_done)
     return paths[len(paths) - len(runs):]
 
 

@@ -60,8 +60,24 @@ def write_pair(data_dir, mode, tier, runs, results, log=print, again=None, **var
                   source=engines.source(runs["small"]),
                   spec=tiers.pair_spec(runs), wall_time_s=wall,
                   note=None if again is None else AGAIN_NOTE)
+    committed_runs.drop_tests(runs.values(), data_dir)
     log(f"computed {path}")
     return path
+
+
+def _keeper(ctx, runs):
+    """``on_done`` of a sweep: keep each finished test as its own dataset until its pair is
+    written (``committed_runs.write_test``), so a session that ends between a pair's two tests
+    keeps the first one even when the run cache is lost."""
+    data_dir = Path(ctx.data_dir).resolve()
+    by_folder = {runner.wheel_scene(r, data_dir).folder: r for r in runs}
+
+    def keep(scene, result_path):
+        run = by_folder.get(Path(scene.folder))
+        if run is not None:
+            committed_runs.write_test(run, result_path, ctx.tier, ctx.data_dir, log=ctx.log)
+
+    return keep
 
 
 def produce_variants(ctx, variants, *, checkpoint_wall_s: float = 300.0,
@@ -72,7 +88,8 @@ def produce_variants(ctx, variants, *, checkpoint_wall_s: float = 300.0,
     A pair whose dataset is current is reused (``reuse_costly``: a damaged one is refused, not
     rebuilt unasked); a test a committed dataset already holds is taken from it
     (``replication.dem.committed_runs``; not with ``ctx.force``); the other runs of every
-    other pair go in one sweep, so the workers stay busy,
+    other pair go in one sweep, so the workers stay busy, each kept as its own dataset as
+    soon as it finishes until its pair's dataset is written,
     each checkpointed every ``checkpoint_wall_s`` wall seconds, a LAMMPS scene on ``ranks``
     MPI ranks (neither is part of a spec)."""
     pairs = [v.specs(ctx.tables, ctx.tier) for v in variants]
@@ -82,10 +99,11 @@ def produce_variants(ctx, variants, *, checkpoint_wall_s: float = 300.0,
     if todo:
         runs = [pairs[i][s] for i in todo for s in SIZES]
         taken = {} if ctx.force else committed_runs.take_all(runs, ctx.data_dir, log=ctx.log)
-        ran = iter(runner.run_all([r for k, r in enumerate(runs) if k not in taken],
-                                  ctx.data_dir, executor=ctx.executor, force=ctx.force,
+        to_run = [r for k, r in enumerate(runs) if k not in taken]
+        ran = iter(runner.run_all(to_run, ctx.data_dir, executor=ctx.executor, force=ctx.force,
                                   log=ctx.log, progress=ctx.progress,
-                                  checkpoint_wall_s=checkpoint_wall_s, ranks=ranks))
+                                  checkpoint_wall_s=checkpoint_wall_s, ranks=ranks,
+                                  on_done=_keeper(ctx, to_run)))
         results = [taken[k] if k in taken else next(ran) for k in range(len(runs))]
         for j, i in enumerate(todo):
             kw = variants[i].kw
