@@ -310,6 +310,26 @@ def test_a_resumed_runs_checkpoint_does_not_count_toward_the_rate(tmp_path):
     watch.close()
 
 
+def test_once_every_job_runs_the_sweep_ends_with_its_slowest(tmp_path):
+    """Two beds done in minutes and two runs of hours: jobs per hour would give the runs' ETA as
+    minutes; with nothing left to start the sweep ends when the slower run says it will."""
+    lines = []
+    watch = runner.SweepProgress(4, enabled=True, file=io.StringIO(), log=lines.append)
+    watch.line_s = 0.0
+    watch.finished, watch.gained_finished = 2, 2.0  # the beds, in the sweep's first minutes
+    watch.started -= 600.0
+    for key, eta in (("a", 3600.0), ("b", 5400.0)):
+        s = scene(tmp_path / key, 1.0)
+        Path(s.folder).mkdir(parents=True)
+        watch.start(key, s)
+        _write_log(Path(s.folder), {"event": "start", "resumed": False},
+                   {"event": "progress", "iter": 5, "n_total": 100, "eta_s": eta})
+    watch.update()
+    assert lines[-1].startswith(
+        "sweep: 2.10/4 jobs (52 %), ETA 1 h 30 min (the slowest running job's); ")
+    watch.close()
+
+
 def test_a_scene_progress_line_names_fraction_t_tilde_rate_and_eta():
     ev = {"iter": 300, "n_total": 1200, "t_tilde": 4.0, "duration_t_tilde": 16.0,
           "steps_per_s": 10.0, "eta_s": 90.0}

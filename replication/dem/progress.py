@@ -133,7 +133,9 @@ class SweepProgress:
 
     (jobs done counting the running ones' fractions; the rate is of the work this sweep has
     done since it started, so a run resumed from a checkpoint does not count what it resumed
-    at), and a job's warnings are logged as they appear in its log.
+    at), and a job's warnings are logged as they appear in its log.  Once every job has
+    started and each logs its own ETA (a run's ``eta_s``), the sweep's ETA is the slowest
+    one's: a rate in jobs per hour would count a bed of minutes as much as a run of hours.
 
     Parameters
     ----------
@@ -194,7 +196,11 @@ class SweepProgress:
         head = f"sweep: {done:.2f}/{self.total} jobs ({100 * done / max(self.total, 1):.0f} %)"
         gained = self.gained_finished + sum(t.gained for _, t in self.jobs.values())
         rate = gained / max(now - self.started, 1e-9)
-        if gained > 0:
+        own = [t.last.get("eta_s") for _, t in self.jobs.values()]
+        if self.finished + len(own) == self.total and own and None not in own:
+            # nothing left to start: the sweep ends with its slowest job, whatever its cost
+            head += f", ETA {_duration(max(own))} (the slowest running job's)"
+        elif gained > 0:
             head += (f", {3600 * rate:.2g} jobs/h, "
                      f"ETA {_duration((self.total - done) / rate)}")
         running = []
