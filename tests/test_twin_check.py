@@ -120,3 +120,25 @@ def test_the_paper_pairs_parting_is_the_mean_of_its_seeds_as_twins():
                                    paper.block_effect, rtol=1e-12, atol=1e-12)
         assert math.isclose(np.mean([r.mean_effect for r in as_twins]), paper.mean_effect,
                             rel_tol=1e-12, abs_tol=1e-12)
+
+
+def test_a_run_paired_with_itself_as_its_rerun_does_not_part():
+    """``rerun_pair`` of a dataset with itself pairs one realisation with itself: D = 0 in
+    every block and in the steady mean, whatever the seeds' spread. Two datasets whose small
+    tests are different runs are refused."""
+    from pathlib import Path
+
+    import pytest
+
+    from replication.datasets import read_dataset
+    from replication.dem.replicates import seed_pairs
+
+    data = Path(__file__).resolve().parents[1] / "data"
+    ds = read_dataset(data / "dem_walking_paper.nc")
+    seeds = seed_pairs(data, "walking", "paper")
+    for quantity in ("P_tilde", "V_tilde"):
+        r = tc.twin_parting(tc.rerun_pair(ds, ds), seeds, quantity)
+        np.testing.assert_array_equal(r.effect, 0.0)
+        assert r.mean_effect == 0.0 and r.verdict == tc.COLLAPSES
+    with pytest.raises(ValueError, match="run_spec_hash_small"):
+        tc.rerun_pair(ds, read_dataset(data / "dem_walking_seed2_paper.nc"))

@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import xarray as xr
 from scipy import stats
 
 from .seed_overlap import BLOCKS, overlap, seed_curves
@@ -206,3 +207,29 @@ def attribution(seeds, twins: dict, quantity: str, blocks: int = BLOCKS) -> list
         r = twin_parting(twin, seeds, quantity, blocks)
         out.append(Parting(label, r.mean_effect, r.effect, r.verdict))
     return out
+
+
+def rerun_pair(first, second):
+    """Two realisations of one small test as a pair, the first's as "small", the second's as
+    "big": judged by :func:`twin_parting`, the parting a rerun alone gives (a control for the
+    exact twin's).
+
+    Parameters
+    ----------
+    first, second : xarray.Dataset
+        Pairs whose small tests have the same run spec (``run_spec_hash_small``).
+
+    Raises
+    ------
+    ValueError
+        If their small tests are different runs.
+    """
+    if first.attrs.get("run_spec_hash_small") != second.attrs.get("run_spec_hash_small"):
+        raise ValueError("run_spec_hash_small: the two small tests are different runs; give two "
+                         "datasets that hold the same small test")
+    keep = [v for v in first.data_vars if "snapshot" not in first[v].dims]
+    small = first[keep].isel(size=[0])
+    big = second[keep].isel(size=[0]).assign_coords(size=["big"])
+    pair = xr.concat([small, big], dim="size", join="outer")
+    pair.attrs = dict(first.attrs)
+    return pair
