@@ -80,7 +80,7 @@ def cmd_launch(args) -> int:
     variant, specs = _sweep(args)
     ranks = _ranks(args, specs)
     check_output_dir(args.data_dir, "--data-dir")
-    for line in dem_launch.cost_lines(specs):
+    for line in dem_launch.cost_lines(specs, args.data_dir):
         _log(line)
     if args.assemble_only:
         try:
@@ -111,7 +111,7 @@ def cmd_status(args) -> int:
             _log(line)
         return 0
     _, specs = _sweep(args)
-    for line in dem_launch.cost_lines(specs):
+    for line in dem_launch.cost_lines(specs, args.data_dir):
         _log(line)
     dem_launch.status(specs, args.data_dir.resolve(), _checkpoint(args), log=_log)
     return 0

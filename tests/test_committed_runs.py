@@ -152,3 +152,16 @@ def test_a_sweep_keeps_each_test_as_it_finishes(tables, copy_dir):
     assert list(kept["size"].values) == ["small"]
     np.testing.assert_array_equal(kept["P"].values[0],
                                   read_dataset(COMMITTED)["P"].sel(size="small").values)
+
+
+def test_the_launch_says_which_tests_it_takes_and_runs_nothing_for_them(tables, copy_dir):
+    specs = dem_launch.pair_specs(tables, "paper", ["walking"], {})
+    costs = dem_launch.cost_lines(specs, copy_dir)
+    assert costs == [f"walking {size}: taken from dem_walking_copy_paper.nc (its {size} test), "
+                     "not run" for size in ("small", "big")]
+    said = []
+    dem_launch.status(specs, copy_dir, 300.0, log=said.append)
+    runs = [line for line in said if line.startswith("walking ")]
+    assert len(runs) == 2 and all("taken from dem_walking_copy_paper.nc, not run" in line
+                                  for line in runs)
+    assert not (copy_dir / "cache").exists()  # the status reads; it writes nothing

@@ -27,11 +27,17 @@ def pair_specs(tables, tier: str, modes, variant: dict) -> dict:
     return {m: tiers.run_specs(tables, m, tier, **variant) for m in modes}
 
 
-def cost_lines(specs: dict) -> list[str]:
-    """One line per run: its grains, steps and expected wall time."""
+def cost_lines(specs: dict, data_dir: Path | None = None) -> list[str]:
+    """One line per run: its grains, steps and expected wall time, or, with ``data_dir``, the
+    committed dataset it is taken from instead (``committed_runs.holder``)."""
     out = []
     for runs in specs.values():
         for r in (runs[s] for s in SIZES):
+            found = None if data_dir is None else committed_runs.holder(r, data_dir)
+            if found is not None:
+                out.append(f"{r.mode} {r.size}: taken from {found[0].name} (its {found[1]} "
+                           "test), not run")
+                continue
             est = tiers.cost_estimate(r)
             out.append(f"{r.mode} {r.size}: {est['grains']:.0f} grains, {est['steps']} steps of "
                        f"{est['dt_s']:.3g} s, about {est['wall_s'] / 60:.0f} min at "
@@ -41,18 +47,21 @@ def cost_lines(specs: dict) -> list[str]:
 
 
 def status(specs: dict, data_dir: Path, checkpoint_wall_s: float, log=print) -> None:
-    """Log how far each bed and run of the sweep has got (runs nothing)."""
+    """Log how far each bed and run of the sweep has got (runs nothing); a run a committed
+    dataset holds is said to be taken from it (``committed_runs.holder``)."""
     seen = set()
+    data_dir = Path(data_dir).resolve()
     order = [runs[s] for runs in specs.values() for s in SIZES]
-    for scene in runner.sweep_scenes(order, data_dir, checkpoint_wall_s):
+    scenes = runner.sweep_scenes(order, data_dir, checkpoint_wall_s)
+    held = {runner.wheel_scene(r, data_dir).folder: committed_runs.holder(r, data_dir)
+            for r in order}
+    for scene in scenes:
         if scene.folder not in seen:
             seen.add(scene.folder)
-            log(f"{scene.name}: {runner.scene_status(scene)}  [{scene.folder}]")
-    for run in order:
-        found = committed_runs.holder(run, data_dir)
-        if found is not None:
-            log(f"{run.mode} {run.size}: the {found[1]} test of {found[0].name}, taken from it "
-                "(not run)")
+            found = held.get(scene.folder)
+            state = (f"taken from {found[0].name}, not run" if found is not None
+                     else runner.scene_status(scene))
+            log(f"{scene.name}: {state}  [{scene.folder}]")
 
 
 def assemble_again(mode: str, runs: dict, tier: str, variant: dict, data_dir: Path,
