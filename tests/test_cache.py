@@ -397,3 +397,17 @@ def test_the_cache_is_never_committed():
     ignored = subprocess.run(["git", "check-ignore", "data/cache", "data/runs"], cwd=repo,
                              capture_output=True, text=True).stdout.split()
     assert ignored == ["data/cache", "data/runs"]
+
+
+def test_ranks_split_the_runs_and_never_the_beds(tmp_path):
+    """A bed is one rank's, whatever ``--ranks``: N ranks would settle another bed under the
+    same key, and an exact twin's big test must start from its small test's very bed."""
+    from replication.dem.variants import Variant
+    from replication.tables import load_tables
+
+    runs = Variant.of("walking", twin="exact").specs(load_tables(), "paper")
+    scenes = runner.sweep_scenes(list(runs.values()), tmp_path, ranks=2)
+    beds = [s for s in scenes if s.result != "result.npz"]
+    wheels = [s for s in scenes if s.result == "result.npz"]
+    assert beds and all(s.ranks == 1 for s in beds)
+    assert len(wheels) == 2 and all(s.ranks == 2 for s in wheels)

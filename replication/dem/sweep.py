@@ -264,10 +264,13 @@ def sweep_scenes(runs, data_dir, checkpoint_wall_s: float = 300.0,
                  force: bool = False, ranks: int = 1) -> list[Scene]:
     """Every scene of a sweep of ``WheelRunSpec``, in the order :func:`run_all` gives them to
     :func:`run_scenes`: each run's bed scenes (parent first), then the runs.  A bed shared by
-    several runs appears once per run; ``run_scenes`` runs it once."""
+    several runs appears once per run; ``run_scenes`` runs it once.  ``ranks`` applies to the
+    runs alone: a bed is built on one rank, which repeats it to the bit, whereas N ranks sum
+    its forces in another order and settle it into another bed under the same key (an exact
+    twin's big test must start from its small test's very bed)."""
     data_dir = Path(data_dir).resolve()
     runs = list(runs)
-    scenes = [s for r in runs for s in bed_scenes(r.bed, data_dir, ranks)]
+    scenes = [s for r in runs for s in bed_scenes(r.bed, data_dir)]
     return scenes + [wheel_scene(r, data_dir, checkpoint_wall_s, force=force, ranks=ranks)
                      for r in runs]
 
